@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <regex>
 #include <set>
+#include <sstream>
 
 #include "config/loader/config_node.hpp"
 
@@ -51,6 +52,35 @@ std::string Substitute(const ConfigNode& where, const std::string& text, const V
     i = close + 1;
   }
   return out;
+}
+
+// `black_box:` of the supervisor section. Every latest-value channel needs (seconds + after_s)·rate slots of its
+// message size; a memory bound that cannot even hold the supervisor's own status and one health record for the
+// window is refused here with the numbers (a bound merely too small for every channel leaves some out, logged).
+BlackBoxConfig ParseBlackBox(const ConfigNode& n, double supervisor_rate_hz, const Variables& vars) {
+  BlackBoxConfig b;
+  b.seconds = n.GetDouble("seconds", b.seconds, 0, 600);
+  b.after_s = n.GetDouble("after_s", b.after_s, 0, 60);
+  if (auto dir = n.Optional("dir")) {
+    b.dir = Substitute(*dir, dir->AsString(), vars);
+    if (b.dir.empty()) dir->Fail("value \"\" is not a directory", "a directory path (created if missing)");
+  }
+  b.max_mb = n.GetDouble("max_mb", b.max_mb, 1, 4096);
+  b.ring_messages = static_cast<int>(n.GetInt("ring_messages", b.ring_messages, 16, 1'000'000));
+  b.keep = static_cast<int>(n.GetInt("keep", b.keep, 1, 100'000));
+  b.zstd_level = static_cast<int>(n.GetInt("zstd_level", b.zstd_level, 1, 19));
+  // The smallest useful bound: a SupervisorStatus (352 B) and a ProcessHealth (792 B) history for the window.
+  const double minimum_mb = (b.seconds + b.after_s) * supervisor_rate_hz * (352 + 792) / 1e6;
+  if (b.seconds > 0 && b.max_mb < minimum_mb) {
+    std::ostringstream want;
+    want << "at least " << minimum_mb << " MB for " << b.seconds + b.after_s << " s at " << supervisor_rate_hz
+         << " Hz (or fewer seconds)";
+    const std::string problem = "max_mb " + std::to_string(b.max_mb) + " cannot hold the supervisor's own channels";
+    if (n.Has("max_mb")) n.Required("max_mb").Fail(problem, want.str());
+    n.Fail(problem + " (default max_mb)", want.str());
+  }
+  n.CheckNoUnknownKeys();
+  return b;
 }
 
 ProcessConfig ParseProcess(const ConfigNode& n, bool strict, const Variables& vars) {
@@ -145,6 +175,7 @@ DeploymentConfig Parse(const ConfigNode& root, const VariableOverrides& override
     c.rearm_after_fault = s->GetBool("rearm_after_fault", c.rearm_after_fault);
     c.stop_timeout_s = s->GetDouble("stop_timeout_s", c.stop_timeout_s, 0.1, 120);
     c.evict_after_s = s->GetDouble("evict_after_s", c.evict_after_s, 0.05, 600);
+    if (auto bb = s->Optional("black_box")) c.black_box = ParseBlackBox(*bb, c.rate_hz, d.variables);
     if (auto rt = s->Optional("rt")) {
       c.rt = ParseRt(*rt, strict);
     } else {

@@ -39,6 +39,18 @@ struct ProcessConfig {
   std::vector<KeyChannel> channels;     // channels this process writes that the supervisor watches
 };
 
+// The supervisor's black box (black_box.hpp): the last `seconds` of every channel kept in memory and written as an
+// MCAP file into `dir` when the stack enters FAULT (and on SIGUSR1). YAML: `supervisor: {black_box: {...}}`.
+struct BlackBoxConfig {
+  double seconds = 10;                    // history kept before the trigger; 0 disables the black box
+  double after_s = 1;                     // kept recording this long after the trigger (the reaction to the fault)
+  std::string dir = "/tmp/locomanip-blackbox";  // created if missing; relative: to the supervisor's working dir
+  double max_mb = 64;                     // bound of the preallocated history (MB = 1e6 bytes), all channels
+  int ring_messages = 4096;               // history slots per ring channel (log.*); latest channels: seconds·rate
+  int keep = 20;                          // black-box files of this stack kept in dir (oldest deleted)
+  int zstd_level = 3;
+};
+
 struct SupervisorConfig {
   double rate_hz = 100;                 // supervisor loop
   double startup_timeout_s = 20;        // all processes must report running within this
@@ -50,6 +62,7 @@ struct SupervisorConfig {
   bool rearm_after_fault = false;       // leave DAMPING by itself once the fault is gone (never on the robot)
   double stop_timeout_s = 5;            // SIGTERM → SIGKILL for children at shutdown
   double evict_after_s = 1.5;           // lockstep: the clock master skips a participant stalled this long
+  BlackBoxConfig black_box;
   runtime::RtSettings rt;
 };
 

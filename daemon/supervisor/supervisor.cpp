@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <fstream>
 #include <sstream>
 
 #include "daemon/runtime/clock.hpp"
@@ -11,6 +12,7 @@
 #include "daemon/runtime/log.hpp"
 #include "daemon/runtime/periodic_loop.hpp"
 #include "daemon/runtime/rt_setup.hpp"
+#include "locomanip/version.hpp"
 
 namespace locomanip::daemon {
 
@@ -66,6 +68,21 @@ Supervisor::Supervisor(DeploymentConfig config, std::string bin_dir)
     w.channels.resize(p.channels.size());
     watches_.push_back(std::move(w));
   }
+  BlackBoxContext bb;
+  bb.stack = stack;
+  bb.clock = ToString(config_.clock);
+  bb.config_path = config_.source_path;
+  if (!config_.source_path.empty()) {
+    std::ifstream in(config_.source_path, std::ios::binary);
+    std::ostringstream content;
+    content << in.rdbuf();
+    bb.config_content = content.str();
+  }
+  bb.variables = config_.variables;
+  bb.supervisor_rate_hz = config_.supervisor.rate_hz;
+  bb.version = kVersion;
+  bb.git_revision = kGitRevision;
+  black_box_ = std::make_unique<BlackBox>(config_.supervisor.black_box, std::move(bb));
 }
 
 Supervisor::~Supervisor() = default;
@@ -332,6 +349,8 @@ void Supervisor::Cycle(int64_t now) {
   }
   ServeRequests(now);
   const ipc::SafetyMode before = safety_.mode();
+  // OnFault (above) enters FAULT and the tick below moves on to DAMPING: FAULT before the tick is a new fault.
+  const bool fault_entered = before == ipc::SafetyMode::kFault;
   safety_.OnTick(now, FaultActive(nullptr));
   if (safety_.mode() != before) {
     const bool bad = safety_.mode() == ipc::SafetyMode::kFault || safety_.mode() == ipc::SafetyMode::kDamping;
@@ -340,6 +359,47 @@ void Supervisor::Cycle(int64_t now) {
   }
   Publish(now);
   systemd_.KickWatchdog(now);
+  StepBlackBox(now, fault_entered);
+}
+
+void Supervisor::StepBlackBox(int64_t now, bool fault_entered) {
+  if (!black_box_->enabled()) return;
+  std::string why;
+  if (fault_entered) {
+    if (black_box_->Trigger(now, "fault", safety_.reason(), StackClockNow(), &why)) {
+      LOCOMANIP_LOG_WARN("black box: fault (%s): writing the last %.1f s of every channel, %.1f s from now, to %s",
+                         safety_.reason().c_str(), config_.supervisor.black_box.seconds,
+                         config_.supervisor.black_box.after_s, config_.supervisor.black_box.dir.c_str());
+    } else {
+      LOCOMANIP_LOG_WARN("black box: fault (%s) not dumped: %s", safety_.reason().c_str(), why.c_str());
+    }
+  }
+  if (TakeBlackBoxSignal()) {
+    const std::string reason = "operator request (SIGUSR1) in mode " + std::string(ipc::ToString(safety_.mode())) +
+                               ": " + safety_.reason();
+    if (black_box_->Trigger(now, "request", reason, StackClockNow(), &why)) {
+      LOCOMANIP_LOG_INFO("black box: SIGUSR1: writing the last %.1f s of every channel to %s",
+                         config_.supervisor.black_box.seconds, config_.supervisor.black_box.dir.c_str());
+    } else {
+      LOCOMANIP_LOG_WARN("black box: SIGUSR1 not served: %s", why.c_str());
+    }
+  }
+  black_box_->Poll(now);
+  for (const std::string report = black_box_->TakeAttachReport(); !report.empty();) {
+    LOCOMANIP_LOG_INFO("%s", report.c_str());
+    break;
+  }
+  if (auto d = black_box_->TakeFinished()) LogBlackBoxDump(*d);
+}
+
+void Supervisor::LogBlackBoxDump(const BlackBoxDump& d) {
+  if (d.ok) {
+    LOCOMANIP_LOG_WARN("black box written to %s: %llu messages on %zu channels over %.2f s, %.2f MB, in %.2f s (%s: %s)",
+                       d.path.c_str(), static_cast<unsigned long long>(d.messages), d.channels, d.span_s,
+                       static_cast<double>(d.bytes) / 1e6, d.write_s, d.trigger.c_str(), d.reason.c_str());
+  } else {
+    LOCOMANIP_LOG_ERROR("black box could not be written to %s: %s", d.path.c_str(), d.error.c_str());
+  }
 }
 
 int Supervisor::Run() {
@@ -358,6 +418,7 @@ int Supervisor::Run() {
       safety_.OnFault(start_wall_ns_, c.config.name + " could not be started: " + c.reason);
   }
   health.SetState(ipc::ProcessState::kRunning);
+  InstallBlackBoxSignalHandler();
   runtime::PeriodicLoop loop(clock, 1e9 / config_.supervisor.rate_hz, &health);
   ipc::SafetyMode logged = safety_.mode();
   loop.Run([&](const runtime::CycleInfo& ci) {
@@ -366,6 +427,8 @@ int Supervisor::Run() {
     return runtime::CycleAction::kContinue;
   });
   const int64_t now = clock.Now();
+  // A dump triggered but not yet written (its after_s not elapsed) is written now, before the stack goes away.
+  if (auto d = black_box_->Flush(now)) LogBlackBoxDump(*d);
   safety_.OnStop(now, "supervisor stopping (signal)");
   Publish(now);
   systemd_.Stopping("stopping");

@@ -7,7 +7,9 @@
 //   3. check the key channels' ages on the stack's clock;
 //   4. serve operator requests (arm / disarm / damp / clear) from the "supervisor.requests" mailbox;
 //   5. step the safety state machine and publish "supervisor.status" (mode + reason) and "supervisor.processes";
-//   6. kick the systemd watchdog and update STATUS=.
+//   6. kick the systemd watchdog and update STATUS=;
+//   7. sample every channel into the black box (black_box.hpp), which is written to disk when the stack enters
+//      FAULT or on SIGUSR1.
 // Drivers read supervisor.status and command their safe states in FAULT/DAMPING/STANDBY or when it goes stale.
 #pragma once
 
@@ -16,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "daemon/supervisor/black_box.hpp"
 #include "daemon/supervisor/deployment_config.hpp"
 #include "daemon/supervisor/process_manager.hpp"
 #include "daemon/supervisor/safety_state_machine.hpp"
@@ -55,6 +58,8 @@ class Supervisor {
   void Publish(int64_t now_wall);
   int64_t StackClockNow() const;
   bool FaultActive(std::string* text) const;
+  void StepBlackBox(int64_t now_wall, bool fault_entered);
+  void LogBlackBoxDump(const BlackBoxDump& d);
 
   DeploymentConfig config_;
   std::string bin_dir_;
@@ -65,6 +70,7 @@ class Supervisor {
   std::unique_ptr<ipc::LatestWriter<ipc::SupervisorStatus>> status_writer_;
   std::unique_ptr<ipc::LatestWriter<ipc::SupervisedProcesses>> table_writer_;
   std::unique_ptr<ipc::Mailbox<ipc::OperatorRequest, ipc::OperatorReply>> requests_;
+  std::unique_ptr<BlackBox> black_box_;
   int64_t start_wall_ns_ = 0;
   bool startup_done_ = false;
   uint64_t heartbeat_ = 0;

@@ -8,6 +8,9 @@ locomanip_add_gtest(daemon_unit_test SOURCES safety_state_machine_test.cpp deplo
 locomanip_add_gtest(daemon_clock_test SOURCES clock_test.cpp LIBS locomanip_runtime)
 locomanip_add_gtest(daemon_supervisor_test SOURCES supervisor_test.cpp systemd_test.cpp
                     LIBS locomanip_tools_common locomanip_supervisor LABELS integration TIMEOUT 600)
+locomanip_add_gtest(daemon_black_box_test SOURCES black_box_test.cpp
+                    LIBS locomanip_tools_common locomanip_supervisor locomanip_replay LABELS integration TIMEOUT 300)
+add_dependencies(daemon_black_box_test fake_process locomanip locomanip-supervisor locomanip-log)
 locomanip_add_gtest(daemon_run_test SOURCES run_command_test.cpp LIBS locomanip_tools_common
                     LABELS integration TIMEOUT 600)
 add_dependencies(daemon_run_test fake_process locomanip locomanip-supervisor locomanip-clock)

@@ -146,5 +146,34 @@ TEST(DeploymentConfig, MissingFileIsNamed) {
   }
 }
 
+TEST(DeploymentConfig, BlackBoxDefaultsValuesAndErrors) {
+  const auto d = ParseDeploymentConfig(kGood, "cfg/test.yaml");
+  EXPECT_EQ(d.supervisor.black_box.seconds, 10);  // on by default
+  EXPECT_EQ(d.supervisor.black_box.dir, "/tmp/locomanip-blackbox");
+  const auto b = ParseDeploymentConfig(
+      Replace(kGood, "hang_timeout_s: 0.5", "hang_timeout_s: 0.5\n  black_box: {seconds: 4, after_s: 0, "
+                                            "dir: \"${scenario}.d\", max_mb: 8, ring_messages: 100, keep: 3}"),
+      "cfg/test.yaml");
+  EXPECT_EQ(b.supervisor.black_box.seconds, 4);
+  EXPECT_EQ(b.supervisor.black_box.after_s, 0);
+  EXPECT_EQ(b.supervisor.black_box.dir, "flat.yaml.d");  // variables are substituted
+  EXPECT_EQ(b.supervisor.black_box.max_mb, 8);
+  EXPECT_EQ(b.supervisor.black_box.ring_messages, 100);
+  EXPECT_EQ(b.supervisor.black_box.keep, 3);
+  auto error = [](const std::string& black_box) {
+    return ErrorOf(Replace(kGood, "hang_timeout_s: 0.5", "hang_timeout_s: 0.5\n  black_box: " + black_box));
+  };
+  const std::string negative = error("{seconds: -1}");
+  EXPECT_NE(negative.find("supervisor.black_box.seconds"), std::string::npos) << negative;
+  const std::string typo = error("{secs: 3}");
+  EXPECT_NE(typo.find("secs"), std::string::npos) << typo;
+  // 60 s at 100 Hz of even the supervisor's own status and one health record need 6.9 MB.
+  const std::string small = error("{seconds: 60, max_mb: 2}");
+  EXPECT_NE(small.find("supervisor.black_box.max_mb"), std::string::npos) << small;
+  EXPECT_NE(small.find("at least 6.9"), std::string::npos) << small;
+  const std::string empty_dir = error("{dir: \"\"}");
+  EXPECT_NE(empty_dir.find("supervisor.black_box.dir"), std::string::npos) << empty_dir;
+}
+
 }  // namespace
 }  // namespace locomanip::daemon

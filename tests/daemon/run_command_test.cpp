@@ -43,6 +43,9 @@ processes:
                           "\"worker\":{", "\"cycle_p99_ms\":", "\"deadline_misses\":0"})
     EXPECT_NE(json.find(key), std::string::npos) << key << " missing in " << json;
   EXPECT_NE(r.output.find("summary (lockstep clock): ran 2."), std::string::npos) << r.output;
+  for (const std::string& file : {out + "/s.json", out + "/summary.json"})
+    EXPECT_EQ(RunCommand("/usr/bin/python3 -c 'import json, sys; json.load(open(sys.argv[1]))' " + file).exit_code, 0)
+        << file << " is not valid JSON: " << ReadAll(file);
   EXPECT_TRUE(ipc::ListChannels(h.stack()).empty()) << "the run left shared-memory segments behind";
 }
 

@@ -450,7 +450,8 @@ int RunCommand(std::vector<std::string> args) {
     }
     j.EndObject();
   }
-  j.EndObject();
+  j.EndObject();  // processes
+  j.EndObject();  // the summary; the simulator's keys and the plots are spliced in before its closing brace
   std::string json = j.str();
   // A simulator writes its ground-truth summary (distance, falls, ...) as a flat JSON object: merge its keys.
   const std::string sim_summary = out_abs + "/sim_summary.json";

@@ -174,6 +174,10 @@ int Info(const std::string& file, bool json) {
       if (md.name == "locomanip.config_file")
         std::printf("config    %s (%zu bytes stored)\n", Get(md.metadata, "path").c_str(),
                     Get(md.metadata, "content").size());
+      if (md.name == "locomanip.black_box")  // the supervisor's black box (daemon/supervisor/black_box.hpp)
+        std::printf("black box %s: %s (last %s s before it, %s s after)\n", Get(md.metadata, "trigger").c_str(),
+                    Get(md.metadata, "reason").c_str(), Get(md.metadata, "seconds").c_str(),
+                    Get(md.metadata, "after_s").c_str());
     }
     std::string comp;
     for (const auto& c : compressions) comp += (comp.empty() ? "" : ", ") + c;

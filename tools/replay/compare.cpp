@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <limits>
 #include <map>
@@ -73,6 +74,22 @@ bool Ignored(const std::string& channel, const std::string& field, const std::ve
   return false;
 }
 
+// The tolerance of one field: the longest matching "channel:field=X" / "field=X" rule, else the global one.
+double ToleranceOf(const std::string& channel, const std::string& field, const CompareOptions& o) {
+  double tol = o.tolerance;
+  std::size_t best = 0;
+  for (const auto& rule : o.field_tolerances) {
+    const auto eq = rule.rfind('=');
+    if (eq == std::string::npos) continue;
+    const std::string key = rule.substr(0, eq);
+    const std::size_t len = key.size() - (key.find(':') == std::string::npos ? 0 : key.find(':') + 1);
+    if (len + 1 <= best || !Ignored(channel, field, {key})) continue;
+    best = len + 1;
+    tol = std::strtod(rule.c_str() + eq + 1, nullptr);
+  }
+  return tol;
+}
+
 std::string Num(double v) {
   std::ostringstream os;
   os.precision(4);
@@ -113,14 +130,22 @@ ChannelComparison Compare(const std::string& channel, const record::MessageLayou
       pairs.emplace_back(it->second, m);
       by_stamp.erase(it);
     }
-  } else if (!rec.empty()) {
-    std::vector<int64_t> gaps;
-    for (std::size_t i = 1; i < rec.size(); ++i) gaps.push_back(rec[i]->stamp_ns - rec[i - 1]->stamp_ns);
-    std::sort(gaps.begin(), gaps.end());
-    const int64_t window = gaps.empty() ? 1'000'000 : std::max<int64_t>(gaps[gaps.size() / 2] / 2, 1);
-    std::vector<const RecordedMessage*> sorted = rec;
+  } else if (!rec.empty() && !rep.empty()) {
+    // Each recorded message with the nearest replayed one, within half the larger of the two median intervals:
+    // the replay runs the controller on the lockstep grid, the recorded cycles had their own (wall) phase, so a
+    // window of half the recorded interval alone could fall between two replayed cycles.
+    auto median_gap = [](std::vector<const RecordedMessage*> v) -> int64_t {
+      std::sort(v.begin(), v.end(), [](auto* a, auto* b) { return a->stamp_ns < b->stamp_ns; });
+      std::vector<int64_t> gaps;
+      for (std::size_t i = 1; i < v.size(); ++i) gaps.push_back(v[i]->stamp_ns - v[i - 1]->stamp_ns);
+      if (gaps.empty()) return 2'000'000;
+      std::nth_element(gaps.begin(), gaps.begin() + static_cast<std::ptrdiff_t>(gaps.size() / 2), gaps.end());
+      return gaps[gaps.size() / 2];
+    };
+    const int64_t window = std::max<int64_t>(std::max(median_gap(rec), median_gap(rep)) / 2, 1);
+    std::vector<const RecordedMessage*> sorted = rep;
     std::sort(sorted.begin(), sorted.end(), [](auto* a, auto* b) { return a->stamp_ns < b->stamp_ns; });
-    for (auto* m : rep) {
+    for (auto* m : rec) {
       auto it = std::lower_bound(sorted.begin(), sorted.end(), m->stamp_ns,
                                  [](const RecordedMessage* a, int64_t t) { return a->stamp_ns < t; });
       const RecordedMessage* best = nullptr;
@@ -133,7 +158,7 @@ ChannelComparison Compare(const std::string& channel, const record::MessageLayou
           best = *c;
         }
       }
-      if (best) pairs.emplace_back(best, m);
+      if (best) pairs.emplace_back(m, best);
     }
   }
   r.paired = pairs.size();
@@ -148,10 +173,12 @@ ChannelComparison Compare(const std::string& channel, const record::MessageLayou
       if (std::find(r.ignored.begin(), r.ignored.end(), base) == r.ignored.end()) r.ignored.push_back(base);
     }
   }
-  std::vector<double> max_abs(leaves.size(), 0), sum_sq(leaves.size(), 0);
-  std::vector<uint64_t> differing(leaves.size(), 0);
+  std::vector<double> max_abs(leaves.size(), 0), sum_sq(leaves.size(), 0), tol(leaves.size(), 0);
+  std::vector<uint64_t> differing(leaves.size(), 0), beyond(leaves.size(), 0);
+  for (std::size_t i = 0; i < leaves.size(); ++i) tol[i] = ToleranceOf(channel, leaves[i].path, o);
+  uint64_t outlier_pairs = 0;  // pairs with some field beyond its tolerance
   for (const auto& [a, b] : pairs) {
-    bool same = true;
+    bool same = true, outlier = false;
     for (std::size_t i = 0; i < leaves.size(); ++i) {
       if (ignored[i]) continue;
       const Leaf& l = leaves[i];
@@ -174,26 +201,35 @@ ChannelComparison Compare(const std::string& channel, const record::MessageLayou
       }
       max_abs[i] = std::max(max_abs[i], d);
       sum_sq[i] += d * d;
+      if (tol[i] <= 0 || !(d <= tol[i])) {
+        ++beyond[i];
+        outlier = true;
+      }
     }
     r.identical += same ? 1 : 0;
+    outlier_pairs += outlier ? 1 : 0;
   }
   for (std::size_t i = 0; i < leaves.size(); ++i) {
     if (differing[i] == 0) continue;
     r.fields.push_back(FieldDiff{leaves[i].path, max_abs[i],
                                  pairs.empty() ? 0.0 : std::sqrt(sum_sq[i] / static_cast<double>(pairs.size())),
-                                 differing[i]});
+                                 differing[i], beyond[i], tol[i]});
   }
   std::stable_sort(r.fields.begin(), r.fields.end(),
                    [](const FieldDiff& x, const FieldDiff& y) { return x.max_abs > y.max_abs; });
 
   // Verdict: missing messages first, then the worst field beyond the tolerance.
+  // With an outlier allowance, the channel fails when more pairs than allowed have a field beyond its tolerance;
+  // the field named is then the one beyond in the most pairs.
   const FieldDiff* worst = nullptr;
+  const bool too_many = static_cast<double>(outlier_pairs) > o.outliers * static_cast<double>(r.paired);
   for (const auto& f : r.fields) {
-    const bool beyond = o.tolerance <= 0 ? true : !(f.max_abs <= o.tolerance);
-    if (beyond) {
+    if (f.beyond == 0 || !too_many) continue;
+    if (o.outliers <= 0) {
       worst = &f;
       break;
     }
+    if (worst == nullptr || f.beyond > worst->beyond) worst = &f;
   }
   if (r.replayed == 0 && r.recorded > 0) {
     r.verdict = channel + ": no replayed messages (" + std::to_string(r.recorded) + " recorded)";
@@ -208,11 +244,18 @@ ChannelComparison Compare(const std::string& channel, const record::MessageLayou
   } else if (worst != nullptr) {
     r.verdict = channel + ": field " + worst->field + " differs: max |diff| " + Num(worst->max_abs) + ", rms " +
                 Num(worst->rms) + " in " + std::to_string(worst->differing) + " of " + std::to_string(r.paired) +
-                " messages" + (o.tolerance > 0 ? " (tolerance " + Num(o.tolerance) + ")" : " (exact comparison)");
+                " messages" + (worst->tolerance > 0 ? " (tolerance " + Num(worst->tolerance) + ")" : " (exact comparison)") +
+                (o.outliers > 0 ? ", " + std::to_string(outlier_pairs) + " messages beyond tolerance, " +
+                                      Num(o.outliers * 100) + " % allowed"
+                                : std::string());
   } else {
     r.ok = true;
     r.verdict = channel + ": " + (r.identical == r.paired ? std::string("identical") : "within tolerance") + " (" +
-                std::to_string(r.paired) + " messages)";
+                std::to_string(r.paired) + " messages" +
+                (outlier_pairs > 0 ? ", " + std::to_string(outlier_pairs) + " beyond it, " + Num(o.outliers * 100) +
+                                         " % allowed"
+                                   : std::string()) +
+                ")";
   }
   return r;
 }
@@ -239,7 +282,9 @@ std::string CompareReport(const std::vector<ChannelComparison>& results, double 
         break;
       }
       os << "       " << f.field << ": max " << Num(f.max_abs) << ", rms " << Num(f.rms) << " (" << f.differing
-         << " messages)\n";
+         << " messages";
+      if (f.tolerance > 0) os << ", " << f.beyond << " beyond " << Num(f.tolerance);
+      os << ")\n";
     }
   }
   return os.str();

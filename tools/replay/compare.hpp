@@ -1,8 +1,8 @@
 // Field-by-field comparison of replayed outputs with recorded ones (`locomanip replay --compare`).
 //
 // Messages are paired by header.stamp_ns: exactly on the lockstep clock (the replay runs the controllers at the
-// recorded instants), to the nearest recorded stamp within half the recorded channel's median interval for a
-// wall-clock recording. For every numeric leaf of the field table (arrays element by element, nested structs by
+// recorded instants); for a wall-clock recording each recorded message with the nearest replayed one within half
+// the larger median interval of the two. For every numeric leaf of the field table (arrays element by element, nested structs by
 // "a.b") it keeps max |new - recorded| and the RMS over the pairs; a pair counts as identical only when the bytes
 // are (NaN with the same bits included). Text fields count as one difference when their bytes differ. Ignored
 // fields (the writer's pid, wall-clock solve times) are listed in the report.
@@ -22,6 +22,8 @@ struct FieldDiff {
   double max_abs = 0;     // max |new - recorded| (inf: one side NaN or text differs)
   double rms = 0;         // over the paired messages
   uint64_t differing = 0; // pairs whose bytes differ
+  uint64_t beyond = 0;    // pairs differing by more than the field's tolerance
+  double tolerance = 0;   // the field's tolerance
 };
 
 struct ChannelComparison {
@@ -40,6 +42,12 @@ struct ChannelComparison {
 
 struct CompareOptions {
   double tolerance = 0;  // absolute, per field; 0: bit-identical
+  // "channel:field=X" or "field=X": another absolute tolerance for the fields with that path prefix (the longest
+  // matching prefix wins), e.g. torques in N·m beside joint angles in rad.
+  std::vector<std::string> field_tolerances;
+  // Fraction of the paired messages of a channel allowed beyond the tolerance (0: none). For wall-clock
+  // recordings: a discrete decision (the mode seen at arming) may fall a cycle or a few differently.
+  double outliers = 0;
   bool exact_stamps = true;  // pair by equal stamps (lockstep); false: nearest stamp (wall)
   std::vector<std::string> ignore;  // "channel:field" or "field" (any channel); prefix match on the field path
 };

@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <climits>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -40,6 +41,21 @@ int main(int argc, char** argv) {
   app.add_flag("--compare", compare, "compare the new outputs with the recorded ones (exit 1 on a difference)");
   app.add_option("--tolerance", co.tolerance, "absolute tolerance per field (default 0: bit-identical)")
       ->check(CLI::NonNegativeNumber);
+  app.add_option("--tolerance-field", co.field_tolerances,
+                 "[CHANNEL:]FIELD=X: tolerance X for the fields with that path prefix (longest prefix wins), e.g. "
+                 "go2.command:tau=0.5")
+      ->check([](const std::string& rule) {
+        const auto eq = rule.rfind('=');
+        char* end = nullptr;
+        const double x = eq == std::string::npos ? -1 : std::strtod(rule.c_str() + eq + 1, &end);
+        return eq == std::string::npos || eq == 0 || end == rule.c_str() + eq + 1 || *end != '\0' || !(x >= 0)
+                   ? std::string("expected [CHANNEL:]FIELD=X with X >= 0, got " + rule)
+                   : std::string();
+      });
+  app.add_option("--outliers", co.outliers,
+                 "fraction of a channel's paired messages allowed beyond the tolerance (default 0); for wall-clock "
+                 "recordings, where a discrete decision may fall a cycle differently")
+      ->check(CLI::Range(0.0, 1.0));
   app.add_option("--ignore", ignore,
                  "field not compared: FIELD or CHANNEL:FIELD, prefix of the path (header.writer_id and "
                  "nmpc.plan:solve_ms are always ignored: a pid and a wall-clock time)");

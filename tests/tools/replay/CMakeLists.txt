@@ -18,3 +18,13 @@ target_compile_definitions(replay_process_test PRIVATE LOCOMANIP_SOURCE_DIR="${P
 # The stack's own executables (simulator, drivers, teleop, estimator, NMPC, WBC) come from the full build; only the
 # tools this test drives directly are dependencies here (so that building the test does not rebuild the stack).
 add_dependencies(replay_process_test locomanip locomanip-supervisor locomanip-record locomanip-log locomanip-replay)
+
+# A wall-clock recording (sim, drivers, stand controller; 4 s) replayed within the stated tolerance, and a gain
+# change failing it (README.md, "Wall-clock recordings"). About 15-25 s.
+locomanip_add_gtest(replay_wall_test
+  SOURCES wall_replay_test.cpp
+  LIBS locomanip_replay
+  LABELS multiprocess
+  TIMEOUT 120)
+target_compile_definitions(replay_wall_test PRIVATE LOCOMANIP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(replay_wall_test locomanip locomanip-supervisor locomanip-record locomanip-log locomanip-replay)

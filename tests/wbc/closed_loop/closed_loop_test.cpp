@@ -74,8 +74,15 @@ StackRun RunStack(const std::string& name, const std::string& scenario, const st
   return run;
 }
 
+// The summary is read by other tools (the terrain campaign, scripts, jq): it must be valid JSON, not only contain the
+// keys (a merge bug once left the top-level object unclosed and every flat key lookup still worked).
+bool IsStrictJson(const std::string& path) {
+  return RunCommand("/usr/bin/python3 -c 'import json, sys; json.load(open(sys.argv[1]))' " + path).exit_code == 0;
+}
+
 void ExpectStable(const StackRun& run, const std::string& json) {
   EXPECT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_TRUE(IsStrictJson(run.summary)) << run.summary << " is not valid JSON:\n" << json;
   EXPECT_FALSE(Bool(json, "faulted")) << json;
   EXPECT_FALSE(Bool(json, "fell")) << "fell at t = " << Number(json, "fall_time_s") << " s\n" << run.output;
   EXPECT_LE(Number(json, "max_abs_roll_rad"), kMaxTilt);
