@@ -15,6 +15,8 @@ variables:
   nmpc_iterations: "20"    # solver iterations per NMPC cycle (Riccati IPM: ~0.8 ms each; Ipopt: ~14 ms)
   wbc_dump: ""             # file for the WBC's QP inputs (locomanip bench wbc records a trot with it); "" = off
   controller: wbc          # the leg controller process locomanip-<controller>: wbc (NMPC + WBC) | stand
+  nmpc: nmpc               # the NMPC process locomanip-<nmpc>: nmpc (decomposition) | nmpc-kinocentroidal (baseline)
+  arm_pd_config: ""        # WBC arm joint PD gains (the arm_pd section of this file, e.g. kinocentroidal.yaml); "" = none
   gait: trot               # contact schedule of estimator, NMPC and WBC: trot | stand
   gait_start: "3.0"        # s of clock time: all feet stand before (stand-up takes 2 s after arming)
 supervisor:
@@ -75,7 +77,7 @@ processes:
   # clock a solve longer than the period skips cycles (the rate check would then flag it: non-critical, a warning).
   # On the lockstep clock it has no wall-clock deadline (determinism), only the iteration cap (${nmpc_iterations}).
   - name: nmpc
-    executable: locomanip-nmpc
+    executable: locomanip-${nmpc}
     rate_hz: 60
     rank: 2
     critical: false
@@ -87,6 +89,6 @@ processes:
     rate_hz: 500
     rank: 3
     args: ["--gait", "${gait}", "--gait-start-s", "${gait_start}", "--supervisor-timeout-ms", "3000",
-           "--dump-inputs", "${wbc_dump}"]
+           "--dump-inputs", "${wbc_dump}", "--arm-pd-config", "${arm_pd_config}"]
     channels:
       - {name: go2.command, max_age_ms: 100}

@@ -40,3 +40,6 @@ add_executable(locomanip-nmpc nmpc_main.cpp)
 target_link_libraries(locomanip-nmpc PRIVATE locomanip_mpc locomanip_ipc locomanip_runtime)
 locomanip_target_defaults(locomanip-nmpc)
 install(TARGETS locomanip-nmpc RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+# The kino-centroidal baseline NMPC (issue #7; mpc/kinocentroidal/README.md).
+add_subdirectory(kinocentroidal)

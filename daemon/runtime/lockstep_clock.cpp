@@ -91,6 +91,14 @@ WaitStatus LockstepClock::WaitUntil(int64_t due) noexcept {
       return WaitStatus::kEvicted;
     }
     if (c->stopped.load(std::memory_order_acquire) != 0) return WaitStatus::kStopped;
+    // No master yet: the segment may have been created by a participant, zero-filled, which reads as "time 0,
+    // rank 0's turn" — a rank-0 participant would run its first cycle before time started (before the stack was
+    // armed, before the master published the state of instant 0), and a run's start would depend on which process
+    // came up first. The master publishes master_pid last (release) once now_ns and turn_rank are initialised.
+    if (c->master_pid.load(std::memory_order_acquire) == 0) {
+      ipc::FutexWait(&c->turn_word, word, kParticipantPollNs);
+      continue;
+    }
     const int64_t now = c->now_ns.load(std::memory_order_acquire);
     if (now >= due && c->turn_rank.load(std::memory_order_acquire) == rank_) {
       p.cycles.fetch_add(1, std::memory_order_relaxed);
@@ -109,8 +117,11 @@ LockstepMaster::LockstepMaster(const std::string& stack, int64_t start_ns, int64
   c->turn_rank.store(-1, std::memory_order_relaxed);
   c->waiting_on.store(-1, std::memory_order_relaxed);
   c->now_ns.store(start_ns, std::memory_order_relaxed);
-  c->master_pid.store(static_cast<int32_t>(::getpid()), std::memory_order_relaxed);
-  c->stopped.store(0, std::memory_order_release);
+  c->stopped.store(0, std::memory_order_relaxed);
+  // SYNC POINT: participants run no cycle before they see master_pid (lockstep_clock.hpp); everything above first.
+  c->master_pid.store(static_cast<int32_t>(::getpid()), std::memory_order_release);
+  c->turn_word.fetch_add(1, std::memory_order_release);
+  ipc::FutexWake(&c->turn_word, INT_MAX);
 }
 
 LockstepMaster::~LockstepMaster() { Stop(); }

@@ -4,7 +4,7 @@
 // Protocol (all fields atomics in the segment):
 //   participant  Register(name, period, rank) takes a free slot; WaitUntil(due) stores next_due = due, bumps
 //                done_word (the master may be waiting for it to finish the previous cycle), then sleeps on
-//                turn_word until now >= due and turn_rank == its rank.
+//                turn_word until a master exists (master_pid != 0), now >= due and turn_rank == its rank.
 //   master       AdvanceTo(t): now = t; for rank r = 0 .. kMaxRank: if some active participant of rank r has
 //                next_due <= t, set turn_rank = r, wake everyone, and wait until all of them have next_due > t
 //                (they ran and asked for their next cycle). Then turn_rank = -1 and AdvanceTo returns; the master

@@ -13,12 +13,17 @@
 //                 "constraint_violation_p50", "constraint_violation_max", "invalid", "late", "max_iterations",
 //                 "statuses": {…}, "bins_percent": {…}}, …],
 //    "ratio_p50": ipopt p50 / riccati p50, "closed_loop_ok", "drive", "max_tilt_rad", "max_height_error_m", "seed",
+//    "riccati_factorizations_mean", "riccati_backtracks_mean", "riccati_householder_stages",
 //    "horizons": [{"N", "decision_variables", "solves", "p50_ms", "p99_ms", "max_ms", "iterations_mean",
 //                  "invalid", "closed_loop_ok"}, …]}
 //
+// --trace FILE writes one CSV line per cycle (solve index, time, contact switches inside the horizon, each solver's
+// time and iterations, the Riccati solver's factorisations, backtracks, last δ and μ, status): what found the
+// once-per-gait-step spike (a contact switch entering the horizon, see mpc/README.md).
+//
 //   locomanip-bench-nmpc [--json] [--seed N] [--duration S] [--velocity V] [--max-iter N] [--config FILE]
 //                        [--no-arm-motion] [--no-payload] [--drive ipopt|riccati] [--no-ipopt]
-//                        [--horizons 8,16,32] [--horizon-duration S]
+//                        [--horizons 8,16,32] [--horizon-duration S] [--trace FILE]
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
@@ -46,7 +51,7 @@ double Percentile(std::vector<double> v, double q) {
   std::fprintf(stderr,
                "usage: %s [--json] [--seed N] [--duration S] [--velocity V] [--max-iter N] [--config FILE]\n"
                "          [--no-arm-motion] [--no-payload] [--drive ipopt|riccati] [--no-ipopt]\n"
-               "          [--horizons 8,16,32] [--horizon-duration S]\n",
+               "          [--horizons 8,16,32] [--horizon-duration S] [--trace FILE]\n",
                self);
   std::exit(2);
 }
@@ -129,7 +134,7 @@ int main(int argc, char** argv) {
   uint32_t seed = 1;
   double duration = 10.0, velocity = 0.5, horizon_duration = 3.0;
   int max_iter = -1;
-  std::string config_path = DefaultNmpcConfigPath(), drive, horizons_arg = "8,16,32";
+  std::string config_path = DefaultNmpcConfigPath(), drive, horizons_arg = "8,16,32", trace_path;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&]() -> const char* {
@@ -148,6 +153,7 @@ int main(int argc, char** argv) {
     else if (a == "--drive") drive = next();
     else if (a == "--horizons") horizons_arg = next();
     else if (a == "--horizon-duration") horizon_duration = std::atof(next());
+    else if (a == "--trace") trace_path = next();
     else Usage(argv[0]);
   }
   if (!drive.empty() && drive != "ipopt" && drive != "riccati") Usage(argv[0]);
@@ -195,7 +201,12 @@ int main(int argc, char** argv) {
   const int total = static_cast<int>(duration * 60.0 + 0.5);
   double max_tilt = 0.0, max_height_error = 0.0;
   int n = 0;
-  double factorizations = 0.0, backtracks = 0.0;
+  double factorizations = 0.0, backtracks = 0.0, householder = 0.0;
+  FILE* trace = trace_path.empty() ? nullptr : std::fopen(trace_path.c_str(), "w");
+  if (trace != nullptr) {
+    std::fprintf(trace, "solve,time_s,contact_changes,ipopt_ms,ipopt_iterations,riccati_ms,riccati_iterations,"
+                        "factorizations,backtracks,regularization,mu,status\n");
+  }
   const bool ok = loop.Run(s, [&](const ClosedLoopSample& x) {
     if (run_ipopt) {
       const SolveInfo& a = ipopt.Solve(have_i ? &iw : nullptr, ic);
@@ -209,6 +220,18 @@ int main(int argc, char** argv) {
     sr.Add(b);
     factorizations += riccati.last_stats().riccati_factorizations;
     backtracks += riccati.last_stats().line_search_backtracks;
+    householder += riccati.last_stats().householder_stages;
+    if (trace != nullptr) {
+      // Contact switches inside the horizon (k → k + 1) and against the previous cycle's shifted schedule.
+      int changes = 0;
+      for (int k = 0; k + 1 < d.N; ++k)
+        for (int l = 0; l < kNumFeet; ++l) changes += problem.stage(k).contact[l] != problem.stage(k + 1).contact[l];
+      const RiccatiNmpcSolver::Stats& st = riccati.last_stats();
+      std::fprintf(trace, "%d,%.4f,%d,%.4f,%d,%.4f,%d,%d,%d,%.3e,%.3e,%s\n", n, x.time, changes,
+                   run_ipopt ? si.ms.back() : 0.0, run_ipopt ? static_cast<int>(si.iters.back()) : 0, b.solve_ms,
+                   b.iterations, st.riccati_factorizations, st.line_search_backtracks, st.regularization, st.mu,
+                   ToString(b.status));
+    }
     if (b.valid) {
       ShiftSolution(rc, rw);
       have_r = true;
@@ -223,6 +246,7 @@ int main(int argc, char** argv) {
     }
   });
   std::fprintf(stderr, "\n");
+  if (trace != nullptr) std::fclose(trace);
   factorizations /= std::max(1, n);
   backtracks /= std::max(1, n);
   const double ratio = run_ipopt && sr.p(0.5) > 0 ? si.p(0.5) / sr.p(0.5) : 0.0;
@@ -261,9 +285,9 @@ int main(int argc, char** argv) {
     PrintJsonSeries(sr, dv, nc, cfg.riccati.max_iterations);
     std::printf("], \"ratio_p50\": %.2f, \"closed_loop_ok\": %s, \"drive\": \"%s\", \"max_tilt_rad\": %.4f, "
                 "\"max_height_error_m\": %.4f, \"seed\": %u, \"riccati_factorizations_mean\": %.2f, "
-                "\"riccati_backtracks_mean\": %.2f, \"horizons\": [",
+                "\"riccati_backtracks_mean\": %.2f, \"riccati_householder_stages\": %.0f, \"horizons\": [",
                 ratio, ok ? "true" : "false", ToString(cfg.solver), max_tilt, max_height_error, seed,
-                factorizations, backtracks);
+                factorizations, backtracks, householder);
     for (std::size_t i = 0; i < hr.size(); ++i) {
       const HorizonResult& r = hr[i];
       std::printf("%s{\"N\": %d, \"decision_variables\": %d, \"solves\": %d, \"p50_ms\": %.4f, \"p99_ms\": %.4f, "
@@ -283,7 +307,8 @@ int main(int argc, char** argv) {
   if (run_ipopt) PrintTextSeries(si);
   PrintTextSeries(sr);
   std::printf("    Riccati factorisations per solve %.2f (more than iterations: inertia corrections), line-search "
-              "backtracks per solve %.2f\n", factorizations, backtracks);
+              "backtracks per solve %.2f, stages on the Householder basis (D_λ ill conditioned) %.0f in total\n",
+              factorizations, backtracks, householder);
   if (run_ipopt) std::printf("\n  ratio of medians ipopt / riccati: %.1f\n", ratio);
   std::printf("  closed loop: %s, max |roll|,|pitch| %.4f rad, max |height error| %.4f m\n", ok ? "ok" : "FAILED",
               max_tilt, max_height_error);

@@ -101,12 +101,7 @@ NmpcConfig Read(const ConfigNode& root) {
   NmpcConfig c;
   c.horizon = static_cast<int>(root.GetInt("horizon", c.horizon, 1, 100));
   c.sampling_time = root.GetDouble("sampling_time", c.sampling_time, 1e-4, 1.0);
-  if (auto g = root.Optional("gait")) {
-    if (auto t = g->Optional("type")) c.gait.type = t->AsEnum({"trot", "stand"}) == "trot" ? GaitType::kTrot : GaitType::kStand;
-    c.gait.step_time = g->GetDouble("step_time", c.gait.step_time, 0.02, 5.0);
-    c.gait.start_time = g->GetDouble("start_time", c.gait.start_time);
-    g->CheckNoUnknownKeys();
-  }
+  if (auto g = root.Optional("gait")) ReadGaitSection(*g, c.gait);
   c.friction_coefficient = root.GetDouble("friction_coefficient", c.friction_coefficient, 0.05, 2.0);
   if (auto f = root.Optional("normal_force")) {
     c.min_normal_force = f->GetDouble("min", c.min_normal_force, 0.0, 1e4);
@@ -120,13 +115,8 @@ NmpcConfig Read(const ConfigNode& root) {
     b->CheckNoUnknownKeys();
   }
   if (auto w = root.Optional("weights")) ReadWeights(*w, c.weights);
-  if (auto f = root.Optional("foothold")) {
-    c.foothold.feedback_gain = f->GetDouble("feedback_gain", c.foothold.feedback_gain, 0.0, 10.0);
-    c.foothold.max_offset = f->GetDouble("max_offset", c.foothold.max_offset, 0.0, 2.0);
-    c.foothold.ground_height = f->GetDouble("ground_height", c.foothold.ground_height, -10.0, 10.0);
-    f->CheckNoUnknownKeys();
-  }
-  if (auto s = root.Optional("ipopt")) ReadIpopt(*s, c.ipopt);
+  if (auto f = root.Optional("foothold")) ReadFootholdSection(*f, c.foothold);
+  if (auto s = root.Optional("ipopt")) ReadIpoptSection(*s, c.ipopt);
   if (auto s = root.Optional("solver")) {
     c.solver = s->AsEnum({"ipopt", "riccati"}) == "riccati" ? NmpcSolverType::kRiccati : NmpcSolverType::kIpopt;
   }
@@ -136,6 +126,24 @@ NmpcConfig Read(const ConfigNode& root) {
 }
 
 }  // namespace
+
+void ReadGaitSection(const ConfigNode& g, GaitParameters& out) {
+  if (auto t = g.Optional("type")) {
+    out.type = t->AsEnum({"trot", "stand"}) == "trot" ? GaitType::kTrot : GaitType::kStand;
+  }
+  out.step_time = g.GetDouble("step_time", out.step_time, 0.02, 5.0);
+  out.start_time = g.GetDouble("start_time", out.start_time);
+  g.CheckNoUnknownKeys();
+}
+
+void ReadFootholdSection(const ConfigNode& f, FootholdParameters& out) {
+  out.feedback_gain = f.GetDouble("feedback_gain", out.feedback_gain, 0.0, 10.0);
+  out.max_offset = f.GetDouble("max_offset", out.max_offset, 0.0, 2.0);
+  out.ground_height = f.GetDouble("ground_height", out.ground_height, -10.0, 10.0);
+  f.CheckNoUnknownKeys();
+}
+
+void ReadIpoptSection(const ConfigNode& s, IpoptSettings& out) { ReadIpopt(s, out); }
 
 const char* ToString(NmpcSolverType s) noexcept { return s == NmpcSolverType::kRiccati ? "riccati" : "ipopt"; }
 

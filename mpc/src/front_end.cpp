@@ -18,11 +18,45 @@ NmpcFrontEnd::NmpcFrontEnd(const NmpcRobot& robot, const NmpcConfig& config)
       gait_(config.gait),
       planner_(NeutralFeet(robot), config.foothold),
       constants_(MakeSrbConstants(robot, config.sampling_time, config.baumgarte_alpha, config.baumgarte_beta)),
-      Ts_(config.sampling_time) {}
+      Ts_(config.sampling_time),
+      stages_(static_cast<std::size_t>(config.horizon)) {}
 
 Vec3 NmpcFrontEnd::WorldVelocity(const NmpcReference& ref, double yaw) noexcept {
   const double c = std::cos(yaw), s = std::sin(yaw);
   return Vec3(c * ref.velocity.x() - s * ref.velocity.y(), s * ref.velocity.x() + c * ref.velocity.y(), 0.0);
+}
+
+void PlanContacts(const GaitSchedule& gait, const FootholdPlanner& planner, double time, const FootPositions& feet_now,
+                  const Vec3& p, const Vec3& v, double yaw, const NmpcReference& ref, double Ts, int N,
+                  StageParameters* stages, FootPositions& footholds,
+                  std::array<double, kNumFeet>& touchdown) noexcept {
+  const Vec3 v_ref0 = NmpcFrontEnd::WorldVelocity(ref, yaw);
+  const ContactMask now = gait.ContactAt(time);
+  // Next touchdown of every foot (for the plan and the swing trajectories of the WBC).
+  for (int l = 0; l < kNumFeet; ++l) {
+    const double t_switch = gait.NextSwitch(l, time);
+    const double t_td = now[l] ? gait.NextSwitch(l, t_switch + 1e-6) : t_switch;
+    touchdown[l] = t_td;
+    footholds[l] = std::isfinite(t_td)
+                       ? planner.Foothold(l, p, v, yaw, v_ref0, ref.yaw_rate, t_td - time, gait.stance_duration())
+                       : feet_now[l];
+  }
+  for (int k = 0; k < N; ++k) {
+    const double tk = time + k * Ts;
+    StageParameters& sp = stages[k];
+    sp.contact = gait.ContactAt(tk);
+    for (int l = 0; l < kNumFeet; ++l) {
+      sp.feet[l] = feet_now[l];
+      if (!sp.contact[l]) continue;
+      // Same stance as now → the measured foot; a stance that starts later → its Raibert foothold.
+      const double s_now = gait.StanceStart(l, time), s_k = gait.StanceStart(l, tk);
+      const bool same_stance = now[l] && (s_now == s_k || std::abs(s_k - s_now) < 1e-6);  // (−∞ == −∞: stand)
+      if (!same_stance) {
+        const double t_td = gait.StanceStart(l, tk);
+        sp.feet[l] = planner.Foothold(l, p, v, yaw, v_ref0, ref.yaw_rate, t_td - time, gait.stance_duration());
+      }
+    }
+  }
 }
 
 bool NmpcFrontEnd::Prepare(const NmpcMeasurement& m, const NmpcReference& ref, NmpcProblem& problem) noexcept {
@@ -35,34 +69,8 @@ bool NmpcFrontEnd::Prepare(const NmpcMeasurement& m, const NmpcReference& ref, N
   const int N = problem.dims().N;
   const Vec3 p = m.x.segment<3>(xi::kP), v = m.x.segment<3>(xi::kV);
   const double yaw0 = m.x(xi::kTheta + 2);
-  const Vec3 v_ref0 = WorldVelocity(ref, yaw0);
-  const ContactMask now = gait_.ContactAt(m.time);
-  // Next touchdown of every foot (for the plan and the swing trajectories of the WBC).
-  for (int l = 0; l < kNumFeet; ++l) {
-    const double t_switch = gait_.NextSwitch(l, m.time);
-    const double t_td = now[l] ? gait_.NextSwitch(l, t_switch + 1e-6) : t_switch;
-    touchdown_[l] = t_td;
-    planned_[l] = std::isfinite(t_td) ? planner_.Foothold(l, p, v, yaw0, v_ref0, ref.yaw_rate, t_td - m.time,
-                                                          gait_.stance_duration())
-                                      : m.feet[l];
-  }
-  for (int k = 0; k < N; ++k) {
-    const double tk = m.time + k * Ts_;
-    StageParameters sp;
-    sp.contact = gait_.ContactAt(tk);
-    for (int l = 0; l < kNumFeet; ++l) {
-      sp.feet[l] = m.feet[l];
-      if (!sp.contact[l]) continue;
-      // Same stance as now → the measured foot; a stance that starts later → its Raibert foothold.
-      const double s_now = gait_.StanceStart(l, m.time), s_k = gait_.StanceStart(l, tk);
-      const bool same_stance = now[l] && (s_now == s_k || std::abs(s_k - s_now) < 1e-6);  // (−∞ == −∞: stand)
-      if (!same_stance) {
-        const double t_td = gait_.StanceStart(l, tk);
-        sp.feet[l] = planner_.Foothold(l, p, v, yaw0, v_ref0, ref.yaw_rate, t_td - m.time, gait_.stance_duration());
-      }
-    }
-    problem.SetStage(k, sp);
-  }
+  PlanContacts(gait_, planner_, m.time, m.feet, p, v, yaw0, ref, Ts_, N, stages_.data(), planned_, touchdown_);
+  for (int k = 0; k < N; ++k) problem.SetStage(k, stages_[k]);
   // Reference: heading-frame velocity integrated from the measured position, height, roll/pitch, yaw rate; arm
   // joints. The arm-base entries follow from the constraint (their weights are 0 in the paper).
   Vec3 p_ref(p.x(), p.y(), ref.height);

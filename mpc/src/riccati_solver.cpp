@@ -39,6 +39,7 @@ struct RiccatiNmpcSolver::Impl {
   Eigen::VectorXd zL, zU, dzL, dzU, rd;
   std::vector<uint8_t> vkind;  // per variable: kFixed | kLower | kUpper
   std::vector<uint8_t> rineq;  // per row: 1 for an active inequality row (finite upper bound)
+  std::vector<uint8_t> recentre;  // per variable: warm start repaired (RepairContactSwitches), multipliers centred
   std::vector<StageJacobian> J;
   std::vector<StageHessian> W;
   StateVector W_N;
@@ -57,6 +58,7 @@ struct RiccatiNmpcSolver::Impl {
     for (Eigen::VectorXd* v : {&c, &ct, &rlo, &rup, &s, &st, &ds, &lam, &lam_plus, &dlam}) v->setZero(nc);
     vkind.assign(nv, 0);
     rineq.assign(nc, 0);
+    recentre.assign(nv, 0);
     J.resize(N);
     W.resize(N);
     for (auto& j : J) j.setZero();
@@ -90,14 +92,18 @@ struct RiccatiNmpcSolver::Impl {
     }
   }
 
-  void EvaluateAll() noexcept {
-    f = P.EvalObjective(z.data());
-    P.EvalObjectiveGradient(z.data(), grad.data());
-    for (int k = 0; k < N; ++k) {
-      P.EvalStageConstraints(k, z.data(), rows_tmp);
-      c.segment<kRowsPerStage>(d.row_offset(k)) = rows_tmp;
-      P.EvalStageJacobian(k, z.data(), J[k]);
+  // f, ∇f, c and the stage Jacobians at z. have_values: f and c are already those of z (the accepted trial point
+  // of the line search, evaluated there at the same z), only the derivatives are new.
+  void EvaluateAll(bool have_values) noexcept {
+    if (!have_values) {
+      f = P.EvalObjective(z.data());
+      for (int k = 0; k < N; ++k) {
+        P.EvalStageConstraints(k, z.data(), rows_tmp);
+        c.segment<kRowsPerStage>(d.row_offset(k)) = rows_tmp;
+      }
     }
+    P.EvalObjectiveGradient(z.data(), grad.data());
+    for (int k = 0; k < N; ++k) P.EvalStageJacobian(k, z.data(), J[k]);
   }
 
   // Primal infeasibility θ (ℓ1 and ∞) of (constraint values cc, slacks ss).
@@ -402,6 +408,8 @@ struct RiccatiNmpcSolver::Impl {
     if (!zL.allFinite()) zL.setZero();
     if (!zU.allFinite()) zU.setZero();
     z.head<kNx>() = P.initial_state();
+    std::fill(recentre.begin(), recentre.end(), uint8_t{0});
+    if (use_warm) RepairContactSwitches();
     for (int i = 0; i < nv; ++i) {
       const uint8_t k = vkind[i];
       if (k & kFixed) {
@@ -419,9 +427,10 @@ struct RiccatiNmpcSolver::Impl {
       } else if (k & kUpper) {
         z(i) = std::min(z(i), up(i) - push * std::max(1.0, std::abs(up(i))));
       }
-      if (k & kLower) zL(i) = use_warm ? std::max(zL(i), mpush) : mu0 / (z(i) - lo(i));
+      const bool centre = !use_warm || recentre[i];
+      if (k & kLower) zL(i) = centre ? mu0 / (z(i) - lo(i)) : std::max(zL(i), mpush);
       else zL(i) = 0.0;
-      if (k & kUpper) zU(i) = use_warm ? std::max(zU(i), mpush) : mu0 / (up(i) - z(i));
+      if (k & kUpper) zU(i) = centre ? mu0 / (up(i) - z(i)) : std::max(zU(i), mpush);
       else zU(i) = 0.0;
     }
     P.EvalConstraints(z.data(), c.data());
@@ -433,7 +442,41 @@ struct RiccatiNmpcSolver::Impl {
         continue;
       }
       s(i) = std::max(rup(i) - c(i), push * std::max(1.0, std::abs(rup(i))));
-      lam(i) = use_warm ? std::max(lam(i), mpush) : mu0 / s(i);
+      const int foot = (i % kRowsPerStage - kEqRows) / kNumFrictionRowsPerFoot;
+      const bool centre = !use_warm || recentre[d.u_offset(i / kRowsPerStage) + 3 * foot + 2];
+      lam(i) = centre ? mu0 / s(i) : std::max(lam(i), mpush);
+    }
+  }
+
+  // The shifted warm start repeats the last stage's input, and every stage inherits the contact forces of the stage
+  // after it: when the contact set of a stage differs from the one its warm-start forces were computed for (a foot
+  // with force that is now in swing, or a stance foot without force, i.e. one that was in swing), the forces are
+  // infeasible for this problem (bounds fix the first to 0 and push the second to f_min with multipliers ~0).
+  // Measured (bench --trace): such a cycle took 8–10 iterations and ~10 line-search backtracks against 3 and 0.
+  // Repair: keep the stage's total warm-start contact force (the SRB's linear momentum plan) and share it equally
+  // among the stance feet, and start those feet's bound and friction multipliers centred (μ₀/slack) instead of at
+  // the warm value. Any stage with the same contact set as its warm start is left as it is.
+  void RepairContactSwitches() noexcept {
+    const double f_min = P.config().min_normal_force;
+    for (int k = 0; k < N; ++k) {
+      const int uo = d.u_offset(k);
+      const ContactMask& contact = P.stage(k).contact;
+      Vec3 total = Vec3::Zero();
+      bool changed = false;
+      int stance = 0;
+      for (int l = 0; l < kNumFeet; ++l) {
+        const Vec3 f = z.segment<3>(uo + 3 * l);
+        total += f;
+        stance += contact[l] ? 1 : 0;
+        changed = changed || (contact[l] ? f.z() < f_min : !f.isZero(0.0));
+      }
+      if (!changed || stance == 0) continue;
+      for (int l = 0; l < kNumFeet; ++l) {
+        const int o = uo + 3 * l;
+        if (!contact[l]) continue;  // fixed to 0 below
+        z.segment<3>(o) = total / stance;
+        for (int j = 0; j < 3; ++j) recentre[o + j] = 1;
+      }
     }
   }
 
@@ -484,9 +527,11 @@ const SolveInfo& RiccatiNmpcSolver::Solve(const Solution* warm, Solution& out) n
   int iter = 0;
   double mu = mu_cap;
   const StateVector dx0 = StateVector::Zero();
+  m.f = m.P.EvalObjective(m.z.data());  // Initialize evaluated c at the initial z
+  bool have_values = true;               // f, c of the current z are known (from Initialize or the line search)
   for (;;) {
     const auto te = Clock::now();
-    m.EvaluateAll();
+    m.EvaluateAll(have_values);
     eval_ms += Ms(Clock::now() - te);
     ++eval_calls;
     if (!Finite(m.f) || !m.grad.allFinite() || !m.c.allFinite()) {
@@ -525,7 +570,8 @@ const SolveInfo& RiccatiNmpcSolver::Solve(const Solution* warm, Solution& out) n
     for (int attempt = 0; attempt < 40; ++attempt) {
       m.BuildMatrices(delta);
       ++m.stats.riccati_factorizations;
-      const RiccatiRecursion::Result r = m.rec.Factorize();
+      const RiccatiRecursion::Result r = m.rec.Factorize(/*first_state_fixed=*/true);  // x_0 = x̂: Δx_0 = 0
+      m.stats.householder_stages += m.rec.householder_stages();
       if (r == RiccatiRecursion::Result::kOk) {
         factored = true;
         break;
@@ -597,6 +643,7 @@ const SolveInfo& RiccatiNmpcSolver::Solve(const Solution* warm, Solution& out) n
     const double Dphi = Db - m.nu * th1;
     double alpha = ap;
     bool accepted = false;
+    double f_trial = 0.0;
     for (int bt = 0; bt <= kMaxBacktracks; ++bt) {
       m.zt = m.z + alpha * m.dz;
       m.st = m.s + alpha * m.ds;
@@ -612,6 +659,7 @@ const SolveInfo& RiccatiNmpcSolver::Solve(const Solution* warm, Solution& out) n
         const double slack = 1e-12 * std::max(1.0, std::abs(phi0));  // rounding of φ near a stationary point
         if (Finite(phit) && phit <= phi0 + kArmijo * alpha * std::min(Dphi, 0.0) + slack) {
           accepted = true;
+          f_trial = ft;
           break;
         }
       }
@@ -622,9 +670,12 @@ const SolveInfo& RiccatiNmpcSolver::Solve(const Solution* warm, Solution& out) n
       status = SolveStatus::kNumericalFailure;
       break;
     }
-    // Update.
+    // Update (the trial point's f and c become the iterate's).
     m.z.swap(m.zt);
     m.s.swap(m.st);
+    m.c.swap(m.ct);
+    m.f = f_trial;
+    have_values = true;
     for (int i = 0; i < m.nc; ++i) {
       if (m.rineq[i]) {
         m.lam(i) += ad * m.dlam(i);

@@ -172,6 +172,48 @@ TEST(LockstepClock, HigherRankSeesWhatLowerRankWroteAtTheSameInstant) {
   EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "rank 1 must see rank 0's message of the instant";
 }
 
+// A participant that comes up before the master (it then creates the clock segment, zero-filled: "time 0, rank 0's
+// turn") must not run its first cycle until the master exists and advances time: otherwise a driver's cycle of
+// instant 0 ran before the stack was armed and before the simulator published the state of instant 0, and
+// whether it did depended on which process started first (found as seed-to-seed differences under load).
+TEST(LockstepClock, ParticipantStartedBeforeTheMasterWaitsForItsFirstAdvance) {
+  test::TestStack stack;
+  pid_t p = fork();
+  if (p == 0) {
+    LockstepClock clock(stack.name(), "early", 1'000'000, 0);
+    ipc::RingWriter<OrderEvent> mine(stack.name(), "early", 1024);
+    PeriodicLoop loop(clock, 1'000'000);
+    loop.Run([&](const CycleInfo& c) {
+      OrderEvent e{};
+      e.sim_time = c.now_ns;
+      e.who = MonotonicNowNs();
+      mine.Push(e, c.now_ns);
+      return c.now_ns >= 5'000'000 ? CycleAction::kStop : CycleAction::kContinue;
+    });
+    _exit(0);
+  }
+  ipc::RingReader<OrderEvent> log(stack.name(), "early", 1024, ipc::RingStartAt::kOldestRetained);
+  usleep(300'000);  // the participant has registered and reached its first WaitUntil long before the master
+  OrderEvent e;
+  EXPECT_FALSE(log.TryRead(&e)) << "a cycle ran at t = " << e.sim_time << " before any master existed";
+  int64_t master_created = 0;
+  std::vector<int64_t> times;
+  {
+    LockstepMaster master(stack.name());
+    master_created = MonotonicNowNs();
+    ASSERT_TRUE(master.WaitForParticipants(1, 5'000'000'000LL));
+    for (int64_t t = 0; t <= 5'000'000; t += 1'000'000) ASSERT_TRUE(master.AdvanceTo(t));
+  }
+  int status;
+  waitpid(p, &status, 0);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  while (log.TryRead(&e)) {
+    times.push_back(e.sim_time);
+    EXPECT_GE(e.who, master_created) << "cycle of t = " << e.sim_time << " ran before the master existed";
+  }
+  EXPECT_EQ(times, (std::vector<int64_t>{0, 1'000'000, 2'000'000, 3'000'000, 4'000'000, 5'000'000}));
+}
+
 TEST(LockstepClock, StalledParticipantIsEvictedAndTimeGoesOn) {
   test::TestStack stack;
   pid_t p = fork();

@@ -15,3 +15,17 @@ target_include_directories(mpc_nmpc_process_test PRIVATE ${PROJECT_SOURCE_DIR}/t
 # on a closed-loop sequence (same solutions and active sets; not worse at the 10-iteration cap); no allocation.
 locomanip_add_gtest(mpc_riccati_recursion_test SOURCES riccati_recursion_test.cpp LIBS locomanip_mpc)
 locomanip_add_gtest(mpc_riccati_solver_test SOURCES riccati_solver_test.cpp LIBS locomanip_mpc TIMEOUT 300)
+# The kino-centroidal baseline NMPC (mpc/kinocentroidal): model vs the full robot model and finite differences,
+# config; standing and own-model closed loop with Ipopt; the full stack with `locomanip run --controller
+# kinocentroidal`.
+locomanip_add_gtest(mpc_kinocentroidal_model_test SOURCES kinocentroidal_model_test.cpp
+                    LIBS locomanip_mpc_kinocentroidal locomanip_config)
+locomanip_add_gtest(mpc_kinocentroidal_problem_test SOURCES kinocentroidal_problem_test.cpp
+                    LIBS locomanip_mpc_kinocentroidal TIMEOUT 600)
+locomanip_add_gtest(mpc_kinocentroidal_stack_test SOURCES kinocentroidal_stack_test.cpp
+                    LIBS locomanip_tools_common locomanip_ipc LABELS integration multiprocess slow closedloop
+                    TIMEOUT 900)
+add_dependencies(mpc_kinocentroidal_stack_test locomanip locomanip-supervisor locomanip-sim locomanip-go2-driver
+                 locomanip-kinova-driver locomanip-teleop locomanip-estimator locomanip-nmpc-kinocentroidal
+                 locomanip-wbc)
+target_include_directories(mpc_kinocentroidal_stack_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/daemon)

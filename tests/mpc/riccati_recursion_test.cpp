@@ -129,6 +129,73 @@ TEST(RiccatiRecursion, StepAndMultipliersEqualADenseKktSolve) {
   }
 }
 
+// Largest deviation of the recursion's step and multipliers from the dense solve, relative to the dense solution.
+struct Deviation {
+  double step = 0.0, multipliers = 0.0;
+};
+Deviation CompareWithDense(const RiccatiRecursion& rec, const StateVector& d0) {
+  const int N = rec.horizon();
+  const Dense ref = DenseSolve(rec, d0);
+  Deviation dev;
+  for (int k = 0; k <= N; ++k)
+    dev.step = std::max(dev.step, (rec.dx(k) - ref.y.segment<kNx>(k * kNz)).cwiseAbs().maxCoeff());
+  for (int k = 0; k < N; ++k) {
+    dev.step = std::max(dev.step, (rec.du(k) - ref.y.segment<kNu>(k * kNz + kNx)).cwiseAbs().maxCoeff());
+    const int mo = kNx + k * (kNx + kNh);
+    dev.multipliers = std::max(dev.multipliers, (rec.pi(k) - ref.mult.segment<kNx>(mo)).cwiseAbs().maxCoeff());
+    dev.multipliers = std::max(dev.multipliers, (rec.eta(k) - ref.mult.segment<kNh>(mo + kNx)).cwiseAbs().maxCoeff());
+  }
+  dev.step /= ref.y.cwiseAbs().maxCoeff();
+  dev.multipliers /= ref.mult.cwiseAbs().maxCoeff();
+  return dev;
+}
+
+// The random D of Fill has an invertible last 6×6 block: every stage above took the pivot-block basis. A stage
+// whose pivot block D_λ is singular while D still has full row rank takes the Householder basis, and the step is
+// the same exact solution.
+TEST(RiccatiRecursion, SingularPivotBlockFallsBackToTheOrthogonalBasisWithTheSameStep) {
+  for (uint32_t seed : {21u, 22u, 23u}) {
+    std::mt19937 rng(seed);
+    RiccatiRecursion rec(8);
+    Fill(rec, rng);
+    ASSERT_EQ(rec.Factorize(), RiccatiRecursion::Result::kOk);
+    EXPECT_EQ(rec.householder_stages(), 0);
+    // D_λ = last 6 columns: make two of them equal (rank 5); the first 16 columns keep D at full row rank.
+    rec.stage(3).D.col(kNu - 1) = rec.stage(3).D.col(kNu - 2);
+    rec.stage(6).D.rightCols<kNh>().row(0).setZero();
+    const StateVector d0 = Random<kNx, 1>(rng, 0.1);
+    ASSERT_EQ(rec.Factorize(), RiccatiRecursion::Result::kOk) << "seed " << seed;
+    EXPECT_EQ(rec.householder_stages(), 2);
+    rec.Solve(d0);
+    const Deviation dev = CompareWithDense(rec, d0);
+    EXPECT_LE(dev.step, 1e-9) << "seed " << seed;
+    EXPECT_LE(dev.multipliers, 1e-9) << "seed " << seed;
+    for (int k = 0; k < 8; ++k) {
+      const RiccatiStage& s = rec.stage(k);
+      EXPECT_LE((s.C * rec.dx(k) + s.D * rec.du(k) + s.e).cwiseAbs().maxCoeff(), 1e-10);
+    }
+  }
+}
+
+// The solver's x_0 is fixed (Δx_0 = 0): Factorize(true) leaves out P_0, K_0 and stage 0's x-part, and the step and
+// multipliers are still the dense solution with d_0 = 0, for both bases at stage 0.
+TEST(RiccatiRecursion, FixedFirstStateGivesTheSameStepWithoutStageZerosStatePart) {
+  for (int N : {1, 3, 8}) {
+    for (bool householder_first : {false, true}) {
+      std::mt19937 rng(300 + N + (householder_first ? 50 : 0));
+      RiccatiRecursion rec(N);
+      Fill(rec, rng);
+      if (householder_first) rec.stage(0).D.col(kNu - 1).setZero();
+      ASSERT_EQ(rec.Factorize(/*first_state_fixed=*/true), RiccatiRecursion::Result::kOk);
+      EXPECT_EQ(rec.householder_stages(), householder_first ? 1 : 0);
+      rec.Solve(StateVector::Zero());
+      const Deviation dev = CompareWithDense(rec, StateVector::Zero());
+      EXPECT_LE(dev.step, 1e-9) << "N " << N;
+      EXPECT_LE(dev.multipliers, 1e-9) << "N " << N;
+    }
+  }
+}
+
 TEST(RiccatiRecursion, OneFactorisationServesSeveralRightHandSides) {
   std::mt19937 rng(7);
   RiccatiRecursion rec(8);

@@ -48,3 +48,18 @@ endif()
 configure_file(plot_terrain.py ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}/locomanip-plot-terrain @ONLY
                FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)
 install(PROGRAMS ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}/locomanip-plot-terrain DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+# locomanip-bench-robustness: the robustness suites (config/robustness/README.md), one `locomanip run` per trial;
+# pass/fail plots of the bisections from locomanip-plot-robustness (robustness_plot.py, copied like the above).
+add_library(locomanip_bench_robustness STATIC robustness_suite.cpp robustness_results.cpp)
+target_include_directories(locomanip_bench_robustness PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
+target_link_libraries(locomanip_bench_robustness PUBLIC locomanip_bench_terrain locomanip_config)
+locomanip_target_defaults(locomanip_bench_robustness)
+add_executable(locomanip-bench-robustness robustness_main.cpp)
+target_link_libraries(locomanip-bench-robustness PRIVATE locomanip_bench_robustness locomanip_tools_common
+                      locomanip_supervisor locomanip_ipc locomanip_version CLI11::CLI11)
+locomanip_target_defaults(locomanip-bench-robustness)
+install(TARGETS locomanip-bench-robustness RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+configure_file(robustness_plot.py ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}/locomanip-plot-robustness @ONLY
+               FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)
+install(PROGRAMS ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}/locomanip-plot-robustness DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -200,6 +200,7 @@ struct Job {
 
 std::vector<std::string> ControllerRunArgs(const std::string& controller) {
   if (controller == "decomposition") return {"--controller", "decomposition"};
+  if (controller == "kinocentroidal") return {"--controller", "kinocentroidal"};
   return {};
 }
 
@@ -261,7 +262,7 @@ int RunMain(int argc, char** argv) {
   double duration = 30, success_distance = 10, episode_timeout = 0;
   bool json = false, no_plot = false, dry_run = false;
   app.add_option("--seeds", seeds_text, "seeds: A:B (A <= seed < B), N, or a list A:B,C:D (default 0:200)");
-  app.add_option("--controller", controller, "decomposition | kinocentroidal | both (only decomposition exists)");
+  app.add_option("--controller", controller, "decomposition | kinocentroidal | both");
   app.add_option("--jobs,-j", jobs, "episodes in parallel (each NMPC needs about one core)")->check(CLI::Range(1, 64));
   app.add_option("--out", out_dir, "campaign folder: episodes.jsonl, summary.json, runs/, plots");
   app.add_option("--duration", duration, "simulated seconds per episode")->check(CLI::PositiveNumber);
@@ -287,20 +288,14 @@ int RunMain(int argc, char** argv) {
     return app.exit(e);
   }
 
-  if (controller == "kinocentroidal" || controller == "both") {
-    std::fprintf(stderr,
-                 "%s: --controller %s: not implemented yet: the kino-centroidal NMPC (the paper's baseline in Fig. 6) "
-                 "does not exist in this stack; only --controller decomposition can be benchmarked. No episode was "
-                 "run.\n",
-                 kProg, controller.c_str());
-    return 2;
-  }
-  if (controller != "decomposition") {
+  if (controller != "decomposition" && controller != "kinocentroidal" && controller != "both") {
     std::fprintf(stderr, "%s: --controller %s: expected decomposition, kinocentroidal or both\n", kProg,
                  controller.c_str());
     return 2;
   }
-  const std::vector<std::string> controllers{controller};
+  const std::vector<std::string> controllers =
+      controller == "both" ? std::vector<std::string>{"decomposition", "kinocentroidal"}
+                           : std::vector<std::string>{controller};
 
   std::vector<int64_t> seeds;
   Shard shard;

@@ -26,9 +26,9 @@ void Usage(FILE* out) {
                "other programs (locomanip-<name>)\n"
                "  sim, teleop, nmpc, wbc, estimator       the stack's processes (run by the supervisor)\n"
                "  record, replay, log                     MCAP recording, hardware-in-loop replay, log info/export\n"
-               "  plot DIR                                plots of a run (velocity.png, trajectory.png)\n"
+               "  plot DIR                                plots of a run (velocity.png, trajectory.png, arm_tracking.png)\n"
                "  clock, ...                              see `locomanip <name> --help`\n"
-               "  bench <ipc|sim|nmpc|wbc|qp|estimator|terrain>  benchmark programs (locomanip-bench-<name>)\n\n"
+               "  bench <ipc|sim|nmpc|wbc|qp|estimator|terrain|robustness>  benchmarks and campaigns (locomanip-bench-<name>)\n\n"
                "  --version                  print the version and git revision\n");
 }
 
@@ -51,12 +51,12 @@ int main(int argc, char** argv) {
   if (cmd == "arm" || cmd == "disarm" || cmd == "damp" || cmd == "clear") return tools::OperatorCommand(cmd, args);
   if (cmd == "run") return tools::RunCommand(args);
 
-  // `locomanip bench NAME ...` runs locomanip-bench-NAME (ipc, sim, nmpc, wbc, qp, terrain).
+  // `locomanip bench NAME ...` runs locomanip-bench-NAME (ipc, sim, nmpc, wbc, qp, terrain, robustness).
   std::string name = cmd;
   int first_arg = 2;
   if (cmd == "bench") {
     if (argc < 3) {
-      std::fprintf(stderr, "usage: locomanip bench <ipc|sim|nmpc|wbc|qp|terrain> [args]\n");
+      std::fprintf(stderr, "usage: locomanip bench <ipc|sim|nmpc|wbc|qp|terrain|robustness> [args]\n");
       return 2;
     }
     name = "bench-" + std::string(argv[2]);

@@ -156,7 +156,7 @@ std::vector<std::string> PlotRun(const std::string& out_abs) {
   const int rc = RunCaptured({program, out_abs}, &output);
   if (rc == 0) {
     std::vector<std::string> pngs;
-    for (const char* name : {"velocity.png", "trajectory.png"})
+    for (const char* name : {"velocity.png", "trajectory.png", "arm_tracking.png"})
       if (std::filesystem::exists(out_abs + "/" + name)) pngs.push_back(out_abs + "/" + name);
     return pngs;
   }
@@ -217,7 +217,8 @@ int RunCommand(std::vector<std::string> args) {
   app.add_option("--config", config_path, "deployment YAML (default: config/sim.yaml)");
   app.add_option("--scenario", scenario, "scenario YAML for the simulator (variable 'scenario')");
   app.add_option("--controller", controller,
-                 "decomposition (NMPC + WBC, default) | stand (variables 'controller', 'gait')");
+                 "decomposition (NMPC + WBC, default) | kinocentroidal (the baseline NMPC + WBC + arm PD) | stand "
+                 "(variables 'controller', 'gait', 'nmpc', 'arm_pd_config')");
   app.add_option("--clock", clock, "wall | lockstep (overrides the config)")->check(CLI::IsMember({"wall", "lockstep"}));
   app.add_option("--duration", duration, "seconds to run: simulated on the lockstep clock, wall otherwise")
       ->check(CLI::PositiveNumber);
@@ -245,6 +246,13 @@ int RunCommand(std::vector<std::string> args) {
   };
   std::vector<std::string> given = vars;
   vars.clear();
+  // --controller supplies defaults for the variables it maps to; a variable given with --var wins (e.g.
+  // `--controller decomposition --var gait=stand`: the decomposition stack standing in place).
+  auto set_default = [&](const std::string& k, const std::string& v) {
+    for (const auto& g : given)
+      if (g.compare(0, k.size() + 1, k + "=") == 0) return;
+    set_var(k, v);
+  };
   for (const auto& v : given) {
     const auto eq = v.find('=');
     if (eq == std::string::npos || eq == 0) {
@@ -254,23 +262,32 @@ int RunCommand(std::vector<std::string> args) {
     set_var(v.substr(0, eq), v.substr(eq + 1));
   }
   if (!scenario.empty()) set_var("scenario", scenario);
-  // --controller decomposition = the paper's stack (NMPC + WBC, trotting); stand = the stand controller alone.
-  // Anything else names a locomanip-<controller> program with the config's gait.
+  // --controller decomposition = the paper's stack (NMPC + WBC, trotting); kinocentroidal = the paper's baseline
+  // (Section IV-D: the kino-centroidal NMPC, the same WBC, the arm tracked by the joint PD of the config's
+  // kinocentroidal.yaml); stand = the stand controller alone. Anything else names a locomanip-<controller> program
+  // with the config's gait.
   if (controller == "decomposition") {
-    set_var("controller", "wbc");
-    set_var("gait", "trot");
+    set_default("controller", "wbc");
+    set_default("gait", "trot");
+  } else if (controller == "kinocentroidal") {
+    set_default("controller", "wbc");
+    set_default("gait", "trot");
+    set_default("nmpc", "nmpc-kinocentroidal");
+    const std::filesystem::path kino = std::filesystem::path(config_path).parent_path() / "kinocentroidal.yaml";
+    set_default("arm_pd_config", std::filesystem::absolute(kino).string());
   } else if (controller == "stand") {
-    set_var("controller", "stand");
-    set_var("gait", "stand");
+    set_default("controller", "stand");
+    set_default("gait", "stand");
   } else if (!controller.empty()) {
-    set_var("controller", controller);
+    set_default("controller", controller);
   }
   if (seed >= 0) set_var("seed", std::to_string(seed));
   if (!record_video.empty()) set_var("video", record_video);
   std::filesystem::create_directories(out_dir);
   const std::string out_abs = std::filesystem::canonical(out_dir).string();
   // Artefacts of an earlier run in the same folder must not be mistaken for this run's.
-  for (const char* stale : {"sim_summary.json", "summary.json", "series.csv", "velocity.png", "trajectory.png"})
+  for (const char* stale :
+       {"sim_summary.json", "summary.json", "series.csv", "velocity.png", "trajectory.png", "arm_tracking.png"})
     std::filesystem::remove(out_abs + "/" + stale);
 
   daemon::DeploymentConfig config;

@@ -8,7 +8,10 @@ Reads series.csv (written by locomanip-sim into its --out-dir at exit: tools/sim
 DIR (default: the CSV's folder)
   velocity.png    commanded vs achieved trunk velocity in the heading frame (vx, vy) and yaw rate over time; the
                   title names the scenario and the mean tracking error;
-  trajectory.png  the x-y path, the base height and roll/pitch over time.
+  trajectory.png  the x-y path, the base height and roll/pitch over time;
+  arm_tracking.png  (series with the arm columns) reference arm joint targets vs the simulator's arm joints, one
+                  panel per joint, with the RMS tracking error per joint (the paper's Fig. 5); the velocity plot
+                  is the paper's Fig. 4 (commanded vs achieved base velocity).
 The scenario name and the tracking errors come from sim_summary.json beside the CSV when it is there (the
 simulator's 1 kHz numbers), else from the series itself.
 
@@ -150,6 +153,44 @@ def plot_velocity(plt, s, title, path):
     plt.close(fig)
 
 
+ARM_JOINTS = 4
+
+
+def has_arm_columns(s):
+    return all(f"arm_q_ref_{j}" in s and f"arm_q_{j}" in s for j in range(ARM_JOINTS))
+
+
+def arm_rms_errors(s):
+    """Per joint: RMS of (reference - actual) over the rows with a reference target, or None (no target at all)."""
+    out = []
+    for j in range(ARM_JOINTS):
+        e = [r - a for r, a in zip(s[f"arm_q_ref_{j}"], s[f"arm_q_{j}"]) if math.isfinite(r) and math.isfinite(a)]
+        out.append(math.sqrt(sum(v * v for v in e) / len(e)) if e else None)
+    return out
+
+
+def plot_arm_tracking(plt, s, scenario, path):
+    fig, axes = plt.subplots(ARM_JOINTS, 1, sharex=True, figsize=(10, 9))
+    rms = arm_rms_errors(s)
+    for j, ax in enumerate(axes):
+        ax.plot(s["t"], [math.degrees(v) for v in s[f"arm_q_ref_{j}"]], "--", color="tab:orange", linewidth=1.8,
+                label="reference (teleop arm_q)")
+        ax.plot(s["t"], [math.degrees(v) for v in s[f"arm_q_{j}"]], "-", color="tab:blue", linewidth=1.2,
+                label="actual (simulator)")
+        err = "no reference" if rms[j] is None else f"RMS error {math.degrees(rms[j]):.2f} deg"
+        ax.set_ylabel(f"joint {j + 1} [deg]")
+        ax.set_title(f"arm joint {j + 1}: {err}", fontsize="small", loc="left")
+        ax.grid(True, alpha=0.3)
+    axes[0].legend(loc="best", fontsize="small")
+    axes[-1].set_xlabel("simulated time [s]")
+    errors = ", ".join(f"{j + 1}: " + ("none" if e is None else f"{math.degrees(e):.2f}") for j, e in enumerate(rms))
+    title = f"{scenario}: arm joint tracking (Fig. 5 style)\nRMS error per joint [deg] {errors}"
+    fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=100, metadata={"Title": title.replace("\n", ": ")})
+    plt.close(fig)
+
+
 def plot_trajectory(plt, s, scenario, path):
     fig = plt.figure(figsize=(12, 6))
     grid = fig.add_gridspec(2, 2)
@@ -220,7 +261,7 @@ def main(argv):
         error_text = "no velocity command (mean tracking error undefined)"
     else:
         error_text = f"mean tracking error |v| {v_err:.3f} m/s, yaw rate {w_err:.3f} rad/s"
-    title = f"{scenario}: commanded vs achieved base velocity\n{error_text}"
+    title = f"{scenario}: commanded vs achieved base velocity (Fig. 4 style)\n{error_text}"
 
     try:
         os.makedirs(out_dir, exist_ok=True)
@@ -228,11 +269,19 @@ def main(argv):
         trajectory_png = os.path.join(out_dir, "trajectory.png")
         plot_velocity(plt, series, title, velocity_png)
         plot_trajectory(plt, series, scenario, trajectory_png)
+        arm_png = None
+        if has_arm_columns(series):
+            arm_png = os.path.join(out_dir, "arm_tracking.png")
+            plot_arm_tracking(plt, series, scenario, arm_png)
     except OSError as e:
         print(f"{PROG}: error: cannot write the plots: {e}", file=sys.stderr)
         return 2
     print(f"velocity plot: {velocity_png}")
     print(f"trajectory plot: {trajectory_png}")
+    if arm_png:
+        print(f"arm tracking plot: {arm_png}")
+    else:
+        print(f"{PROG}: no arm tracking plot: the series has no arm_q_ref_*/arm_q_* columns (an older simulator)")
     return 0
 
 

@@ -43,11 +43,25 @@ std::unique_ptr<ChannelTap> ChannelTap::Open(const std::string& stack, const std
   }
   struct stat st {};
   ipc::SegmentHeader h{};
-  const bool got = ::fstat(fd, &st) == 0 && static_cast<std::size_t>(st.st_size) >= sizeof(h) &&
+  // A creator goes shm_open → ftruncate (zero-filled) → header fields → `initialised` (ipc/src/segment.cpp):
+  // a file still empty, or with a blank or our magic but no `initialised` yet, is one being created and
+  // reported as not initialised yet (the recorder tries again at its next scan), not as foreign — the
+  // recorder scans at every poll while a stack starts, and caught creators in the middle.
+  if (::fstat(fd, &st) == 0 && st.st_size == 0) {
+    ::close(fd);
+    *why = path + ": not initialised yet (being created)";
+    return nullptr;
+  }
+  const bool got = static_cast<std::size_t>(st.st_size) >= sizeof(h) &&
                    ::pread(fd, &h, sizeof(h), 0) == static_cast<ssize_t>(sizeof(h));
   if (!got) {
     ::close(fd);
     *why = path + ": too small or unreadable";
+    return nullptr;
+  }
+  if ((h.magic == 0 || h.magic == ipc::kSegmentMagic) && h.initialised.load(std::memory_order_acquire) != 1) {
+    ::close(fd);
+    *why = path + ": not initialised yet (being created)";
     return nullptr;
   }
   if (h.magic != ipc::kSegmentMagic || h.abi_version != ipc::kIpcAbiVersion) {

@@ -1,11 +1,12 @@
 // locomanip-log (`locomanip log`): inspects MCAP recordings.
-//   info FILE [--json]                      channels, counts, rates, time span, sequence gaps, CRC
-//   errors/damage export FILE --channel NAME --csv OUT    one channel's messages as CSV (one column per leaf
-//   field)
+//   info FILE [--json]                    channels, counts, rates, span per clock, gaps, CRC errors, damage
+//   export FILE --channel NAME --csv OUT  one channel's messages as CSV (one column per leaf field)
 // Exit status: 0 file intact, 1 file damaged (everything readable was still reported/exported), 2 usage error
 // or not an MCAP file.
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
+#include <cstdint>
 #include <cstdio>
 #include <fstream>
 #include <map>
@@ -32,7 +33,26 @@ struct ChannelStats {
   uint64_t gaps = 0;       // sequence jumps (seq > previous + 1)
   uint64_t missing = 0;    // sequence numbers jumped over
   uint64_t reordered = 0;  // seq <= previous
+  // The smallest |publish_time - log_time| of its messages: ~0 for a channel stamped on CLOCK_MONOTONIC (the
+  // recorder reads each message within a poll of its publication), the machine's uptime at the start of the
+  // run for one stamped in simulated time (lockstep runs; sim.truth even on the wall clock).
+  uint64_t min_read_offset = UINT64_MAX;
+  uint64_t first_stamped = UINT64_MAX;  // the earliest log_time > 0 (0: a message its writer never stamped)
 };
+
+// Channels stamped on one clock, and the span of their log times.
+struct TimeBase {
+  bool monotonic = false;
+  uint64_t start = 0, end = 0, messages = 0;
+  std::vector<std::string> channels;
+};
+
+// A recording mixes time bases: on the lockstep clock the stack's channels are stamped in simulated time but
+// the supervisor (always on the wall clock) stamps its own on CLOCK_MONOTONIC, so one span over every
+// log_time means nothing. A channel is on CLOCK_MONOTONIC when some message was read within this long of its
+// stamp; a simulated stamp is off by the machine's uptime at the start of the run (only a run started within
+// a second of boot could be taken for monotonic).
+constexpr uint64_t kMonotonicReadOffsetNs = 1'000'000'000;
 
 std::string Get(const record::StringMap& m, const std::string& k) {
   auto it = m.find(k);
@@ -58,7 +78,7 @@ int Info(const std::string& file, bool json) {
   }
   McapReader& r = *reader;
   std::map<uint16_t, ChannelStats> stats;
-  uint64_t t0 = 0, t1 = 0, total = 0;
+  uint64_t total = 0;
   r.ReadAll([&](const record::MessageView& m) {
     ChannelStats& s = stats[m.channel_id];
     if (s.messages == 0) {
@@ -75,13 +95,33 @@ int Info(const std::string& file, bool json) {
       }
     }
     s.last_seq = m.sequence;
+    s.min_read_offset =
+        std::min(s.min_read_offset,
+                 m.publish_time > m.log_time ? m.publish_time - m.log_time : m.log_time - m.publish_time);
+    if (m.log_time > 0) s.first_stamped = std::min(s.first_stamped, m.log_time);
     ++s.messages;
     s.bytes += m.data.size();
-    if (total == 0) t0 = t1 = m.log_time;
-    t0 = std::min(t0, m.log_time);
-    t1 = std::max(t1, m.log_time);
     ++total;
   });
+  // Time bases, the one with the most messages (the stack's clock) first.
+  std::vector<TimeBase> bases(2);
+  bases[1].monotonic = true;
+  for (const auto& [id, s] : stats) {
+    if (s.messages == 0) continue;
+    const bool monotonic = s.min_read_offset <= kMonotonicReadOffsetNs;
+    TimeBase& b = bases[monotonic ? 1 : 0];
+    // Simulated time starts at 0; on CLOCK_MONOTONIC a 0 is a message its writer never stamped.
+    const uint64_t first = monotonic && s.first_stamped != UINT64_MAX ? s.first_stamped : s.first_time;
+    b.start = b.messages == 0 ? first : std::min(b.start, first);
+    b.end = b.messages == 0 ? s.last_time : std::max(b.end, s.last_time);
+    b.messages += s.messages;
+    auto ch = r.channels().find(id);
+    b.channels.push_back(ch == r.channels().end() ? std::to_string(id) : ch->second.topic);
+  }
+  std::erase_if(bases, [](const TimeBase& b) { return b.messages == 0; });
+  std::stable_sort(bases.begin(), bases.end(),
+                   [](const TimeBase& a, const TimeBase& b) { return a.messages > b.messages; });
+  const uint64_t t0 = bases.empty() ? 0 : bases[0].start, t1 = bases.empty() ? 0 : bases[0].end;
   std::set<std::string> compressions;
   for (const auto& c : r.chunks()) compressions.insert(c.compression.empty() ? "none" : c.compression);
   const record::Metadata* summary_md = nullptr;
@@ -110,7 +150,7 @@ int Info(const std::string& file, bool json) {
     j.EndArray();
     j.Field("start_ns", t0);
     j.Field("end_ns", t1);
-    j.Field("duration_s", static_cast<double>(t1 - t0) / 1e9);
+    j.Field("duration_s", static_cast<double>(t1 - t0) / 1e9);  // of the first time base
     j.Field("crc_errors", r.crc_errors());
     j.Key("errors").BeginArray();
     for (const auto& e : r.errors()) j.Value(e);
@@ -159,6 +199,21 @@ int Info(const std::string& file, bool json) {
       j.EndObject();
     }
     j.EndArray();
+    // Last, so that the channel list comes first in the text (tools search it for a topic).
+    j.Key("time_bases").BeginArray();
+    for (const auto& b : bases) {
+      j.BeginObject();
+      j.Field("clock", std::string(b.monotonic ? "monotonic" : "simulated"));
+      j.Field("start_ns", b.start);
+      j.Field("end_ns", b.end);
+      j.Field("duration_s", static_cast<double>(b.end - b.start) / 1e9);
+      j.Field("messages", b.messages);
+      j.Key("channels").BeginArray();
+      for (const auto& c : b.channels) j.Value(c);
+      j.EndArray();
+      j.EndObject();
+    }
+    j.EndArray();
     j.EndObject();
     std::printf("%s\n", j.str().c_str());
   } else {
@@ -181,10 +236,17 @@ int Info(const std::string& file, bool json) {
     }
     std::string comp;
     for (const auto& c : compressions) comp += (comp.empty() ? "" : ", ") + c;
-    std::printf("messages  %llu in %zu chunks (%s), %.3f s from %.3f s to %.3f s\n",
-                static_cast<unsigned long long>(total), r.chunks().size(), comp.empty() ? "-" : comp.c_str(),
-                static_cast<double>(t1 - t0) / 1e9, static_cast<double>(t0) / 1e9,
-                static_cast<double>(t1) / 1e9);
+    std::printf("messages  %llu in %zu chunks (%s)\n", static_cast<unsigned long long>(total),
+                r.chunks().size(), comp.empty() ? "-" : comp.c_str());
+    for (const auto& b : bases) {
+      std::string names;
+      for (const auto& c : b.channels) names += (names.empty() ? "" : ", ") + c;
+      if (b.channels.size() > 4) names = std::to_string(b.channels.size()) + " channels";
+      std::printf("span      %.3f s of %s from %.3f s to %.3f s (%s)\n",
+                  static_cast<double>(b.end - b.start) / 1e9,
+                  b.monotonic ? "CLOCK_MONOTONIC" : "simulated time", static_cast<double>(b.start) / 1e9,
+                  static_cast<double>(b.end) / 1e9, names.c_str());
+    }
     std::printf("index     %s\n",
                 r.summary_used() ? "summary used" : ("linear scan: " + r.summary_problem()).c_str());
     std::printf("\n%-24s %-28s %-6s %10s %9s %12s %12s %6s %8s\n", "channel", "schema", "kind", "messages",

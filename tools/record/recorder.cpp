@@ -18,6 +18,7 @@
 
 #include "daemon/runtime/clock.hpp"
 #include "ipc/message.hpp"
+#include "ipc/messages/system.hpp"
 #include "ipc/segment.hpp"
 #include "tools/common/json_writer.hpp"
 #include "tools/record/channel_tap.hpp"
@@ -80,13 +81,26 @@ class Session {
   }
 
   // One poll: a scan for new channels when due, every channel read once, the open chunk written when due.
+  //
+  // While the stack's supervisor says STARTING or STANDBY the scan runs at every poll, and once more right
+  // after the poll that first sees it past them (ARMED): every process creates its channels before it
+  // declares itself ready and the supervisor arms only when all are, so every channel then is in the file
+  // from before the controllers were armed. With only the periodic rescan, a channel created just after a
+  // scan was picked up up to rescan_period_s later — on the wall clock after the arming — and a replay could
+  // not know when the controllers had been armed nor what they saw then (tools/replay/README.md, "Wall-clock
+  // recordings").
   void Step() {
     const int64_t now = runtime::MonotonicNowNs();
-    if (now >= next_scan_) {
+    const bool starting = StackStarting();
+    if (now >= next_scan_ || starting) {
       Scan();
       next_scan_ = now + static_cast<int64_t>(o_.rescan_period_s * 1e9);
     }
     PollAll();
+    if (starting && !StackStarting()) {
+      Scan();
+      PollAll();
+    }
     const auto flush_ns = static_cast<int64_t>(o_.flush_period_s * 1e9);
     if (flush_ns > 0 && now - last_flush_ >= flush_ns) {
       writer_.FlushChunk();
@@ -246,6 +260,13 @@ class Session {
     }
   }
 
+  // The supervisor's last recorded mode is STARTING or STANDBY (false without a recorded supervisor.status: a
+  // stack without a supervisor, or one not selected by --channels, is scanned only periodically).
+  bool StackStarting() const {
+    return supervisor_mode_ == static_cast<int>(ipc::SafetyMode::kStarting) ||
+           supervisor_mode_ == static_cast<int>(ipc::SafetyMode::kStandby);
+  }
+
   void PollOne(Recorded& r) {
     const uint32_t size = r.tap->info().message_size;
     buffer_.resize(size);
@@ -260,6 +281,12 @@ class Session {
       writer_.WriteMessage(r.mcap_channel, static_cast<uint32_t>(h.seq),
                            static_cast<uint64_t>(std::max<int64_t>(h.stamp_ns, 0)),
                            static_cast<uint64_t>(read_ns), json_);
+      if (r.summary.channel == "supervisor.status" && size == sizeof(ipc::SupervisorStatus) &&
+          r.summary.type_name == ipc::SupervisorStatus::kTypeName) {
+        ipc::SupervisorStatus st;
+        std::memcpy(&st, buffer_.data(), sizeof(st));
+        supervisor_mode_ = static_cast<int>(st.mode);
+      }
       if (r.summary.messages == 0) r.summary.first_seq = h.seq;
       r.summary.last_seq = h.seq;
       ++r.summary.messages;
@@ -273,6 +300,7 @@ class Session {
   const RecorderOptions o_;
   McapWriter writer_;
   int64_t start_ = 0, next_scan_ = 0, last_flush_ = 0;
+  int supervisor_mode_ = -1;  // ipc::SafetyMode of the newest supervisor.status read, -1 none yet
   std::map<std::string, Recorded> recorded_;
   std::map<std::string, std::string> rejected_;
   std::map<const MessageLayout*, uint16_t> schemas_;

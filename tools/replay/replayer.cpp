@@ -224,6 +224,31 @@ ReplayResult Replay(const ReplayOptions& o) {
       }
     }
     if (modes.empty()) res.warnings.push_back("no supervisor.status recorded: the controllers are armed throughout");
+    // An input recorded only from after the arming while earlier publications existed (its first recorded
+    // sequence number is not 1): what the controllers saw at their arming (the stand-up starts from the pose
+    // measured then) is not in the file, and the replay gives them the first recorded message instead. The
+    // recorder attaches to every channel before the arming (tools/record/recorder.cpp); this catches files
+    // recorded otherwise (a recorder started late, `--channels` without supervisor.status). An input whose
+    // first publication came after the arming (the Go2 driver waits for the robot's first state) is complete.
+    int64_t armed_at = INT64_MIN;
+    for (const auto& [stamp, m] : modes) {
+      if (m == static_cast<uint32_t>(ipc::SafetyMode::kArmed) ||
+          m == static_cast<uint32_t>(ipc::SafetyMode::kRunning)) {
+        armed_at = stamp;
+        break;
+      }
+    }
+    for (auto* c : inputs) {
+      if (armed_at != INT64_MIN && c->messages.front().stamp_ns > armed_at && c->messages.front().seq > 1) {
+        std::ostringstream w;
+        w.precision(3);
+        w << std::fixed << "the recorded " << c->name << " begins "
+          << static_cast<double>(c->messages.front().stamp_ns - armed_at) / 1e9
+          << " s after the stack was armed, at seq " << c->messages.front().seq
+          << ": what the controllers saw at their arming is not in the recording and is not reproduced";
+        res.warnings.push_back(w.str());
+      }
+    }
   }
   std::size_t mode_cursor = 0;
   std::atomic<uint32_t> mode{static_cast<uint32_t>(ipc::SafetyMode::kRunning)};

@@ -11,6 +11,7 @@ add_library(locomanip_sim STATIC
   scenario.cpp
   terrain.cpp
   scene.cpp
+  objects.cpp
   physics.cpp
   leg_motors.cpp
   dds_bridge.cpp

@@ -41,13 +41,26 @@ HeadingMotion HeadingFrameMotion(const ipc::SimTruth& t) noexcept {
 }
 
 const std::vector<std::string>& SeriesColumns() {
-  static const std::vector<std::string> columns = {
-      "t",   "cmd_vx", "cmd_vy", "cmd_yaw_rate", "cmd_fresh",  "vx",         "vy",
-      "yaw_rate", "x", "y",      "z",            "roll",       "pitch",      "yaw",
-      "nmpc_plans", "nmpc_valid_fraction",       "nmpc_solve_ms"};
+  static const std::vector<std::string> columns = [] {
+    std::vector<std::string> c = {"t",          "cmd_vx",
+                                  "cmd_vy",     "cmd_yaw_rate",
+                                  "cmd_fresh",  "vx",
+                                  "vy",         "yaw_rate",
+                                  "x",          "y",
+                                  "z",          "roll",
+                                  "pitch",      "yaw",
+                                  "nmpc_plans", "nmpc_valid_fraction",
+                                  "nmpc_solve_ms"};
+    for (int j = 0; j < ipc::kArmJoints; ++j) c.push_back("arm_q_ref_" + std::to_string(j));
+    for (int j = 0; j < ipc::kArmJoints; ++j) c.push_back("arm_q_" + std::to_string(j));
+    c.push_back("cart_x");
+    c.push_back("cart_y");
+    return c;
+  }();
   return columns;
 }
-static_assert(sizeof(SeriesRow) == 17 * sizeof(double));
+// WriteSeriesCsv walks a row as an array of doubles, in SeriesColumns() order.
+static_assert(sizeof(SeriesRow) == (17 + 2 * ipc::kArmJoints + 2) * sizeof(double));
 
 RunEvaluation::RunEvaluation(const std::string& stack, const EvaluationConfig& config) : config_(config) {
   if (!stack.empty()) {
@@ -73,6 +86,7 @@ void RunEvaluation::Step(const ipc::SimTruth& truth, int64_t clock_now_ns) noexc
       cmd.vy = ref_msg_.velocity[1];
       cmd.yaw_rate = ref_msg_.yaw_rate;
       cmd.fresh = true;
+      for (int j = 0; j < ipc::kArmJoints; ++j) cmd.arm_q[static_cast<std::size_t>(j)] = ref_msg_.arm_q[j];
     }
   }
   const ipc::NmpcPlan* plan = nullptr;
@@ -143,6 +157,20 @@ void RunEvaluation::Record(const ipc::SimTruth& truth, const Command& cmd, const
   const HeadingMotion m = HeadingFrameMotion(truth);
 
   if (cmd.fresh) fresh_s_ += dt;
+  double cart_x = kNaN, cart_y = kNaN;
+  if (cart_position_) {
+    cart_x = cart_position_[0];
+    cart_y = cart_position_[1];
+    if (!cart_seen_) {
+      cart_seen_ = true;
+      cart_x0_ = cart_x;
+      cart_y0_ = cart_y;
+    }
+    cart_x_ = cart_x;
+    cart_y_ = cart_y;
+    cart_max_fwd_ = std::max(cart_max_fwd_, cart_x - cart_x0_);
+    cart_max_back_ = std::max(cart_max_back_, cart_x0_ - cart_x);
+  }
   if (cmd.vx != 0 || cmd.vy != 0 || cmd.yaw_rate != 0) {
     active_s_ += dt;
     const double ex = cmd.vx - m.vx, ey = cmd.vy - m.vy, ew = cmd.yaw_rate - m.yaw_rate;
@@ -175,10 +203,15 @@ void RunEvaluation::Record(const ipc::SimTruth& truth, const Command& cmd, const
     while (next_sample_ns_ <= t_ns) next_sample_ns_ += config_.sample_period_ns;
     if (rows_.size() < rows_.capacity()) {
       const double* p = truth.base_position;
-      rows_.push_back(SeriesRow{t, cmd.vx, cmd.vy, cmd.yaw_rate, cmd.fresh ? 1.0 : 0.0, m.vx, m.vy, m.yaw_rate, p[0],
-                                p[1], p[2], m.roll, m.pitch, m.yaw, static_cast<double>(plans_),
-                                plans_ ? static_cast<double>(valid_) / static_cast<double>(plans_) : kNaN,
-                                plans_ ? last_solve_ms_ : kNaN});
+      SeriesRow row{t, cmd.vx, cmd.vy, cmd.yaw_rate, cmd.fresh ? 1.0 : 0.0, m.vx, m.vy, m.yaw_rate, p[0],
+                    p[1], p[2], m.roll, m.pitch, m.yaw, static_cast<double>(plans_),
+                    plans_ ? static_cast<double>(valid_) / static_cast<double>(plans_) : kNaN,
+                    plans_ ? last_solve_ms_ : kNaN, {}, {}, cart_x, cart_y};
+      for (std::size_t j = 0; j < static_cast<std::size_t>(ipc::kArmJoints); ++j) {
+        row.arm_q_ref[j] = cmd.arm_q[j];
+        row.arm_q[j] = truth.arm_q[j];
+      }
+      rows_.push_back(row);
     } else {
       ++rows_dropped_;
     }
@@ -277,6 +310,13 @@ std::vector<std::pair<std::string, std::string>> RunEvaluation::SummaryFields() 
       {"estimator_drift_per_m", path_m_ > 0.5 ? Num(std::hypot(drift_x_, drift_y_) / path_m_) : "null"},
       {"estimator_velocity_rms_mps",
        estimates_matched_ ? Num(std::sqrt(v_err_sq_sum_ / static_cast<double>(estimates_matched_))) : "null"},
+      {"cart_present", cart_seen_ ? "true" : "false"},
+      {"cart_initial_x_m", cart_seen_ ? Num(cart_x0_) : "null"},
+      {"cart_final_x_m", cart_seen_ ? Num(cart_x_) : "null"},
+      {"cart_displacement_x_m", cart_seen_ ? Num(cart_x_ - cart_x0_) : "null"},
+      {"cart_displacement_y_m", cart_seen_ ? Num(cart_y_ - cart_y0_) : "null"},
+      {"cart_max_forward_m", cart_seen_ ? Num(cart_max_fwd_) : "null"},
+      {"cart_max_backward_m", cart_seen_ ? Num(cart_max_back_) : "null"},
       {"series_rows", std::to_string(rows_.size())},
       {"series_rows_dropped", std::to_string(rows_dropped_)},
   };

@@ -7,6 +7,10 @@
 //     = the world-z component of the trunk's angular velocity;
 //   - the planner: channel "nmpc.plan" (ipc::NmpcPlan), every new header.seq → solve_ms, valid, status (a seq jump
 //     of more than one counts the plans missed between two polls);
+//   - the arm: the reference's arm joint targets (arm_q of a fresh reference) against the simulator's arm joints, in
+//     the series (the paper's Fig. 5: arm joint tracking);
+//   - an unmodelled cart, when the scene has one (WatchCart): its world position in the series and its displacement
+//     in the summary, so a pushing / pulling trial can be judged by where the cart went;
 //   - a time series at `sample_period_ns` (50 Hz) of simulated time, written to CSV at exit (SeriesColumns()).
 // Tracking error per physics step while the (fresh) command is nonzero: e = cmd − achieved per component, mean |e|
 // and RMS e for vx, vy, yaw rate, and |e| of the planar velocity vector.
@@ -19,6 +23,7 @@
 
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <string>
 #include <utility>
@@ -51,6 +56,9 @@ HeadingMotion HeadingFrameMotion(const ipc::SimTruth& truth) noexcept;
 struct Command {
   double vx = 0, vy = 0, yaw_rate = 0;
   bool fresh = false;
+  // Arm joint targets of the fresh reference; NaN without one (no target: the series shows a gap, not a guess).
+  static constexpr double kNoValue = std::numeric_limits<double>::quiet_NaN();
+  std::array<double, ipc::kArmJoints> arm_q = {kNoValue, kNoValue, kNoValue, kNoValue};
 };
 
 // One row of series.csv.
@@ -63,6 +71,10 @@ struct SeriesRow {
   double nmpc_plans;           // so far
   double nmpc_valid_fraction;  // so far (NaN before the first plan)
   double nmpc_solve_ms;        // of the latest plan (NaN before the first)
+  // Appended after the original columns (their order is kept for existing readers):
+  double arm_q_ref[ipc::kArmJoints];  // reference arm joint targets (NaN: no fresh reference)
+  double arm_q[ipc::kArmJoints];      // the simulator's arm joint positions
+  double cart_x, cart_y;              // the cart body's world position (NaN: no cart in the scene)
 };
 // Column names of series.csv, in SeriesRow order.
 const std::vector<std::string>& SeriesColumns();
@@ -88,6 +100,10 @@ class RunEvaluation {
   // last 32 truths to the estimate's sample_stamp_ns, within 1.5 ms: lockstep runs only). Drift = horizontal position error minus the
   // error at the first matched estimate (the filter's origin is arbitrary), per metre of true horizontal path.
   void RecordEstimate(const ipc::BaseEstimate& estimate) noexcept;
+
+  // Set-up: the world position of the cart body (a row of mjData::xpos, updated by every physics step before Step
+  // is called), valid for the evaluation's lifetime; nullptr (the default) = no cart. Read in Step, never written.
+  void WatchCart(const double* cart_position_world) noexcept { cart_position_ = cart_position_world; }
 
   // Exit time: writes the series (header line + rows). False with *error set if the file cannot be written.
   bool WriteSeriesCsv(const std::string& path, std::string* error) const;
@@ -119,6 +135,10 @@ class RunEvaluation {
   bool has_offset_ = false;
   double offset_x_ = 0, offset_y_ = 0, drift_x_ = 0, drift_y_ = 0, drift_max_ = 0, path_m_ = 0;
   double last_true_x_ = 0, last_true_y_ = 0, v_err_sq_sum_ = 0;
+  // Cart (WatchCart).
+  const double* cart_position_ = nullptr;
+  bool cart_seen_ = false;
+  double cart_x0_ = 0, cart_y0_ = 0, cart_x_ = 0, cart_y_ = 0, cart_max_fwd_ = 0, cart_max_back_ = 0;
   ipc::Reference ref_msg_{};
   ipc::NmpcPlan plan_msg_{};
   uint64_t last_plan_seq_ = 0;

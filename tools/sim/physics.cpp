@@ -65,6 +65,7 @@ Physics::Physics(const model::RobotDescription& description, const Scenario& sce
     finger_actuator_[f] = a;
     finger_qpos_[f] = m_->jnt_qposadr[jnt];
     finger_dof_[f] = m_->jnt_dofadr[jnt];
+    finger_max_[f] = m_->jnt_range[2 * jnt + 1];
   }
   imu_quat_adr_ = SensorAdr(m_, "imu_quat");
   imu_gyro_adr_ = SensorAdr(m_, "imu_gyro");
@@ -103,6 +104,9 @@ Physics::Physics(const model::RobotDescription& description, const Scenario& sce
     for (int i = 0; i < 3; ++i) m_->eq_data[mjNEQDATA * eq + 3 + i] = scene_.cart_handle_tip[static_cast<std::size_t>(i)];
   }
 
+  if (!scenario.objects.empty())
+    objects_ = std::make_unique<Objects>(m_, scenario.objects, trunk_body_, ee_body_, ee_site_);
+
   // Initial state: qpos0 already holds the base pose (scene.hpp) and the cart; set the joints.
   mj_resetData(m_, d_);
   const InitialState& s = scene_.initial;
@@ -115,6 +119,13 @@ Physics::Physics(const model::RobotDescription& description, const Scenario& sce
 Physics::~Physics() {
   if (d_) mj_deleteData(d_);
   if (m_) mj_deleteModel(m_);
+}
+
+double Physics::GripperFraction() const noexcept {
+  double sum = 0;
+  for (int f = 0; f < kFingerCount; ++f)
+    sum += finger_max_[f] > 0 ? d_->ctrl[finger_actuator_[f]] / finger_max_[f] : 0.0;
+  return sum / kFingerCount;
 }
 
 uint32_t Physics::FootContactBits() const noexcept {

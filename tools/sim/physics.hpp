@@ -19,10 +19,12 @@
 
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "locomanip/model/description.hpp"
 #include "locomanip/model/ordering.hpp"
+#include "tools/sim/objects.hpp"
 #include "tools/sim/scenario.hpp"
 #include "tools/sim/scene.hpp"
 
@@ -86,6 +88,15 @@ class Physics {
   // forces clear them.
   void SetPushes(const std::array<double, 3>& trunk_force, const std::array<double, 3>& ee_force) noexcept;
 
+  // Manipulation objects (objects.hpp): after Prepare, once per step — the grasp from the finger servos' targets,
+  // the door latches, the statistics. Takes effect from the next Prepare.
+  void StepObjects() noexcept {
+    if (objects_) objects_->Step(m_, d_, GripperFraction());
+  }
+  const Objects* objects() const noexcept { return objects_.get(); }  // null without objects
+  // The finger servos' mean target over their range: 0 open … 1 closed (the gripper command as the fingers get it).
+  double GripperFraction() const noexcept;
+
   int64_t steps() const noexcept { return steps_; }  // Advance() calls so far
   double dt() const noexcept { return m_->opt.timestep; }
   // FNV-1a over qpos, qvel, act and the time: equal hashes ⇔ (practically) bit-identical states.
@@ -99,11 +110,13 @@ class Physics {
   std::array<int, kLegs> leg_pos_adr_{}, leg_vel_adr_{}, leg_tau_adr_{};
   std::array<int, kArm> arm_pos_adr_{}, arm_vel_adr_{}, arm_tau_adr_{};
   std::array<int, kFingerCount> finger_actuator_{}, finger_qpos_{}, finger_dof_{};
+  std::array<double, kFingerCount> finger_max_{};  // upper end of each finger joint's range
   int imu_quat_adr_ = 0, imu_gyro_adr_ = 0, imu_acc_adr_ = 0;
   int trunk_body_ = 0, ee_site_ = 0, ee_body_ = 0;
   std::vector<uint8_t> geom_class_;
   std::vector<int8_t> geom_foot_;  // foot index for kFoot geoms
   int64_t steps_ = 0;
+  std::unique_ptr<Objects> objects_;
 };
 
 }  // namespace locomanip::sim

@@ -9,6 +9,7 @@
 
 #include "locomanip/model/mjcf.hpp"
 #include "locomanip/model/ordering.hpp"
+#include "tools/sim/objects.hpp"
 
 namespace locomanip::sim {
 namespace {
@@ -234,6 +235,12 @@ Scene BuildScene(const model::RobotDescription& description, const Scenario& sce
                         N(ee_site.pos.x()) + " " + N(ee_site.pos.y()) + " " + N(ee_site.pos.z()) +
                         "\" solref=\"0.01 1\"/>\n";
     }
+  }
+  if (!scenario.objects.empty()) {
+    const ObjectsXml objects = ObjectsMjcf(scenario.objects,
+                                           description.bodies.at(static_cast<std::size_t>(ee_body)).name, ee_site.pos);
+    world_extra += objects.worldbody;
+    equality_extra += objects.equality;
   }
   scene.xml = Document(sections, robot_body, world_extra, equality_extra, scenario.friction);
   return scene;

@@ -1,6 +1,7 @@
 // The simulator's MuJoCo document: the robot generated from the description (model/mjcf.hpp sections), plus what
 // the scenario adds — ground with the scenario friction, block terrain, a payload rigidly attached at the end
-// effector, a wheeled cart held by the gripper, a weld that fixes the base — and the initial state.
+// effector, a wheeled cart held by the gripper, manipulation objects (objects.hpp), a weld that fixes the base — and
+// the initial state.
 //
 // Scene conventions (all relied on by physics.cpp):
 //   - terrain blocks and the ground are geoms of the world body (body 0): "ground contact" means a contact with a
@@ -9,6 +10,8 @@
 //     world at qpos0 with MuJoCo's default relpose).
 //   - the payload is a child body "payload" of the end-effector site's body; the cart is body "cart" with a
 //     visual-only handle whose tip is where the end effector is at t = 0; the grip is the connect equality "grip".
+//   - manipulation objects hang off static bodies or are free bodies, never geoms of body 0 (so touching a table
+//     is not ground contact); their grips are the inactive equalities "<name>_grip" (objects.hpp).
 //
 // RT class: setup only.
 #pragma once

@@ -113,6 +113,9 @@ int RunSimulator(const SimOptions& opt) {
         duration_s > 0 ? duration_s : (lockstep ? opt.process.lockstep_stop_at_s : 0.0);
     if (eval_config.expected_duration_s > 0) eval_config.expected_duration_s += 1.0;
     RunEvaluation evaluation(ctx.stack(), eval_config);
+    // An unmodelled cart: its position goes into the evaluation (series.csv cart_x/y, summary cart_* keys).
+    if (const int cart = mj_name2id(physics.model(), mjOBJ_BODY, "cart"); cart >= 0)
+      evaluation.WatchCart(physics.data()->xpos + 3 * cart);
     std::unique_ptr<runtime::LockstepMaster> master;
     std::unique_ptr<LockstepProbe> driver;
     if (lockstep) {
@@ -229,6 +232,7 @@ int RunSimulator(const SimOptions& opt) {
       physics.SetPushes(push_trunk, push_ee);
       physics.Advance();   // x(t + dt)
       physics.Prepare();   // its kinematics, contacts and sensors
+      physics.StepObjects();  // grasp, latches (objects.hpp): from the next step
       const int64_t t1 = t + dt_ns;
       if ((k + 1) % opt.lowstate_every == 0) dds.Publish(physics, motors, t1);
       truth.Publish(physics, push_total, t1);
@@ -329,6 +333,8 @@ int RunSimulator(const SimOptions& opt) {
         {"final_state_hash", Quote(hash)},
     };
     for (auto& field : evaluation.SummaryFields()) extra.push_back(std::move(field));
+    if (physics.objects())
+      for (auto& field : physics.objects()->SummaryFields(physics.data())) extra.push_back(std::move(field));
     extra.emplace_back("series_csv", series_path.empty() ? "null" : Quote(series_path));
     const std::string json = summary.ToJson(extra);
     std::string path = opt.summary_json;

@@ -35,6 +35,7 @@ int main(int argc, char** argv) {
   app.add_option("--gait-start-s", ignored_gait_start, "ignored");
   std::string ignored_dump;
   app.add_option("--dump-inputs", ignored_dump, "ignored (locomanip-wbc's QP input recording)");
+  app.add_option("--arm-pd-config", ignored_dump, "ignored (locomanip-wbc's arm joint PD gains)");
   bool no_feedforward = false;
   app.add_flag("--no-feedforward", no_feedforward, "PD only, without the static-load torques");
   double supervisor_timeout_ms = 200;

@@ -6,7 +6,7 @@ locomanip_target_defaults(locomanip_wbc_whole_body)
 
 add_executable(locomanip-wbc wbc_main.cpp)
 target_link_libraries(locomanip-wbc PRIVATE locomanip_wbc_whole_body locomanip_wbc_stand locomanip_runtime
-                                            CLI11::CLI11)
+                                            locomanip_mpc_kinocentroidal CLI11::CLI11)
 locomanip_target_defaults(locomanip-wbc)
 install(TARGETS locomanip-wbc RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 

@@ -19,6 +19,7 @@
 #include <CLI/CLI.hpp>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -33,6 +34,7 @@
 #include "locomanip/model/description.hpp"
 #include "locomanip/model/floating_arm.hpp"
 #include "locomanip/mpc/config.hpp"
+#include "locomanip/mpc/kinocentroidal/config.hpp"
 #include "locomanip/mpc/robot.hpp"
 #include "wbc/stand/stand_controller.hpp"
 #include "wbc/whole_body/input_log.hpp"
@@ -97,6 +99,10 @@ int main(int argc, char** argv) {
   app.add_option("--joint-kd", joint_kd, "joint damping added by the driver around the QP's joint velocities");
   app.add_option("--arm-kp", arm_kp, "arm joint stiffness around the plan's arm state (0: torques only, paper)");
   app.add_option("--arm-kd", arm_kd, "arm joint damping around the plan's arm velocities");
+  std::string arm_pd_config;
+  app.add_option("--arm-pd-config", arm_pd_config,
+                 "per-joint arm PD gains from the arm_pd section of this file (config/kinocentroidal.yaml: the "
+                 "baseline's arm tracking); overrides --arm-kp/--arm-kd; \"\" = none");
   double supervisor_timeout_ms = 200;
   app.add_option("--supervisor-timeout-ms", supervisor_timeout_ms,
                  "supervisor.status older than this (wall ms): not armed, as the drivers' gate decides");
@@ -122,6 +128,15 @@ int main(int argc, char** argv) {
     config.friction = nmpc_config.friction_coefficient;
     config.fz_max = nmpc_config.max_normal_force;
     const model::Model<double, 16> robot = model::BuildRobotModel(description);
+    // Arm joint PD around the plan's arm state (the kino-centroidal baseline plans no arm torques: Section IV-D).
+    Eigen::Vector4d arm_kp_j = Eigen::Vector4d::Constant(arm_kp), arm_kd_j = Eigen::Vector4d::Constant(arm_kd);
+    if (!arm_pd_config.empty()) {
+      const mpc::kinocentroidal::ArmPdGains pd = mpc::kinocentroidal::LoadKinoConfig(arm_pd_config).arm_pd;
+      arm_kp_j = pd.kp;
+      arm_kd_j = pd.kd;
+    }
+    Eigen::Vector4d arm_effort, arm_torque = Eigen::Vector4d::Zero();
+    for (int j = 0; j < 4; ++j) arm_effort(j) = robot.effort[12 + j];
     wbc::WholeBodyController controller(robot, nmpc_robot.srb_parameters.p_TC_T, config);
     wbc::StandController stand(robot, stand_config);
     wbc::SwingPlanner swing(schedule, swing_height);
@@ -132,6 +147,7 @@ int main(int argc, char** argv) {
     ipc::LatestReader<ipc::NmpcPlan> plan_in(ctx.stack(), "nmpc.plan");
     ipc::LatestWriter<ipc::Go2Command> legs_out(ctx.stack(), "go2.command");
     ipc::LatestWriter<ipc::ArmCommand> arm_out(ctx.stack(), "arm.command");
+    ipc::LatestReader<ipc::Reference> reference_in(ctx.stack(), "reference");  // the gripper command only
     drivers::SupervisorGate armed(ctx.stack(), static_cast<int64_t>(supervisor_timeout_ms * 1e6));
 
     auto& health = ctx.health();
@@ -156,6 +172,7 @@ int main(int argc, char** argv) {
     bool have_plan = false;
     uint64_t last_plan_seq = 0;
     ipc::Go2Command cmd{};
+    ipc::Reference reference{};
     ipc::ArmCommand arm_cmd{};
     arm_cmd.source = 2;
     for (auto& f : arm_cmd.finger_target) f = std::numeric_limits<float>::quiet_NaN();
@@ -283,7 +300,15 @@ int main(int argc, char** argv) {
         in.rotation = model::RotationZYX<double>(target.theta);
         in.angular_velocity = target.omega;
         in.angular_acceleration = target.omega_dot;
-        in.arm_torque = target.tau_arm;
+        // The arm torque actually commanded (the plan's + the joint PD, within the actuator limits) is what the
+        // QP's full-order dynamics must see.
+        for (int j = 0; j < 4; ++j) {
+          const double tau = target.tau_arm(j) +
+                             arm_kp_j(j) * std::remainder(target.q_arm(j) - arm.q[j], 2.0 * M_PI) +
+                             arm_kd_j(j) * (target.qd_arm(j) - arm.dq[j]);
+          arm_torque(j) = std::clamp(tau, -arm_effort(j), arm_effort(j));
+        }
+        in.arm_torque = arm_torque;
         if (!dump_path.empty() && dump.size() < dump.capacity()) {
           dump.emplace_back();
           wbc::ToRecord(in, c.now_ns, &dump.back());
@@ -310,14 +335,16 @@ int main(int argc, char** argv) {
           cmd.tau[j] = static_cast<float>(out.torque(j));
         }
         arm_cmd.mode = ipc::ArmCommandMode::kTorque;
-        for (int j = 0; j < 4; ++j) {
-          arm_cmd.tau[j] = static_cast<float>(target.tau_arm(j) + arm_kp * (target.q_arm(j) - arm.q[j]) +
-                                              arm_kd * (target.qd_arm(j) - arm.dq[j]));
-        }
+        for (int j = 0; j < 4; ++j) arm_cmd.tau[j] = static_cast<float>(arm_torque(j));
       } else {
         stand.Step(c.now_ns, state, fa == ipc::Freshness::kFresh ? arm.q : nullptr, &cmd);
         arm_cmd.mode = ipc::ArmCommandMode::kHold;
       }
+      // The gripper: the reference's 0 (open) … 1 (closed) as the finger servos' target angle, 0 … 1.51 rad (the
+      // proximal finger range, kinova.md §1.7). Without a fresh reference the fingers keep their last target (NaN).
+      if (reference_in.Check(c.now_ns, Ns(plan_hold_ms), &reference) == ipc::Freshness::kFresh &&
+          std::isfinite(reference.gripper))
+        for (auto& f : arm_cmd.finger_target) f = static_cast<float>(std::clamp(reference.gripper, 0.0, 1.0) * 1.51);
       legs_out.Publish(cmd, c.now_ns);
       arm_out.Publish(arm_cmd, c.now_ns);
 

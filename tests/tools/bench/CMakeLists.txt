@@ -22,3 +22,18 @@ if(have_stack)
     TIMEOUT 900)
   add_dependencies(terrain_bench_smoke_test locomanip-bench-terrain ${stack})
 endif()
+
+# The robustness runner (locomanip-bench-robustness): suite loader, criteria, bisection, lines and summary in
+# robustness_unit_test; a tiny lockstep suite (one 1.5 s run and a 2-trial bisection, twice, about 30-60 s) in
+# robustness_smoke_test. DDS domains 30-39 (the runner locks each one it uses).
+if(TARGET locomanip_bench_robustness)
+  locomanip_add_gtest(robustness_unit_test SOURCES robustness_unit_test.cpp LIBS locomanip_bench_robustness locomanip_sim)
+  if(have_stack)
+    locomanip_add_gtest(robustness_smoke_test
+      SOURCES robustness_smoke_test.cpp
+      LIBS locomanip_bench_robustness
+      LABELS multiprocess
+      TIMEOUT 600)
+    add_dependencies(robustness_smoke_test locomanip-bench-robustness ${stack})
+  endif()
+endif()

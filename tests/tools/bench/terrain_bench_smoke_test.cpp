@@ -6,7 +6,7 @@
 //   - two shards (--shard 0/2, 1/2) run at the same time with the same options (the DDS domain locks keep them
 //     apart) and `merge` give the same campaign: the same seeds, the same distance_m to the last digit and the same
 //     final state hash as the single run (determinism on the lockstep clock);
-//   - --controller kinocentroidal / both refuse with "not implemented yet" and run nothing.
+//   - --controller kinocentroidal / both select the baseline's episodes (both: every seed for each controller).
 // Behaviour only, never timing.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
@@ -104,14 +104,17 @@ std::map<int64_t, Episode> BySeed(const std::string& dir) {
   return out;
 }
 
-TEST(TerrainBench, KinocentroidalIsNotImplementedYet) {
+TEST(TerrainBench, ControllerSelectionAndBadArguments) {
   TempDir dir("tbench_kc");
-  for (const char* c : {"kinocentroidal", "both"}) {
-    const auto r = Shell(Bench() + " --controller " + c + " --seeds 0:2 --out " + dir.path() + "/out");
-    EXPECT_EQ(r.exit_code, 2) << r.output;
-    EXPECT_NE(r.output.find("not implemented yet"), std::string::npos) << r.output;
-    EXPECT_FALSE(fs::exists(dir.path() + "/out/episodes.jsonl"));
-  }
+  const auto kc = Shell(Bench() + " --controller kinocentroidal --seeds 0:2 --dry-run --out " + dir.path() + "/out");
+  EXPECT_EQ(kc.exit_code, 0) << kc.output;
+  EXPECT_NE(kc.output.find("kinocentroidal 0\nkinocentroidal 1\n"), std::string::npos) << kc.output;
+  EXPECT_EQ(kc.output.find("decomposition 0"), std::string::npos) << kc.output;
+  const auto both = Shell(Bench() + " --controller both --seeds 0:2 --dry-run --out " + dir.path() + "/out");
+  EXPECT_EQ(both.exit_code, 0) << both.output;
+  for (const char* line : {"decomposition 0\n", "decomposition 1\n", "kinocentroidal 0\n", "kinocentroidal 1\n"})
+    EXPECT_NE(both.output.find(line), std::string::npos) << line << " in " << both.output;
+  EXPECT_FALSE(fs::exists(dir.path() + "/out/episodes.jsonl"));
   const auto bad = Shell(Bench() + " --controller mpc --out " + dir.path() + "/out");
   EXPECT_EQ(bad.exit_code, 2) << bad.output;
   const auto seeds = Shell(Bench() + " --seeds 5:2 --out " + dir.path() + "/out");

@@ -6,6 +6,8 @@
 //   - without matplotlib it exits 3 with a one-line message (--check too).
 #include <gtest/gtest.h>
 
+#include <cstring>
+
 #include "plot_test_support.hpp"
 
 namespace locomanip::plot {
@@ -56,6 +58,56 @@ TEST(PlotScript, WritesBothPngsWithTheScenarioAndTheMeanTrackingErrorInTheTitle)
   EXPECT_NE(velocity.find("synthetic_walk: commanded vs achieved base velocity"), std::string::npos);
   EXPECT_NE(velocity.find("mean tracking error |v| 0.123 m/s, yaw rate 0.046 rad/s"), std::string::npos);
   EXPECT_NE(ReadAll(dir.path() + "/trajectory.png").find("synthetic_walk: base trajectory"), std::string::npos);
+}
+
+// The simulator's columns since the arm tracking (Fig. 5): the original 17, arm_q_ref_0..3, arm_q_0..3, cart_x/y.
+// Joint 2 lags its reference by 0.1 rad (5.73 deg) throughout, the others track exactly; no reference for 0.5 s.
+std::string SeriesWithArm() {
+  std::string text = std::string(kHeader, std::strlen(kHeader) - 1) +
+                     ",arm_q_ref_0,arm_q_ref_1,arm_q_ref_2,arm_q_ref_3,arm_q_0,arm_q_1,arm_q_2,arm_q_3,cart_x,cart_y\n";
+  for (int i = 0; i <= 100; ++i) {
+    const double t = 0.02 * i;
+    const bool ref = t >= 0.5;
+    const double q[4] = {0.1 * t, 3.8, 5.6 - 0.2 * t, 0.0};
+    char line[512];
+    std::snprintf(line, sizeof(line), "%g,0,0,0,%d,0,0,0,0,0,0.3,0,0,0,%d,0.9,3", t, ref ? 1 : 0, i / 3);
+    text += line;
+    for (int j = 0; j < 4; ++j) {
+      std::snprintf(line, sizeof(line), ",%s", ref ? std::to_string(q[j]).c_str() : "nan");
+      text += line;
+    }
+    for (int j = 0; j < 4; ++j) {
+      std::snprintf(line, sizeof(line), ",%.9g", q[j] - (j == 1 ? 0.1 : 0.0));
+      text += line;
+    }
+    text += ",nan,nan\n";
+  }
+  return text;
+}
+
+TEST(PlotScript, ArmTrackingPlotShowsReferenceAgainstActualWithTheRmsErrorPerJoint) {
+  if (!test::MatplotlibUsable()) GTEST_SKIP() << "matplotlib not available to locomanip-plot";
+  TempDir dir("plot_arm");
+  dir.Write("series.csv", SeriesWithArm());
+  const auto r = Shell(test::Plot() + " " + dir.path() + " --scenario arm_scene");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string png = dir.path() + "/arm_tracking.png";
+  EXPECT_TRUE(IsPng(png));
+  EXPECT_NE(r.output.find(png), std::string::npos) << r.output;
+  const std::string arm = ReadAll(png);
+  EXPECT_NE(arm.find("arm_scene: arm joint tracking (Fig. 5 style)"), std::string::npos);
+  // RMS over the rows with a reference only: 0.1 rad on joint 2, 0 elsewhere.
+  EXPECT_NE(arm.find("RMS error per joint [deg] 1: 0.00, 2: 5.73, 3: 0.00, 4: 0.00"), std::string::npos);
+}
+
+TEST(PlotScript, AnOlderSeriesWithoutArmColumnsGetsNoArmPlotAndSaysSo) {
+  if (!test::MatplotlibUsable()) GTEST_SKIP() << "matplotlib not available to locomanip-plot";
+  TempDir dir("plot_noarm");
+  dir.Write("series.csv", SyntheticSeries());
+  const auto r = Shell(test::Plot() + " " + dir.path());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(dir.path() + "/arm_tracking.png"));
+  EXPECT_NE(r.output.find("no arm tracking plot"), std::string::npos) << r.output;
 }
 
 TEST(PlotScript, WithoutASummaryTheErrorComesFromTheSeriesAndOutGoesWhereAsked) {

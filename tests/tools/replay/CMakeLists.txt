@@ -19,8 +19,9 @@ target_compile_definitions(replay_process_test PRIVATE LOCOMANIP_SOURCE_DIR="${P
 # tools this test drives directly are dependencies here (so that building the test does not rebuild the stack).
 add_dependencies(replay_process_test locomanip locomanip-supervisor locomanip-record locomanip-log locomanip-replay)
 
-# A wall-clock recording (sim, drivers, stand controller; 4 s) replayed within the stated tolerance, and a gain
-# change failing it (README.md, "Wall-clock recordings"). About 15-25 s.
+# A wall-clock recording (sim, drivers, stand controller; 4 s) replayed within the stated tolerance, and three
+# controller changes (kp, stand-up time, no feed-forward) failing it (README.md, "Wall-clock recordings").
+# About 8-25 s.
 locomanip_add_gtest(replay_wall_test
   SOURCES wall_replay_test.cpp
   LIBS locomanip_replay

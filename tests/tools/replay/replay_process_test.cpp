@@ -21,6 +21,8 @@
 #include <sstream>
 #include <string>
 
+#include "tools/record/json_value.hpp"
+
 namespace locomanip::replay {
 namespace {
 
@@ -93,6 +95,41 @@ TEST(Replay, RecordReplayCompareEndToEnd) {
       EXPECT_NE(entry.find("\"messages\":1501"), std::string::npos) << entry;
       EXPECT_NE(entry.find("\"first_seq\":1,"), std::string::npos) << entry;
     }
+  }
+  {
+    SCOPED_TRACE(
+        "log info gives the span per time base: simulated time for the stack, CLOCK_MONOTONIC for the "
+        "supervisor's own channels (one span over both mixed uptime with simulated seconds)");
+    const Result r = Sh(Bin("locomanip-log") + " info " + recording("a"));
+    ASSERT_EQ(r.rc, 0) << r.out;
+    // The stack's channels: from time 0 to the end of the 3 s run (the simulator's last step may lie 1 ms
+    // beyond).
+    const auto sim = r.out.find("span      ");
+    ASSERT_NE(sim, std::string::npos) << r.out;
+    const std::string sim_line = r.out.substr(sim, r.out.find('\n', sim) - sim);
+    const double sim_span = std::strtod(sim_line.c_str() + 10, nullptr);
+    EXPECT_GE(sim_span, 3.0) << sim_line;
+    EXPECT_LE(sim_span, 3.0015) << sim_line;
+    EXPECT_NE(sim_line.find(" s of simulated time from 0.000 s to "), std::string::npos) << sim_line;
+    // The supervisor's channels, apart.
+    const auto mono = r.out.find(" of CLOCK_MONOTONIC from ");
+    ASSERT_NE(mono, std::string::npos) << r.out;
+    const std::string mono_line = r.out.substr(mono, r.out.find('\n', mono) - mono);
+    EXPECT_NE(mono_line.find("supervisor.status"), std::string::npos) << mono_line;
+    EXPECT_EQ(mono_line.find("go2.state"), std::string::npos) << mono_line;
+    // --json: the top-level span is the first time base's (the stack's simulated time).
+    const Result j = Sh(Bin("locomanip-log") + " info --json " + recording("a"));
+    record::JsonValue info;
+    std::string error;
+    ASSERT_TRUE(record::JsonValue::Parse(j.out, &info, &error)) << error << "\n" << j.out;
+    ASSERT_NE(info.Find("duration_s"), nullptr) << j.out;
+    EXPECT_NEAR(info.Find("duration_s")->number(), sim_span, 0.0005) << j.out;  // the text has 3 decimals
+    EXPECT_EQ(info.Find("start_ns")->number(), 0.0) << j.out;
+    const auto* bases = info.Find("time_bases");
+    ASSERT_NE(bases, nullptr) << j.out;
+    ASSERT_EQ(bases->array().size(), 2u) << j.out;
+    EXPECT_EQ(bases->array()[0].Find("clock")->text(), "simulated") << j.out;
+    EXPECT_EQ(bases->array()[1].Find("clock")->text(), "monotonic") << j.out;
   }
   {
     SCOPED_TRACE("two lockstep runs of the same deployment are bit-identical (the determinism premise)");

@@ -1,29 +1,38 @@
 // "A log recorded on the wall clock replays with the same inputs and gives outputs within a stated tolerance"
 // (issue 8): the simulated robot, both drivers and the stand controller run on the wall clock for 4 s while
 // `locomanip run --record` records; `locomanip replay --compare` then replays the recorded go2.state and
-// arm.state into a fresh stand controller on the lockstep grid and compares its go2.command and arm.command
-// with the recorded ones. The tolerance and why it is not zero: tools/replay/README.md, "Wall-clock
-// recordings".
+// arm.state (and the recorded supervisor mode timeline) into a fresh stand controller on the lockstep grid
+// and compares its go2.command and arm.command with the recorded ones.
 //
-// DISABLED (not passing yet, see tools/replay/README.md "Wall-clock recordings"): on an idle machine one run
-// gave q differences of 0.34 rad and tau of 4.4 N·m during the stand-up, far beyond what the arming-delay
-// model below predicts (another run, load 7: 0.024 rad, 0.23 N·m). Until that cause is found the test is not
-// run by ctest; run it with --gtest_also_run_disabled_tests.
+// The tolerance (tools/replay/README.md, "Wall-clock recordings"): what is not reproducible is the instant at
+// which the wall controller saw the arming — its first cycle after the supervisor's ARMED, late by its
+// wake-up latency on a loaded machine — while the replay arms it at the first 2 ms cycle after the recorded
+// ARMED stamp. The stand-up ramp is a function of time since arming, so a lag difference δ shifts it; the
+// tolerance is stated for δ <= 50 ms: q 0.05 rad, q̇ 0.1 rad/s, τ 0.5 N·m, kp/kd exact, and 2 % of the
+// commands beyond it (the <= 25 commands inside δ have the other mode, damping vs active). The first active
+// command came 2-34 ms after the ARMED stamp in the runs measured (printed). Three changes of the controller
+// that the tolerance must not hide fail it, each naming its field: kp 80 → 64 (20 %), the stand-up 2.0 → 2.4
+// s (20 %: q up to 0.14 rad and τ up to 1.4 N·m apart), no static-load feed-forward (τ off by up to 7.6 N·m
+// at the knees).
 //
-// What is asserted is what the wall clock guarantees, not what this machine achieved: the deployment never
-// lets the loaded machine turn a late cycle into a different discrete decision other than the one the replay
-// cannot reproduce (state timeout 1 s, supervisor rate tolerance 90 %), the tolerance covers an arming seen
-// up to 0.2 s late, and a 20 % change of the controller's stiffness (kp 80 → 64) still fails, naming
-// go2.command and kp.
+// The failure this test used to have (0.34 rad, 4.4 N·m on an idle machine) was the recording, not the
+// replay: the recorder picked up a channel created after its last scan up to 1 s later, so go2.state and
+// go2.command were sometimes recorded only from 0.5 s after the arming — the stand-up had begun before the
+// first recorded state, and the replay started it from that half-raised pose. The recorder now scans at every
+// poll until the stack is armed (tools/record/recorder.cpp), and the replay warns about a file whose inputs
+// begin after the arming with earlier publications missing; this test asserts such a start is within 50 ms.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
+#include <vector>
 
 namespace locomanip::replay {
 namespace {
@@ -50,7 +59,9 @@ std::string Bin(const std::string& name) {
   return std::string(std::getenv("LOCOMANIP_BIN_DIR")) + "/" + name;
 }
 
-// DDS domain 115: no other test uses it (parallel tests must not hear each other's simulated robot).
+// The stand controller's default stand-up (2.0 s, wbc/stand/stand_controller.hpp), so that the replay can
+// pass another --stand-up-s. DDS domain 115: no other test uses it (parallel tests must not hear each other's
+// simulated robot).
 constexpr const char* kDeployment = R"(stack: wallreplay
 mode: simulation
 clock: wall
@@ -86,16 +97,56 @@ processes:
     executable: locomanip-stand
     rate_hz: 500
     rank: 3
-    args: ["--stand-up-s", "2.0", "--supervisor-timeout-ms", "3000", "--state-timeout-ms", "1000"]
+    args: ["--supervisor-timeout-ms", "3000", "--state-timeout-ms", "1000"]
 )";
 
-// The stated tolerance (README.md): joint targets 0.15 rad, their rates 0.3 rad/s, torques 2.5 N·m, stiffness
-// and damping exact, and up to 2 % of the commands beyond it (the cycles around the arming instant).
+// The stated tolerance (README.md, derivation above): for an arming-lag difference δ <= 50 ms.
 constexpr const char* kTolerance =
-    " --tolerance 0.15 --tolerance-field go2.command:dq=0.3 --tolerance-field go2.command:tau=2.5"
+    " --tolerance 0.05 --tolerance-field go2.command:dq=0.1 --tolerance-field go2.command:tau=0.5"
     " --tolerance-field go2.command:kp=0 --tolerance-field go2.command:kd=0 --outliers 0.02";
 
-TEST(WallReplay, DISABLED_WallClockRecordingReplaysWithinTheStatedToleranceAndAGainChangeFails) {
+// Column `name` of a CSV exported by `locomanip log export ... --csv /dev/stdout`, as numbers.
+std::vector<double> Column(const std::string& csv, const std::string& name) {
+  std::istringstream lines(csv);
+  std::string line;
+  std::vector<double> out;
+  int index = -1;
+  while (std::getline(lines, line)) {
+    std::vector<std::string> cells;
+    std::istringstream cs(line);
+    for (std::string c; std::getline(cs, c, ',');) cells.push_back(c);
+    if (index < 0) {
+      for (std::size_t i = 0; i < cells.size(); ++i)
+        if (cells[i] == name) index = static_cast<int>(i);
+      if (index < 0) return out;
+      continue;
+    }
+    if (static_cast<std::size_t>(index) < cells.size())
+      out.push_back(std::strtod(cells[index].c_str(), nullptr));
+  }
+  return out;
+}
+
+// The first active go2.command after the supervisor's first ARMED (or RUNNING) status, in ms; NaN if either
+// is missing. For the failure messages: an upper bound of how late the wall controller saw the arming (it
+// also waits for the first go2.state, which the replay reproduces).
+double ArmingLagMs(const std::string& recording) {
+  auto exported = [&](const char* channel) {
+    return Sh(Bin("locomanip-log") + " export " + recording + " --channel " + channel + " --csv /dev/stdout")
+        .out;
+  };
+  const std::string status = exported("supervisor.status"), command = exported("go2.command");
+  const auto smode = Column(status, "mode"), sstamp = Column(status, "header.stamp_ns");
+  const auto cmode = Column(command, "mode"), cstamp = Column(command, "header.stamp_ns");
+  double armed = -1, active = -1;
+  for (std::size_t i = 0; i < smode.size() && i < sstamp.size() && armed < 0; ++i)
+    if (smode[i] == 2 || smode[i] == 3) armed = sstamp[i];
+  for (std::size_t i = 0; i < cmode.size() && i < cstamp.size() && active < 0; ++i)
+    if (cmode[i] == 1) active = cstamp[i];
+  return armed < 0 || active < 0 ? std::nan("") : (active - armed) / 1e6;
+}
+
+TEST(WallReplay, WallClockRecordingReplaysWithinTheStatedToleranceAndControllerChangesFail) {
   const fs::path dir = fs::temp_directory_path() / ("locomanip_wall_replay_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   std::string yaml = kDeployment;
@@ -116,22 +167,63 @@ TEST(WallReplay, DISABLED_WallClockRecordingReplaysWithinTheStatedToleranceAndAG
                                                     << info.out << "\n"
                                                     << run.out;
 
+  const double lag_ms = ArmingLagMs(recording);
+  std::printf("the wall controller's first active command came %.1f ms after the arming\n", lag_ms);
+  // Without the arming and the stand-up in the file there is nothing to compare (seen once, with two busy
+  // loops beside the other builds at load 10: the recorder's loop stalled for 3 s after 1 s of start-up).
+  ASSERT_FALSE(std::isnan(lag_ms))
+      << "the recording holds no ARMED supervisor.status or no active go2.command:\n"
+      << info.out << "\nrun:\n"
+      << run.out;
+  const std::string context =
+      "\nthe wall controller's first active command came " + std::to_string(lag_ms) +
+      " ms after the arming (the tolerance is stated for an arming-lag difference <= 50 ms)\nrun:\n" +
+      run.out;
+
   {
     SCOPED_TRACE("the same code: outputs within the stated tolerance");
     const Result r = Sh(Bin("locomanip-replay") + " " + recording + " --compare" + kTolerance + " --log " +
                         (dir / "replay.log").string());
-    EXPECT_EQ(r.rc, 0) << r.out << "\nrun:\n" << run.out;
+    // The recording holds the inputs from (about) the arming on — the cause of this test's old failures was
+    // go2.state recorded only from 0.5 s after it. The recorder attaches before the arming, but a
+    // latest-value channel's first publications can still be overwritten before a late poll reads them (seen:
+    // seq 4, 4 ms after the arming): that delays the replayed stand-up like an arming lag, so it must stay
+    // within the 50 ms the tolerance is stated for.
+    std::istringstream lines(r.out);
+    for (std::string line; std::getline(lines, line);) {
+      const auto at = line.find(" begins ");
+      if (at == std::string::npos || line.find(" s after the stack was armed") == std::string::npos) continue;
+      EXPECT_LE(std::strtod(line.c_str() + at + 8, nullptr), 0.05) << r.out << context;
+    }
+    EXPECT_EQ(r.rc, 0) << r.out << context;
     EXPECT_NE(r.out.find("MATCH: every output within the tolerance"), std::string::npos) << r.out;
     EXPECT_NE(r.out.find("of wall-clock recording"), std::string::npos) << r.out;
     EXPECT_NE(r.out.find("OK   go2.command: "), std::string::npos) << r.out;
     EXPECT_NE(r.out.find("OK   arm.command: "), std::string::npos) << r.out;
   }
-  {
-    SCOPED_TRACE("kp 80 -> 64 (20 %): the comparison fails and names go2.command kp");
+  // Each change below fails the comparison and names go2.command and the field it changes.
+  const struct {
+    const char* what;
+    const char* arg;
+    std::vector<std::string> fields;
+  } changes[] = {
+      {"kp 80 -> 64 (20 %)", "--kp=64", {"kp["}},
+      {"stand-up 2.0 -> 2.4 s (20 %): the ramp and the blend of the static load",
+       "--stand-up-s=2.4",
+       {"q[", "dq[", "tau["}},
+      {"no static-load feed-forward", "--no-feedforward", {"tau["}},
+  };
+  int n = 0;
+  for (const auto& c : changes) {
+    SCOPED_TRACE(c.what);
     const Result r = Sh(Bin("locomanip-replay") + " " + recording + " --compare" + kTolerance +
-                        " --arg controller:--kp=64 --log " + (dir / "replay_kp.log").string());
+                        " --arg controller:" + c.arg + " --log " +
+                        (dir / ("replay_change" + std::to_string(n++) + ".log")).string());
     EXPECT_EQ(r.rc, 1) << r.out;
-    EXPECT_NE(r.out.find("MISMATCH go2.command: field kp["), std::string::npos) << r.out;
+    bool named = false;
+    for (const auto& f : c.fields)
+      named |= r.out.find("MISMATCH go2.command: field " + f) != std::string::npos;
+    EXPECT_TRUE(named) << r.out;
   }
   if (!::testing::Test::HasFailure()) {
     std::error_code ec;

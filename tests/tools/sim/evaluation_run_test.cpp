@@ -76,6 +76,8 @@ TEST(SimEvaluationRun, LockstepRunRecordsCommandsPlansAndTheSeries) {
     go.velocity[0] = 0.5;
     go.velocity[1] = -0.2;
     go.yaw_rate = 0.3;
+    const double arm_target[4] = {0.1, 3.8, 5.6, -0.1};
+    for (int j = 0; j < 4; ++j) go.arm_q[j] = arm_target[j];
     const ipc::Reference zero{};
     ipc::NmpcPlan plan{};
     for (int i = 0;; ++i) {
@@ -132,7 +134,7 @@ TEST(SimEvaluationRun, LockstepRunRecordsCommandsPlansAndTheSeries) {
   const std::string csv_path = out + "/series.csv";
   EXPECT_EQ(s.at("series_csv"), csv_path);
   const Csv csv = ReadCsv(csv_path);
-  ASSERT_EQ(csv.header.size(), 17u);
+  ASSERT_EQ(csv.header.size(), 27u);  // 17 + arm_q_ref_0..3, arm_q_0..3, cart_x, cart_y
   EXPECT_EQ(csv.header.front(), "t");
   ASSERT_EQ(csv.rows.size(), 31u);
   EXPECT_EQ(Num(s, "series_rows"), 31);
@@ -148,6 +150,13 @@ TEST(SimEvaluationRun, LockstepRunRecordsCommandsPlansAndTheSeries) {
     EXPECT_NEAR(r[static_cast<std::size_t>(z)], 0.6, 0.05) << "hung at 0.6 m";
     const bool nonzero = r[static_cast<std::size_t>(cvx)] != 0 || r[static_cast<std::size_t>(cvy)] != 0 ||
                          r[static_cast<std::size_t>(cw)] != 0;
+    // Fig. 5's columns: the arm targets of the fresh reference, the simulator's arm joints; no cart here.
+    const std::size_t arm_ref1 = static_cast<std::size_t>(csv.column("arm_q_ref_1"));
+    const std::size_t arm1 = static_cast<std::size_t>(csv.column("arm_q_1"));
+    EXPECT_TRUE(std::isfinite(r[arm1])) << r[arm1];
+    EXPECT_TRUE(std::isnan(r[static_cast<std::size_t>(csv.column("cart_x"))]));
+    if (nonzero) EXPECT_EQ(r[arm_ref1], 3.8);
+    if (r[static_cast<std::size_t>(fresh)] == 0.0) EXPECT_TRUE(std::isnan(r[arm_ref1])) << "no target without a reference";
     if (nonzero) {
       EXPECT_EQ(r[static_cast<std::size_t>(fresh)], 1.0) << "a command is only taken from a fresh reference";
       EXPECT_EQ(r[static_cast<std::size_t>(cvx)], 0.5);

@@ -226,18 +226,68 @@ TEST(SimEvaluation, SeriesCsvHasTheDocumentedHeaderAndOneLinePerRow) {
   std::ifstream in(path);
   std::string line;
   ASSERT_TRUE(std::getline(in, line));
+  // The original 17 columns first, in their order; then the arm (Fig. 5) and the cart.
   EXPECT_EQ(line,
             "t,cmd_vx,cmd_vy,cmd_yaw_rate,cmd_fresh,vx,vy,yaw_rate,x,y,z,roll,pitch,yaw,nmpc_plans,"
-            "nmpc_valid_fraction,nmpc_solve_ms");
+            "nmpc_valid_fraction,nmpc_solve_ms,arm_q_ref_0,arm_q_ref_1,arm_q_ref_2,arm_q_ref_3,arm_q_0,arm_q_1,"
+            "arm_q_2,arm_q_3,cart_x,cart_y");
   std::size_t rows = 0;
   while (std::getline(in, line)) {
     ++rows;
-    EXPECT_EQ(std::count(line.begin(), line.end(), ','), 16) << line;
+    EXPECT_EQ(std::count(line.begin(), line.end(), ','), 26) << line;
   }
   EXPECT_EQ(rows, 6u);  // 0 .. 100 ms every 20 ms
   EXPECT_FALSE(e.WriteSeriesCsv("/nonexistent-dir/series.csv", &error));
   EXPECT_NE(error.find("/nonexistent-dir/series.csv"), std::string::npos);
   std::remove(path.c_str());
+}
+
+TEST(SimEvaluation, SeriesHasTheReferenceArmTargetsAgainstTheSimulatedArmJoints) {
+  RunEvaluation e("", {});
+  Command cmd;
+  cmd.fresh = true;
+  cmd.arm_q = {0.1, 3.7, 5.5, -0.2};
+  for (int k = 0; k <= 40; ++k) {
+    ipc::SimTruth truth = Truth(k * 1e-3);
+    for (int j = 0; j < ipc::kArmJoints; ++j) truth.arm_q[j] = 0.5 * j + 1e-3 * k;
+    e.Record(truth, k < 20 ? cmd : Command{}, nullptr, 0);  // from 20 ms on: no fresh reference
+  }
+  ASSERT_EQ(e.rows(), 3u);  // 0, 20, 40 ms
+  const SeriesRow& first = e.series()[0];
+  EXPECT_EQ(first.arm_q_ref[1], 3.7);
+  EXPECT_EQ(first.arm_q_ref[3], -0.2);
+  EXPECT_EQ(first.arm_q[2], 1.0);
+  const SeriesRow& later = e.series()[2];
+  EXPECT_TRUE(std::isnan(later.arm_q_ref[0])) << "no fresh reference: no target, not a stale one";
+  EXPECT_NEAR(later.arm_q[1], 0.5 + 0.040, 1e-12);
+  EXPECT_TRUE(std::isnan(later.cart_x)) << "no cart watched";
+  EXPECT_EQ(Fields(e).at("cart_present"), "false");
+  EXPECT_EQ(Fields(e).at("cart_displacement_x_m"), "null");
+}
+
+TEST(SimEvaluation, CartDisplacementIsMeasuredFromItsFirstPositionForwardAndBackward) {
+  RunEvaluation e("", {});
+  double cart[3] = {0.75, 0.1, 0.1};  // stands in for the cart's row of mjData::xpos
+  e.WatchCart(cart);
+  {
+    locomanip::test::AllocationGuard guard;
+    for (int k = 0; k <= 3000; ++k) {
+      // Forward 1.2 m over 1.5 s, then back to 0.4 m behind the start.
+      const double s = k * 1e-3;
+      cart[0] = 0.75 + (s < 1.5 ? 0.8 * s : 1.2 - 1.067 * (s - 1.5));
+      cart[1] = 0.1 + 0.01 * s;
+      e.Record(Truth(s), Command{}, nullptr, 0);
+    }
+    EXPECT_EQ(guard.allocations(), 0u);
+  }
+  const auto f = Fields(e);
+  EXPECT_EQ(f.at("cart_present"), "true");
+  EXPECT_NEAR(std::stod(f.at("cart_initial_x_m")), 0.75, 1e-9);
+  EXPECT_NEAR(std::stod(f.at("cart_max_forward_m")), 1.2, 1e-3);
+  EXPECT_NEAR(std::stod(f.at("cart_displacement_x_m")), 1.2 - 1.067 * 1.5, 1e-6);
+  EXPECT_NEAR(std::stod(f.at("cart_max_backward_m")), 1.067 * 1.5 - 1.2, 1e-6);
+  EXPECT_NEAR(std::stod(f.at("cart_displacement_y_m")), 0.03, 1e-6);
+  EXPECT_NEAR(e.series()[50].cart_x, 0.75 + 0.8, 1e-9);  // t = 1.0 s
 }
 
 }  // namespace

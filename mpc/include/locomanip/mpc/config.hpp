@@ -10,6 +10,10 @@
 #include "locomanip/mpc/gait.hpp"
 #include "locomanip/mpc/types.hpp"
 
+namespace locomanip::config {
+class ConfigNode;
+}
+
 namespace locomanip::mpc {
 
 // Diagonal quadratic weights of eq. (11): J = s · (Σ_k ‖x_k − x_k^ref‖²_Q + ‖u_k‖²_R + ‖x_N − x_N^ref‖²_P).
@@ -97,5 +101,11 @@ NmpcConfig LoadNmpcConfig(const std::string& path);
 NmpcConfig ParseNmpcConfig(const std::string& yaml_text, const std::string& source_name);
 // config/nmpc.yaml in the source tree (overridable with LOCOMANIP_NMPC_CONFIG).
 std::string DefaultNmpcConfigPath();
+
+// Readers of the sections another NMPC formulation shares with this one (mpc/kinocentroidal: config/
+// kinocentroidal.yaml): the same keys, defaults from `out`, the same validation and error messages.
+void ReadGaitSection(const config::ConfigNode& node, GaitParameters& out);
+void ReadFootholdSection(const config::ConfigNode& node, FootholdParameters& out);
+void ReadIpoptSection(const config::ConfigNode& node, IpoptSettings& out);
 
 }  // namespace locomanip::mpc

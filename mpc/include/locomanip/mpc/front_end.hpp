@@ -10,6 +10,8 @@
 #include "locomanip/mpc/gait.hpp"
 #include "locomanip/mpc/problem.hpp"
 
+#include <vector>
+
 namespace locomanip::mpc {
 
 // Commands, filled by the caller (teleop / task layer).
@@ -28,6 +30,16 @@ struct NmpcMeasurement {
   StateVector x = StateVector::Zero();  // x̂ in the NMPC's coordinates (SRB CoM, Euler angles with continuous yaw)
   FootPositions feet{};  // current contact points of the feet (world); those in stance become r_ℓ
 };
+
+// The contact plan of a horizon of N stages of Ts from `time`, shared by both NMPC formulations (this one and
+// mpc/kinocentroidal): per stage the stance mask and contact points (the measured foot `feet_now` for a stance
+// that has begun, the Raibert foothold for one that starts inside the horizon), and the next touchdown point and
+// time of every foot. p, v: SRB centre of mass and its velocity (world), yaw: trunk yaw now. RT: noexcept, no
+// allocation.
+void PlanContacts(const GaitSchedule& gait, const FootholdPlanner& planner, double time, const FootPositions& feet_now,
+                  const Vec3& p, const Vec3& v, double yaw, const NmpcReference& ref, double Ts, int N,
+                  StageParameters* stages, FootPositions& footholds,
+                  std::array<double, kNumFeet>& touchdown) noexcept;
 
 class NmpcFrontEnd {
  public:
@@ -53,6 +65,7 @@ class NmpcFrontEnd {
   double Ts_ = 1.0 / 60.0;
   FootPositions planned_{};
   std::array<double, kNumFeet> touchdown_{};
+  std::vector<StageParameters> stages_;  // horizon-sized buffer of PlanContacts
 };
 
 }  // namespace locomanip::mpc

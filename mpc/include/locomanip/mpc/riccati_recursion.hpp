@@ -1,39 +1,57 @@
-// Riccati recursion for the equality-constrained stage-wise QP that is the Newton step of the NMPC's interior-point
-// solver (riccati_solver.hpp). Rao, Wright & Rawlings (1998); HPIPM (Frison & Diehl 2020), with stage equality
-// constraints eliminated by a per-stage null-space projection.
+// Riccati recursion for the equality-constrained stage-wise QP that is the Newton step of the NMPC's
+// interior-point solver (riccati_solver.hpp). Rao, Wright & Rawlings (1998); HPIPM (Frison & Diehl 2020),
+// with stage equality constraints eliminated by a per-stage null-space projection.
 //
 // Notation (all blocks fixed-size: nx = 32, nu = 22, nh = 6 stage equality rows, nw = nu − nh = 16):
 //
-//   min  Σ_{k<N} ½ [Δx_k;Δu_k]ᵀ [Q_k S_kᵀ; S_k R_k] [Δx_k;Δu_k] + q_kᵀΔx_k + r_kᵀΔu_k  +  ½ Δx_Nᵀ Q_N Δx_N + q_Nᵀ Δx_N
-//   s.t. Δx_0 = d_0                                   (given)
-//        Δx_{k+1} = A_k Δx_k + B_k Δu_k + b_k           multiplier π_k   (row of c_k: x_{k+1} − f = 0 → λ_dyn,k = π_k)
-//        C_k Δx_k + D_k Δu_k + e_k = 0                  multiplier η_k   (λ_hol,k = η_k)
+//   min  Σ_{k<N} ½ [Δx_k;Δu_k]ᵀ [Q_k S_kᵀ; S_k R_k] [Δx_k;Δu_k] + q_kᵀΔx_k + r_kᵀΔu_k  +  ½ Δx_Nᵀ Q_N Δx_N +
+//   q_Nᵀ Δx_N s.t. Δx_0 = d_0                                   (given)
+//        Δx_{k+1} = A_k Δx_k + B_k Δu_k + b_k           multiplier π_k   (row of c_k: x_{k+1} − f = 0 →
+//        λ_dyn,k = π_k) C_k Δx_k + D_k Δu_k + e_k = 0                  multiplier η_k   (λ_hol,k = η_k)
 //
-// Lagrangian sign convention (Ipopt's): L = cost + Σ π_kᵀ(Δx_{k+1} − A_kΔx_k − B_kΔu_k − b_k) + Σ η_kᵀ(C_kΔx_k + D_kΔu_k + e_k).
+// Lagrangian sign convention (Ipopt's): L = cost + Σ π_kᵀ(Δx_{k+1} − A_kΔx_k − B_kΔu_k − b_k) + Σ
+// η_kᵀ(C_kΔx_k + D_kΔu_k + e_k).
 //
 // Backward pass, value function V_k(Δx) = ½ Δxᵀ P_k Δx + p_kᵀ Δx, P_N = Q_N, p_N = q_N; for k = N−1 … 0:
 //   Q̄xx = Q + AᵀP'A,  Q̄ux = S + BᵀP'A,  Q̄uu = R + BᵀP'B,  q̄x = q + Aᵀ(P'b + p'),  q̄u = r + Bᵀ(P'b + p')
-//   Null space of D (nh × nu, full row rank required): Dᵀ = [Y Z] [R_D; 0] (Householder QR), so D Y = R_Dᵀ, D Z = 0.
-//   Every Δu with CΔx + DΔu + e = 0 is Δu = T Δx + t + Z w,  T = −Y R_D⁻ᵀ C,  t = −Y R_D⁻ᵀ e.
-//   Reduced Hessian Ĥ = Zᵀ Q̄uu Z (nw × nw) must be positive definite (Cholesky; else the caller regularises).
-//   w = K_w Δx + k_w,  K_w = −Ĥ⁻¹ Zᵀ(Q̄ux + Q̄uu T),  k_w = −Ĥ⁻¹ Zᵀ(q̄u + Q̄uu t)
+//   Every Δu with CΔx + DΔu + e = 0 is Δu = T Δx + t + Z w (w ∈ R^nw) for a basis Z of the null space of D
+//   (nh × nu, full row rank required). Two exact choices of (T, t, Z), picked per stage:
+//   (a) pivot block (the default): D = [D_w D_λ] with D_λ the LAST nh input columns (the NMPC's λ_int: the
+//       holonomic rows are solved for the interaction wrench); when D_λ is well conditioned (LU, reciprocal
+//       condition estimate ≥ 1e-10)
+//         M = −D_λ⁻¹ D_w (nh × nw),  Z = [1; M],  T = [0; T_λ], T_λ = −D_λ⁻¹ C,  t = [0; −D_λ⁻¹ e]
+//       so the products with Z and T touch only the nh pivot rows (nw·nw·nh instead of nw·nu·nu work);
+//   (b) otherwise (D_λ singular or ill conditioned, D may still have full rank): Householder QR
+//       Dᵀ = [Y Z] [R_D; 0], D Y = R_Dᵀ, D Z = 0, T = −Y R_D⁻ᵀ C, t = −Y R_D⁻ᵀ e.
+//   Reduced Hessian Ĥ = Zᵀ Q̄uu Z (nw × nw) must be positive definite (Cholesky Ĥ = L Lᵀ; else the caller
+//   regularises).  G = Zᵀ(Q̄ux + Q̄uu T),  w = K_w Δx + k_w,  K_w = −Ĥ⁻¹ G,  k_w = −Ĥ⁻¹ Zᵀ(q̄u + Q̄uu t)
 //   Δu = K Δx + k,  K = T + Z K_w,  k = t + Z k_w
-//   P = Q̄xx + KᵀQ̄ux + Q̄uxᵀK + KᵀQ̄uuK,   p = q̄x + Q̄uxᵀk + KᵀQ̄uu k + Kᵀq̄u   (exact substitution of Δu(Δx))
+//   P = Q̄xx + TᵀQ̄ux + Q̄uxᵀT + TᵀQ̄uuT − Vᵀ V,  V = L⁻¹ G   (= Q̄xx + KᵀQ̄ux + Q̄uxᵀK + KᵀQ̄uuK, exact
+//   substitution) p = q̄x + Q̄uxᵀk + Kᵀ(Q̄uu k + q̄u)
 // Forward pass: Δx_0 = d_0, Δu_k = K_kΔx_k + k_k, Δx_{k+1} = A_kΔx_k + B_kΔu_k + b_k;
 //   π_k = −(P_{k+1}Δx_{k+1} + p_{k+1}) (stationarity in x_{k+1}),
-//   η_k = −R_D⁻¹ Yᵀ ρ_k, ρ_k = Q̄uxΔx_k + Q̄uuΔu_k + q̄u (stationarity in u_k: ρ_k + Dᵀη_k = 0; Zᵀρ_k = 0 by construction).
+//   ρ_k = Q̄uxΔx_k + Q̄uuΔu_k + q̄u, stationarity in u_k: ρ_k + Dᵀη_k = 0 (Zᵀρ_k = 0 by construction), so
+//   η_k = −D_λ⁻ᵀ ρ_λ,k (the pivot rows of ρ) in case (a), η_k = −R_D⁻¹ Yᵀ ρ_k in case (b).
 //
-// The inertia of the KKT matrix is correct (positive definite on the null space of all equality constraints) iff
-// every Ĥ_k is positive definite; Factorize reports the first stage where it is not.
+// The inertia of the KKT matrix is correct (positive definite on the null space of all equality constraints)
+// iff every Ĥ_k is positive definite; Factorize reports the first stage where it is not.
 //
-// Factorize depends only on the matrices (Q, S, R, A, B, C, D, Q_N); Solve only on the vectors (q, r, b, e, q_N, d_0),
-// so one factorisation serves several right-hand sides (the interior-point solver's predictor and corrector).
+// Factorize depends only on the matrices (Q, S, R, A, B, C, D, Q_N); Solve only on the vectors (q, r, b, e,
+// q_N, d_0), so one factorisation serves several right-hand sides (the interior-point solver's predictor and
+// corrector). Factorize(/*first_state_fixed=*/true) skips what only Δx_0 ≠ 0 needs (P_0, K_0 and stage 0's
+// Q̄xx, Q̄ux): the NMPC's x_0 is fixed, its step is Δx_0 = 0; Solve must then be called with d_0 = 0.
+//
+// Cost per stage (counted, not measured): AᵀP'A, BᵀP'A, BᵀP'B as column AXPYs over the nonzeros of A − 1 and
+// B (union over the stages; the NMPC: 119 of 1024 and 169 of 704), then the pivot-block projection: ≈ 60 k
+// multiply-adds per stage against ≈ 95 k with the Householder basis (dense 22 × 16 Z, 22 × 32 T). Measured on
+// the NMPC's data (mpc/README.md): Factorize 0.77× the time of the Householder-only recursion.
 //
 // RT class: the constructor allocates (N stages); Factorize and Solve are noexcept and allocation-free.
 #pragma once
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
+#include <Eigen/LU>
 #include <array>
 #include <cstdint>
 #include <vector>
@@ -85,36 +103,52 @@ class RiccatiRecursion {
   RiccatiTerminal& terminal() noexcept { return terminal_; }
   const RiccatiTerminal& terminal() const noexcept { return terminal_; }
 
-  // Backward matrix pass. On failure failed_stage() names the stage.
-  Result Factorize() noexcept;
+  // Backward matrix pass. On failure failed_stage() names the stage. first_state_fixed: see above.
+  Result Factorize(bool first_state_fixed = false) noexcept;
   int failed_stage() const noexcept { return failed_stage_; }
   // Backward vector pass + forward pass (after a successful Factorize).
   void Solve(const StateVector& dx0) noexcept;
 
-  const StateVector& dx(int k) const noexcept { return dx_[k]; }       // k = 0..N
-  const InputVector& du(int k) const noexcept { return du_[k]; }       // k < N
-  const StateVector& pi(int k) const noexcept { return pi_[k]; }       // k < N: dynamics multipliers
-  const EqVector& eta(int k) const noexcept { return eta_[k]; }        // k < N: stage equality multipliers
-  // Cost-to-go of the last factorisation/solve (for tests).
+  const StateVector& dx(int k) const noexcept { return dx_[k]; }  // k = 0..N
+  const InputVector& du(int k) const noexcept { return du_[k]; }  // k < N
+  const StateVector& pi(int k) const noexcept { return pi_[k]; }  // k < N: dynamics multipliers
+  const EqVector& eta(int k) const noexcept { return eta_[k]; }   // k < N: stage equality multipliers
+  // Cost-to-go of the last factorisation/solve (for tests; P(0) is not computed with first_state_fixed).
   const StateMatrix& P(int k) const noexcept { return work_[k].P; }
+  // Number of stages of the last Factorize that used the Householder basis (b) instead of the pivot block
+  // (a).
+  int householder_stages() const noexcept { return householder_stages_; }
 
  private:
+  using PivotLu = Eigen::PartialPivLU<Eigen::Matrix<double, kNh, kNh>>;
   struct Work {
-    StateMatrix P;            // P_k
-    StateVector p;            // p_k
-    InputStateMatrix Qux;     // Q̄ux
-    InputMatrix Quu;          // Q̄uu
-    InputVector qu;           // q̄u
-    InputStateMatrix K;       // K
-    InputVector k;            // k
+    StateMatrix P;         // P_k
+    StateVector p;         // p_k
+    InputStateMatrix Qux;  // Q̄ux
+    InputMatrix Quu;       // Q̄uu
+    InputVector qu;        // q̄u
+    InputStateMatrix K;    // K
+    InputVector k;         // k
+    bool pivot = true;     // case (a) of the header comment
+    // (a): LU of D_λ and M = −D_λ⁻¹ D_w.
+    PivotLu lu;
+    Eigen::Matrix<double, kNh, kNw> M;
+    // (b): Householder basis.
     Eigen::Matrix<double, kNu, kNh> Y;
     Eigen::Matrix<double, kNu, kNw> Z;
     Eigen::Matrix<double, kNh, kNh> RD;  // upper triangular R_D
-    Eigen::Matrix<double, kNw, kNu> ZtQuu;
     Eigen::LLT<Eigen::Matrix<double, kNw, kNw>> llt;
   };
+  // Nonzero lists of A − 1 and B (union over the stages) into e_*, b_*, ne_, nb_.
+  void Pattern() noexcept;
+  // Stage k's Q̄xx (unless skip_x), Q̄ux, Q̄uu from P_{k+1}, over the nonzeros of A − 1 and B.
+  void StageQuadratic(int k, bool skip_x, StateMatrix& Qxx) noexcept;
+  // Null-space basis of stage k's D: fills w.pivot and (a) w.lu, w.M or (b) w.Y, w.Z, w.RD; T into T.
+  Result Basis(int k, InputStateMatrix& T) noexcept;
   int N_;
   int failed_stage_ = -1;
+  int householder_stages_ = 0;
+  bool first_state_fixed_ = false;
   std::vector<RiccatiStage> stages_;
   RiccatiTerminal terminal_;
   std::vector<Work> work_;  // N + 1 (work_[N].P, p: terminal)
@@ -129,6 +163,7 @@ class RiccatiRecursion {
   std::array<double, kNx * kNx> e_v_{};
   std::array<uint8_t, kNx * kNu> b_i_{}, b_j_{};
   std::array<double, kNx * kNu> b_v_{};
+  int ne_ = 0, nb_ = 0;
 };
 
 }  // namespace locomanip::mpc

@@ -75,6 +75,7 @@ class RiccatiNmpcSolver {
     double regularization = 0.0;       // last δ
     int line_search_backtracks = 0;    // total over the solve
     int riccati_factorizations = 0;
+    int householder_stages = 0;        // stages (over all factorisations) whose D_λ needed the orthogonal basis
   };
   const Stats& last_stats() const noexcept;
 

@@ -1,0 +1,61 @@
+// The kino-centroidal baseline in the full stack: `locomanip run --controller kinocentroidal` (simulator,
+// drivers, scripted teleop, estimator, locomanip-nmpc-kinocentroidal, the same WBC with the arm joint PD of
+// config/kinocentroidal.yaml) on flat ground on the lockstep clock, judged by the simulator's ground truth.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <fstream>
+
+#include "stack_harness.hpp"
+
+namespace locomanip::test {
+namespace {
+
+std::string ReadAll(const std::string& path) {
+  std::ifstream in(path);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+double Number(const std::string& json, const std::string& key) {
+  const auto at = json.find("\"" + key + "\":");
+  if (at == std::string::npos) return NAN;
+  const char* p = json.c_str() + at + key.size() + 3;
+  while (*p == ' ') ++p;
+  if (std::string(p, 4) == "null") return NAN;
+  return std::strtod(p, nullptr);
+}
+bool Bool(const std::string& json, const std::string& key) {
+  const auto at = json.find("\"" + key + "\":");
+  return at != std::string::npos && json.compare(at + key.size() + 3, 4, "true") == 0;
+}
+
+TEST(KinoCentroidalStack, TrotsForwardOnFlatGroundWithoutFalling) {
+  const std::string source = std::getenv("LOCOMANIP_SOURCE_DIR");
+  const std::string stack = "kc" + std::to_string(::getpid());
+  const std::string out = "/tmp/locomanip_kinocentroidal_" + stack;
+  const int domain = 180 + static_cast<int>(::getpid() % 40);
+  // trot_forward: stand until 3 s, ramp to 0.5 m/s by 5 s, hold: 8 s command ≈ 2 m.
+  const std::string cmd = BinDir() + "/locomanip run --config " + source +
+                          "/config/sim.yaml --controller kinocentroidal" + " --stack " + stack +
+                          " --scenario " + source + "/config/scenarios/flat.yaml --var teleop=" + source +
+                          "/config/teleop/trot_forward.yaml --var dds_domain=" + std::to_string(domain) +
+                          " --duration 8 --out " + out + " --summary-json " + out + "/summary.json";
+  const CommandResult r = RunCommand(cmd);
+  const std::string json = ReadAll(out + "/summary.json");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_FALSE(Bool(json, "faulted")) << json;
+  EXPECT_FALSE(Bool(json, "fell")) << "fell at t = " << Number(json, "fall_time_s") << " s\n" << r.output;
+  EXPECT_LE(Number(json, "max_abs_roll_rad"), 0.35);
+  EXPECT_LE(Number(json, "max_abs_pitch_rad"), 0.35);
+  EXPECT_GE(Number(json, "distance_m"), 1.0) << json;
+  EXPECT_GE(Number(json, "nmpc_valid_fraction"), 0.95) << json;
+  std::printf(
+      "[ result   ] kino-centroidal, flat, 8 s: distance %.2f m, max roll %.3f pitch %.3f rad, mean |v err| "
+      "%.3f m/s, NMPC valid %.1f %%, solve p50 %.1f p99 %.1f ms\n",
+      Number(json, "distance_m"), Number(json, "max_abs_roll_rad"), Number(json, "max_abs_pitch_rad"),
+      Number(json, "track_v_err_mean_mps"), 100 * Number(json, "nmpc_valid_fraction"),
+      Number(json, "nmpc_solve_ms_p50"), Number(json, "nmpc_solve_ms_p99"));
+}
+
+}  // namespace
+}  // namespace locomanip::test

@@ -1,0 +1,645 @@
+// locomanip-bench-robustness (`locomanip bench robustness`): runs robustness suites
+// (config/robustness/*.yaml) on the whole stack, each trial one `locomanip run` on the lockstep clock with
+// its own stack name, DDS domain and folder. A plain suite is one trial judged by its pass criteria; a
+// bisection suite searches the largest value of one scenario parameter that passes, its trials one after
+// another, while other searches and suites run in parallel (--jobs). Every trial appends one JSON line to
+// OUT/trials.jsonl; --resume reuses them (the search is a pure function of the results, so it replays the
+// same values); OUT/summary.json and OUT/report.md hold the results, the sibling locomanip-plot-robustness
+// draws pass/fail against the parameter. config/robustness/README.md has the format and the results.
+#include <fcntl.h>
+#include <limits.h>
+#include <signal.h>
+#include <sys/file.h>
+#include <sys/wait.h>
+#include <unistd.h>
+#include <CLI/CLI.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include "config/loader/config_node.hpp"
+#include "daemon/runtime/clock.hpp"
+#include "daemon/runtime/signals.hpp"
+#include "ipc/segment.hpp"
+#include "locomanip/version.hpp"
+#include "tools/bench/robustness_results.hpp"
+#include "tools/common/child_process.hpp"
+#include "tools/common/json_writer.hpp"
+
+namespace fs = std::filesystem;
+using namespace locomanip;
+using namespace locomanip::tools::bench;
+
+namespace {
+
+constexpr const char* kProg = "locomanip bench robustness";
+constexpr int kMaxDdsDomain = 232;  // RTPS port mapping: 7400 + 250 * domain + offsets must stay below 65536
+
+std::string SelfDirectory() {
+  char self[PATH_MAX];
+  const ssize_t n = ::readlink("/proc/self/exe", self, sizeof(self) - 1);
+  if (n <= 0) return ".";
+  return fs::path(std::string(self, static_cast<std::size_t>(n))).parent_path().string();
+}
+
+std::string ReadFile(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+bool WriteFileAtomic(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
+  {
+    std::ofstream out(tmp);
+    if (!out) return false;
+    out << text;
+    if (!out) return false;
+  }
+  return std::rename(tmp.c_str(), path.c_str()) == 0;
+}
+
+// One line with a single write(2) on O_APPEND: concurrent writers never interleave.
+bool AppendLine(const std::string& path, const std::string& line) {
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+  if (fd < 0) return false;
+  const std::string text = line + "\n";
+  const ssize_t n = ::write(fd, text.data(), text.size());
+  ::fsync(fd);
+  ::close(fd);
+  return n == static_cast<ssize_t>(text.size());
+}
+
+std::string FindDefaultConfig() {
+  for (const fs::path& p : {fs::path("config/sim.yaml"), fs::path(SelfDirectory()) / "../../config/sim.yaml",
+                            fs::path("/etc/locomanip/sim.yaml")})
+    if (fs::exists(p)) return fs::weakly_canonical(p).string();
+  return "config/sim.yaml";
+}
+
+std::string Duration(double s) {
+  char buf[32];
+  if (!std::isfinite(s) || s < 0) return "?";
+  if (s < 120)
+    std::snprintf(buf, sizeof(buf), "%.0f s", s);
+  else if (s < 7200)
+    std::snprintf(buf, sizeof(buf), "%.1f min", s / 60);
+  else
+    std::snprintf(buf, sizeof(buf), "%.1f h", s / 3600);
+  return buf;
+}
+
+std::string G(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof(buf), "%.10g", v);
+  return buf;
+}
+
+double NowS() {
+  return static_cast<double>(runtime::MonotonicNowNs()) / 1e9;
+}
+
+pid_t Launch(const std::vector<std::string>& argv_in, const std::string& log_path) {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::setpgid(0, 0);  // its own group: a stuck trial is killed with its supervisor and stack
+    tools::RedirectOutputToFile(log_path);
+    const int null = ::open("/dev/null", O_RDONLY);
+    if (null >= 0) {
+      ::dup2(null, 0);
+      ::close(null);
+    }
+    tools::ExecOrExit127(argv_in);
+  }
+  if (pid > 0) ::setpgid(pid, pid);
+  return pid;
+}
+
+// The first DDS domain of [first, last) whose lock file this process can flock (held while the trial runs),
+// so that concurrent benches on one host never share a domain (as locomanip bench terrain). -1 if none is
+// free.
+int AcquireDomain(int first, int last, const std::string& lock_dir, int* fd_out) {
+  for (int d = first; d < last && d <= kMaxDdsDomain; ++d) {
+    const std::string path = lock_dir + "/locomanip-dds-domain-" + std::to_string(d) + ".lock";
+    const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
+    if (fd < 0) continue;
+    if (::flock(fd, LOCK_EX | LOCK_NB) == 0) {
+      *fd_out = fd;
+      return d;
+    }
+    ::close(fd);
+  }
+  return -1;
+}
+
+std::string DefaultLockDir() {
+  for (const char* dir : {"/run/lock", "/tmp"})
+    if (::access(dir, W_OK | X_OK) == 0) return dir;
+  return ".";
+}
+
+void CleanupStack(const std::string& stack) {
+  ipc::UnlinkStack(stack);
+  for (const char* end : {"device", "master"}) {
+    std::error_code ec;
+    fs::remove("/tmp/locomanip-kinova-arm-" + stack + "." + end + ".sock", ec);
+  }
+}
+
+// A search or a plain suite with one controller: at most one trial running at a time.
+struct Task {
+  std::size_t suite = 0;
+  std::string controller;
+  bool running = false, done = false, errored = false;
+  std::string error;
+};
+
+struct Job {
+  std::size_t task = 0;
+  std::string trial_id, run_dir_rel, run_dir_abs, stack;
+  double value = NAN;
+  pid_t pid = -1;
+  int domain = -1, domain_fd = -1;
+  double start_s = 0;
+  bool term_sent = false, kill_sent = false;
+};
+
+// The next trial of a task given every result so far: nullopt when the task is complete.
+struct NextTrial {
+  std::string id;
+  double value = NAN;
+};
+std::optional<NextTrial> Next(const Suite& s, const std::string& controller, const std::vector<Trial>& all) {
+  const std::vector<Trial> mine = TrialsOf(all, s, controller);
+  if (!s.bisect) {
+    for (const auto& t : mine)
+      if (!t.bisect) return std::nullopt;
+    return NextTrial{"run", NAN};
+  }
+  const BisectionState st = PlanBisection(*s.bisect, [&](double v) -> std::optional<bool> {
+    const Trial* t = FindBisectTrial(mine, v);
+    return t ? std::optional<bool>(t->pass) : std::nullopt;
+  });
+  if (st.done) return std::nullopt;
+  char id[16];
+  std::snprintf(id, sizeof(id), "b%02d", st.trials);
+  return NextTrial{id, st.next_value};
+}
+
+std::vector<std::string> PlotRobustness(const std::string& out_dir) {
+  const std::string program = SelfDirectory() + "/locomanip-plot-robustness";
+  if (::access(program.c_str(), X_OK) != 0) {
+    std::fprintf(stderr, "%s: warning: no plots: %s is missing\n", kProg, program.c_str());
+    return {};
+  }
+  const pid_t pid = Launch({program, out_dir}, out_dir + "/plot.log");
+  int status = 0;
+  while (pid > 0 && ::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  const int rc = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  if (rc == 3) {
+    std::fprintf(stderr, "%s: warning: no plots: python3 matplotlib is not available (python3-matplotlib)\n",
+                 kProg);
+    return {};
+  }
+  std::vector<std::string> pngs;
+  std::istringstream log(ReadFile(out_dir + "/plot.log"));
+  for (std::string line; std::getline(log, line);)
+    if (line.rfind("plot: ", 0) == 0) pngs.push_back(line.substr(6));
+  if (rc != 0)
+    std::fprintf(stderr, "%s: warning: locomanip-plot-robustness exited %d (see %s/plot.log)\n", kProg, rc,
+                 out_dir.c_str());
+  return pngs;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "locomanip bench robustness: robustness suites (config/robustness/*.yaml) on the whole stack: pass "
+      "criteria and bisections of one scenario parameter (config/robustness/README.md)"};
+  std::vector<std::string> suite_paths;
+  std::string controller, out_dir = "out/bench-robustness", config_path, domains_text = "160:233",
+                          stack_prefix;
+  std::string locomanip_path, lock_dir = DefaultLockDir();
+  int jobs = 1;
+  double trial_timeout = 0;
+  bool all = false, json = false, resume = false, no_plot = false, dry_run = false;
+  app.add_option("suites", suite_paths, "suite files (config/robustness/<name>.yaml)");
+  app.add_flag("--all", all, "every suite of <config dir>/robustness/*.yaml");
+  app.add_option("--controller", controller,
+                 "decomposition | kinocentroidal | both | any name `locomanip run --controller` accepts "
+                 "(default: each suite's controllers)");
+  app.add_option("--jobs,-j", jobs, "trials in parallel (each NMPC needs about one core)")
+      ->check(CLI::Range(1, 64));
+  app.add_option(
+      "--out", out_dir,
+      "output folder: trials.jsonl, summary.json, report.md, plots, <suite>/<controller>/<trial>/");
+  app.add_flag("--json", json, "print the summary JSON on stdout (progress stays on stderr)");
+  app.add_flag("--resume", resume,
+               "continue in a folder that has results (reuse the trials of unchanged suites)");
+  app.add_option("--config", config_path,
+                 "deployment (default: config/sim.yaml); ${config_dir} = its folder");
+  app.add_option("--dds-domains", domains_text,
+                 "A:B: each trial takes the first free DDS domain A <= d < B (locks)");
+  app.add_option("--lock-dir", lock_dir,
+                 "where the DDS domain locks live (default /run/lock, else /tmp): host-wide");
+  app.add_option("--stack-prefix", stack_prefix, "stack names PREFIX<n> (default: rb<pid>t)");
+  app.add_option("--trial-timeout", trial_timeout,
+                 "wall seconds before a trial is killed (default 60 x duration + 300)");
+  app.add_option("--locomanip", locomanip_path,
+                 "the locomanip front command (default: the sibling of this program)");
+  app.add_flag("--no-plot", no_plot, "do not draw the plots");
+  app.add_flag("--dry-run", dry_run, "validate the suites, list the first trial of each task, run nothing");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+
+  int domain_first = 0, domain_last = 0;
+  if (std::sscanf(domains_text.c_str(), "%d:%d", &domain_first, &domain_last) != 2 || domain_first < 0 ||
+      domain_last <= domain_first || domain_first > kMaxDdsDomain) {
+    std::fprintf(stderr, "%s: --dds-domains %s: expected A:B with 0 <= A < B, A <= %d\n", kProg,
+                 domains_text.c_str(), kMaxDdsDomain);
+    return 2;
+  }
+  if (config_path.empty()) config_path = FindDefaultConfig();
+  if (!fs::exists(config_path)) {
+    std::fprintf(stderr, "%s: deployment %s does not exist\n", kProg, config_path.c_str());
+    return 2;
+  }
+  config_path = fs::canonical(config_path).string();
+  const std::string config_dir = fs::path(config_path).parent_path().string();
+  if (all) {
+    std::vector<std::string> found;
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(config_dir + "/robustness", ec))
+      if (e.path().extension() == ".yaml") found.push_back(e.path().string());
+    std::sort(found.begin(), found.end());
+    suite_paths.insert(suite_paths.end(), found.begin(), found.end());
+  }
+  if (suite_paths.empty()) {
+    std::fprintf(stderr, "%s: no suite: give suite files or --all (%s/robustness/*.yaml)\n", kProg,
+                 config_dir.c_str());
+    return 2;
+  }
+  std::vector<Suite> suites;
+  int bad = 0;
+  for (const auto& p : suite_paths) {
+    try {
+      Suite s = LoadSuite(p, config_dir);
+      for (const auto& other : suites)
+        if (other.name == s.name) {
+          std::fprintf(stderr, "%s: %s: name %s is also the name of %s\n", kProg, p.c_str(), s.name.c_str(),
+                       other.file.c_str());
+          ++bad;
+        }
+      suites.push_back(std::move(s));
+    } catch (const config::ConfigError& e) {
+      std::fprintf(stderr, "%s: %s\n", kProg, e.what());
+      ++bad;
+    }
+  }
+  if (bad) return 2;
+
+  // The controllers in report order: the selection's, in the order the suites name them.
+  std::vector<std::string> controllers;
+  std::vector<Task> tasks;
+  for (std::size_t i = 0; i < suites.size(); ++i)
+    for (const auto& c : SelectControllers(suites[i], controller)) {
+      if (std::find(controllers.begin(), controllers.end(), c) == controllers.end()) controllers.push_back(c);
+      tasks.push_back(Task{i, c});
+    }
+  if (tasks.empty()) {
+    std::fprintf(stderr,
+                 "%s: --controller %s: no suite lists it (their controllers: lists in the suite files)\n",
+                 kProg, controller.c_str());
+    return 2;
+  }
+  if (locomanip_path.empty()) locomanip_path = SelfDirectory() + "/locomanip";
+  if (::access(locomanip_path.c_str(), X_OK) != 0) {
+    std::fprintf(stderr, "%s: %s is missing (build the locomanip target)\n", kProg, locomanip_path.c_str());
+    return 2;
+  }
+  if (stack_prefix.empty()) stack_prefix = "rb" + std::to_string(::getpid()) + "t";
+
+  std::error_code ec;
+  fs::create_directories(out_dir, ec);
+  if (ec) {
+    std::fprintf(stderr, "%s: cannot create %s: %s\n", kProg, out_dir.c_str(), ec.message().c_str());
+    return 2;
+  }
+  const std::string out_abs = fs::canonical(out_dir).string();
+  const std::string trials_path = out_abs + "/trials.jsonl", errors_path = out_abs + "/errors.jsonl";
+  std::vector<std::string> warnings;
+  std::vector<Trial> results = ReadTrials(trials_path, &warnings);
+  for (const auto& w : warnings) std::fprintf(stderr, "%s: warning: %s\n", kProg, w.c_str());
+  if (!results.empty() && !resume && !dry_run) {
+    std::fprintf(stderr, "%s: %s already holds %zu trials: --resume to continue there, or another --out\n",
+                 kProg, trials_path.c_str(), results.size());
+    return 2;
+  }
+  for (const Suite& s : suites) {
+    std::size_t stale = 0;
+    for (const auto& t : results) stale += t.suite == s.name && t.fingerprint != s.fingerprint;
+    if (stale)
+      std::fprintf(stderr, "%s: %s: %zu trials of other versions of its files are ignored (run again)\n",
+                   kProg, s.name.c_str(), stale);
+  }
+
+  std::size_t planned = 0, done_before = 0;
+  for (const Task& t : tasks) {
+    const CellResult c = Summarize(suites[t.suite], t.controller, results);
+    planned += static_cast<std::size_t>(c.trials_planned);
+    done_before += static_cast<std::size_t>(c.complete ? c.trials_planned : c.trials);
+  }
+  std::fprintf(stderr,
+               "%s: %zu suites, %zu tasks (suite x controller), about %zu trials, %zu already in %s, %d in "
+               "parallel, DDS domains %d:%d (%s)\n",
+               kProg, suites.size(), tasks.size(), planned, done_before, trials_path.c_str(), jobs,
+               domain_first, domain_last, config_path.c_str());
+  if (dry_run) {
+    for (const Task& t : tasks) {
+      const auto n = Next(suites[t.suite], t.controller, results);
+      std::printf(
+          "%s %s %s\n", suites[t.suite].name.c_str(), t.controller.c_str(),
+          n ? (n->id + (std::isfinite(n->value) ? " value " + G(n->value) : "")).c_str() : "complete");
+    }
+    return 0;
+  }
+
+  runtime::InstallStopSignalHandlers();
+  const bool tty = ::isatty(2) != 0;
+  const double t0 = NowS();
+  std::vector<Job> running;
+  std::size_t finished = 0, passed = 0, failed = 0, errors = 0, launches = 0;
+  bool interrupted = false, forwarded = false, domain_wait_reported = false;
+  double last_status = -1e9;
+  const std::size_t remaining0 = planned - done_before;
+  auto status_line = [&]() {
+    const double elapsed = NowS() - t0;
+    // Trials of a bisection are sequential, so the ETA is per finished trial at the achieved parallelism.
+    const double left = static_cast<double>(remaining0 > finished ? remaining0 - finished : 0);
+    const double eta = finished > 0 ? elapsed / static_cast<double>(finished) * left : NAN;
+    char buf[256];
+    std::snprintf(buf, sizeof(buf),
+                  "[%zu/~%zu] %zu pass, %zu fail, %zu errors | %zu running | %s elapsed, ETA %s", finished,
+                  remaining0, passed, failed, errors, running.size(), Duration(elapsed).c_str(),
+                  finished > 0 ? Duration(eta).c_str() : "?");
+    return std::string(buf);
+  };
+  auto print_status = [&](bool force) {
+    const double now = NowS();
+    if (tty) {
+      if (force || now - last_status >= 1.0) {
+        std::fprintf(stderr, "\r%-110s", status_line().c_str());
+        last_status = now;
+      }
+    } else if (force || now - last_status >= 60.0) {
+      std::fprintf(stderr, "%s\n", status_line().c_str());
+      last_status = now;
+    }
+  };
+  auto print_event = [&](const std::string& text) {
+    if (tty) std::fprintf(stderr, "\r%-110s\r", "");
+    std::fprintf(stderr, "%s\n", text.c_str());
+  };
+
+  while (true) {
+    if (runtime::StopRequested().load()) interrupted = true;
+    if (interrupted && !forwarded) {
+      forwarded = true;
+      print_event(std::string(kProg) +
+                  ": interrupted: stopping the running trials (not recorded; --resume continues)");
+      for (auto& j : running) {
+        ::kill(j.pid, SIGTERM);
+        j.term_sent = true;
+      }
+    }
+    // Launch the next trial of every idle task, while slots are free.
+    for (std::size_t ti = 0;
+         !interrupted && ti < tasks.size() && running.size() < static_cast<std::size_t>(jobs); ++ti) {
+      Task& task = tasks[ti];
+      if (task.running || task.done) continue;
+      const Suite& s = suites[task.suite];
+      const auto next = Next(s, task.controller, results);
+      if (!next) {
+        task.done = true;
+        continue;
+      }
+      Job j;
+      j.domain = AcquireDomain(domain_first, domain_last, lock_dir, &j.domain_fd);
+      if (j.domain < 0) {
+        if (!domain_wait_reported)
+          print_event(std::string(kProg) + ": no free DDS domain in " + domains_text + " (locks " + lock_dir +
+                      "/locomanip-dds-domain-*.lock held by others); waiting");
+        domain_wait_reported = true;
+        break;
+      }
+      j.task = ti;
+      j.trial_id = next->id;
+      j.value = next->value;
+      j.run_dir_rel = s.name + "/" + task.controller + "/" + next->id +
+                      (std::isfinite(next->value) ? "_v" + G(next->value) : "");
+      j.run_dir_abs = out_abs + "/" + j.run_dir_rel;
+      fs::remove_all(j.run_dir_abs, ec);
+      fs::create_directories(j.run_dir_abs, ec);
+      std::string scenario = s.scenario;
+      if (s.bisect) {
+        // The trial's scenario: the suite's with the parameter set (the simulator validates it like any
+        // other).
+        scenario = j.run_dir_abs + "/scenario.yaml";
+        try {
+          std::ofstream(scenario) << "# " << s.scenario << " with " << s.bisect->parameter << " = "
+                                  << G(j.value) << " (locomanip bench robustness, suite " << s.name << ")\n"
+                                  << ScenarioWithParameter(ReadFile(s.scenario), s.bisect->path, j.value);
+        } catch (const std::exception& e) {
+          print_event(std::string(kProg) + ": " + s.name + ": cannot write the trial scenario: " + e.what());
+          ::close(j.domain_fd);
+          task.done = task.errored = true;
+          continue;
+        }
+      }
+      j.stack = stack_prefix + std::to_string(launches++);
+      CleanupStack(j.stack);
+      std::ostringstream d;
+      d.precision(12);
+      d << s.duration_s;
+      std::vector<std::string> args{locomanip_path, "run",
+                                    "--config",     config_path,
+                                    "--scenario",   scenario,
+                                    "--var",        "teleop=" + s.teleop,
+                                    "--var",        "gait=" + s.gait,
+                                    "--duration",   d.str(),
+                                    "--controller", task.controller,
+                                    "--out",        j.run_dir_abs,
+                                    "--stack",      j.stack,
+                                    "--var",        "dds_domain=" + std::to_string(j.domain)};
+      {
+        std::string cmd;
+        for (const auto& a : args) cmd += (cmd.empty() ? "" : " ") + a;
+        std::ofstream(j.run_dir_abs + "/command.txt") << cmd << "\n";
+      }
+      j.start_s = NowS();
+      j.pid = Launch(args, j.run_dir_abs + "/run.log");
+      if (j.pid < 0) {
+        ::close(j.domain_fd);
+        print_event(std::string(kProg) + ": fork failed: " + std::strerror(errno));
+        interrupted = true;
+        break;
+      }
+      task.running = true;
+      running.push_back(j);
+    }
+    if (running.empty()) {
+      bool idle = true;
+      for (const Task& t : tasks) idle &= t.done;
+      if (idle || interrupted) break;
+    }
+
+    for (std::size_t i = 0; i < running.size();) {
+      Job& j = running[i];
+      Task& task = tasks[j.task];
+      const Suite& s = suites[task.suite];
+      const double timeout = trial_timeout > 0 ? trial_timeout : 60 * s.duration_s + 300;
+      int status = 0;
+      const pid_t r = ::waitpid(j.pid, &status, WNOHANG);
+      if (r == 0) {
+        const double age = NowS() - j.start_s;
+        if (!j.term_sent && age > timeout) {
+          ::kill(j.pid, SIGTERM);
+          j.term_sent = true;
+        } else if (j.term_sent && !j.kill_sent && age > timeout + 60) {
+          ::kill(-j.pid, SIGKILL);
+          j.kill_sent = true;
+        }
+        ++i;
+        continue;
+      }
+      if (r < 0 && errno == EINTR) continue;
+      const int rc = r < 0 ? -1 : (WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status));
+      if (j.kill_sent) ::kill(-j.pid, SIGKILL);
+      CleanupStack(j.stack);
+      ::close(j.domain_fd);
+      const double wall = NowS() - j.start_s;
+      task.running = false;
+      ++finished;
+      std::string error;
+      std::optional<Trial> t;
+      if (interrupted) {
+        error = "interrupted";
+      } else if (j.term_sent) {
+        error = "killed after the trial timeout of " + Duration(timeout) + " (wall)";
+      } else {
+        // The criteria see one flat object: the simulator's keys (sim_summary.json) and `locomanip run`'s own
+        // top-level keys (summary.json; read leniently and separately, because its merged copy of the
+        // simulator's keys currently lands inside its unclosed "processes" object).
+        std::string perr;
+        const auto run = ParseFlatJson(ReadFile(j.run_dir_abs + "/summary.json"), &perr, /*lenient=*/true);
+        const auto sim = ParseFlatJson(ReadFile(j.run_dir_abs + "/sim_summary.json"), &perr);
+        FlatJson merged = sim ? *sim : FlatJson{};
+        if (run)
+          for (const auto& [k, v] : *run) merged[k] = v;
+        t = JudgeTrial(s, task.controller, j.trial_id, j.value, merged, &error);
+        if (!t && !run) error = "no summary.json (locomanip run exited " + std::to_string(rc) + ")";
+      }
+      std::string head = s.name + " " + task.controller + " " + j.trial_id;
+      if (std::isfinite(j.value))
+        head += " (" + s.bisect->parameter + " = " + G(j.value) + ", " + s.bisect->report_name + " " +
+                G(j.value * s.bisect->report_scale) + ")";
+      if (t) {
+        t->run_dir = j.run_dir_rel;
+        if (!std::isfinite(t->wall_time_s)) t->wall_time_s = wall;
+        if (!AppendLine(trials_path, TrialToJson(*t))) {
+          print_event(std::string(kProg) + ": cannot append to " + trials_path);
+          interrupted = true;
+        }
+        results.push_back(*t);
+        (t->pass ? passed : failed) += 1;
+        print_event(head + ": " + (t->pass ? "pass" : "FAIL: " + t->failures) + " (" + Duration(wall) + ")");
+      } else {
+        ++errors;
+        if (error != "interrupted") {
+          tools::JsonWriter w;
+          w.BeginObject();
+          w.Field("suite", s.name);
+          w.Field("controller", task.controller);
+          w.Field("trial", j.trial_id);
+          w.Field("value", j.value);
+          w.Field("error", error);
+          w.Field("exit_code", rc);
+          w.Field("run_dir", j.run_dir_rel);
+          w.Field("wall_time_s", wall);
+          w.EndObject();
+          AppendLine(errors_path, w.str());
+          // The task stops here in this invocation (its next trial depends on this one); --resume retries it.
+          task.done = task.errored = true;
+          task.error = error;
+        }
+        print_event(head + ": ERROR (not a result; --resume runs it again): " + error + " (see " +
+                    j.run_dir_abs + "/run.log, stack.log)");
+      }
+      running.erase(running.begin() + static_cast<std::ptrdiff_t>(i));
+      print_status(true);
+    }
+    print_status(false);
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  }
+  if (tty) std::fprintf(stderr, "\n");
+
+  const auto quoted = [](const std::string& s) {
+    tools::JsonWriter w;
+    w.Value(s);
+    return w.str();
+  };
+  tools::JsonWriter errs;
+  errs.BeginArray();
+  for (const Task& t : tasks)
+    if (t.errored) {
+      errs.BeginObject();
+      errs.Field("suite", suites[t.suite].name);
+      errs.Field("controller", t.controller);
+      errs.Field("error", t.error);
+      errs.EndObject();
+    }
+  errs.EndArray();
+  const std::string summary = RobustnessSummaryJson(
+      suites, controllers, results,
+      {{"errors", errs.str()}, {"config", quoted(config_path)}, {"git_revision", quoted(kGitRevision)}});
+  const std::string note = "Generated by `locomanip bench robustness` (git " + std::string(kGitRevision) +
+                           "), deployment " + config_path +
+                           ", lockstep clock; one `locomanip run` per trial.";
+  if (!WriteFileAtomic(out_abs + "/summary.json", summary + "\n") ||
+      !WriteFileAtomic(out_abs + "/report.md",
+                       RobustnessReportMarkdown(suites, controllers, results, note))) {
+    std::fprintf(stderr, "%s: cannot write %s/summary.json or report.md\n", kProg, out_abs.c_str());
+    return 2;
+  }
+  const std::vector<std::string> pngs =
+      no_plot || results.empty() ? std::vector<std::string>{} : PlotRobustness(out_abs);
+  if (json) {
+    std::printf("%s\n", summary.c_str());
+  } else {
+    const std::string md = RobustnessReportMarkdown(suites, controllers, results, note);
+    std::printf("\n%s\n", md.substr(0, md.find("\n## ")).c_str());
+    std::printf("results: %s/summary.json, %s/report.md, %s\n", out_abs.c_str(), out_abs.c_str(),
+                trials_path.c_str());
+    for (const auto& p : pngs) std::printf("plot: %s\n", p.c_str());
+  }
+  if (interrupted) return 130;
+  bool ok = true;
+  for (const Task& t : tasks) {
+    const CellResult c = Summarize(suites[t.suite], t.controller, results);
+    ok &= c.complete && (c.bisect || c.pass);
+  }
+  return ok ? 0 : 1;
+}
