@@ -29,11 +29,16 @@ endif()
 
 # locomanip-bench-terrain: the rough-terrain campaign (README.md), one `locomanip run` per seeded episode; its plots
 # come from locomanip-plot-terrain (plot_terrain.py, copied like tools/plot's script).
+# What both campaign programs share to run `locomanip run`s as children (campaign_process.hpp).
+add_library(locomanip_bench_campaign STATIC campaign_process.cpp)
+target_include_directories(locomanip_bench_campaign PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
+target_link_libraries(locomanip_bench_campaign PUBLIC locomanip_tools_common locomanip_runtime locomanip_ipc)
+locomanip_target_defaults(locomanip_bench_campaign)
 add_library(locomanip_bench_terrain STATIC terrain_bench.cpp)
 target_include_directories(locomanip_bench_terrain PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 locomanip_target_defaults(locomanip_bench_terrain)
 add_executable(locomanip-bench-terrain terrain_bench_main.cpp)
-target_link_libraries(locomanip-bench-terrain PRIVATE locomanip_bench_terrain locomanip_tools_common
+target_link_libraries(locomanip-bench-terrain PRIVATE locomanip_bench_terrain locomanip_bench_campaign locomanip_tools_common
                       locomanip_supervisor locomanip_ipc locomanip_version CLI11::CLI11)
 locomanip_target_defaults(locomanip-bench-terrain)
 install(TARGETS locomanip-bench-terrain RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
@@ -56,7 +61,7 @@ target_include_directories(locomanip_bench_robustness PUBLIC $<BUILD_INTERFACE:$
 target_link_libraries(locomanip_bench_robustness PUBLIC locomanip_bench_terrain locomanip_config)
 locomanip_target_defaults(locomanip_bench_robustness)
 add_executable(locomanip-bench-robustness robustness_main.cpp)
-target_link_libraries(locomanip-bench-robustness PRIVATE locomanip_bench_robustness locomanip_tools_common
+target_link_libraries(locomanip-bench-robustness PRIVATE locomanip_bench_robustness locomanip_bench_campaign locomanip_tools_common
                       locomanip_supervisor locomanip_ipc locomanip_version CLI11::CLI11)
 locomanip_target_defaults(locomanip-bench-robustness)
 install(TARGETS locomanip-bench-robustness RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -32,6 +32,7 @@
 #include "ipc/segment.hpp"
 #include "locomanip/version.hpp"
 #include "tools/bench/terrain_bench.hpp"
+#include "tools/bench/campaign_process.hpp"
 #include "tools/common/child_process.hpp"
 #include "tools/common/json_writer.hpp"
 
@@ -42,51 +43,6 @@ using namespace locomanip::tools::bench;
 namespace {
 
 constexpr const char* kProg = "locomanip bench terrain";
-constexpr int kMaxDdsDomain = 232;  // RTPS port mapping: 7400 + 250 * domain + offsets must stay below 65536
-
-std::string SelfDirectory() {
-  char self[PATH_MAX];
-  const ssize_t n = ::readlink("/proc/self/exe", self, sizeof(self) - 1);
-  if (n <= 0) return ".";
-  return fs::path(std::string(self, static_cast<std::size_t>(n))).parent_path().string();
-}
-
-std::string ReadFile(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-bool WriteFileAtomic(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
-  {
-    std::ofstream out(tmp);
-    if (!out) return false;
-    out << text;
-    if (!out) return false;
-  }
-  return std::rename(tmp.c_str(), path.c_str()) == 0;
-}
-
-// One line appended with a single write(2) on an O_APPEND descriptor: lines of concurrent writers never interleave.
-bool AppendLine(const std::string& path, const std::string& line) {
-  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
-  if (fd < 0) return false;
-  const std::string text = line + "\n";
-  const ssize_t n = ::write(fd, text.data(), text.size());
-  ::fsync(fd);
-  ::close(fd);
-  return n == static_cast<ssize_t>(text.size());
-}
-
-std::string FindDefaultConfig() {
-  for (const fs::path& p : {fs::path("config/sim.yaml"), fs::path(SelfDirectory()) / "../../config/sim.yaml",
-                            fs::path("/etc/locomanip/sim.yaml")}) {
-    if (fs::exists(p)) return fs::weakly_canonical(p).string();
-  }
-  return "config/sim.yaml";
-}
 
 // The `name:` of a scenario YAML (top level), else the file's stem.
 std::string ScenarioName(const std::string& path) {
@@ -103,17 +59,6 @@ std::string ScenarioName(const std::string& path) {
   }
   return fs::path(path).stem().string();
 }
-
-std::string Duration(double s) {
-  char buf[32];
-  if (!std::isfinite(s) || s < 0) return "?";
-  if (s < 120) std::snprintf(buf, sizeof(buf), "%.0f s", s);
-  else if (s < 7200) std::snprintf(buf, sizeof(buf), "%.1f min", s / 60);
-  else std::snprintf(buf, sizeof(buf), "%.1f h", s / 3600);
-  return buf;
-}
-
-double NowS() { return static_cast<double>(runtime::MonotonicNowNs()) / 1e9; }
 
 // The campaign's plots: the sibling locomanip-plot-terrain. Returns the PNG paths written (warning on stderr
 // otherwise).
@@ -202,53 +147,6 @@ std::vector<std::string> ControllerRunArgs(const std::string& controller) {
   if (controller == "decomposition") return {"--controller", "decomposition"};
   if (controller == "kinocentroidal") return {"--controller", "kinocentroidal"};
   return {};
-}
-
-pid_t Launch(const std::vector<std::string>& argv_in, const std::string& log_path) {
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    ::setpgid(0, 0);  // its own group: a stuck episode is killed with its supervisor and stack
-    tools::RedirectOutputToFile(log_path);
-    const int null = ::open("/dev/null", O_RDONLY);
-    if (null >= 0) {
-      ::dup2(null, 0);
-      ::close(null);
-    }
-    tools::ExecOrExit127(argv_in);
-  }
-  if (pid > 0) ::setpgid(pid, pid);
-  return pid;
-}
-
-// A DDS domain for one episode: the first of [base, kMaxDdsDomain] whose lock file in lock_dir this process can
-// flock. Held (fd open) while the episode runs, released on close or when the process dies, so concurrent benches
-// on one host (shards of GNU parallel, Slurm array tasks sharing a node) never share a domain. Returns -1 if none.
-int AcquireDomain(int base, const std::string& lock_dir, int* fd_out) {
-  for (int d = base; d <= kMaxDdsDomain; ++d) {
-    const std::string path = lock_dir + "/locomanip-dds-domain-" + std::to_string(d) + ".lock";
-    const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
-    if (fd < 0) continue;
-    if (::flock(fd, LOCK_EX | LOCK_NB) == 0) {
-      *fd_out = fd;
-      return d;
-    }
-    ::close(fd);
-  }
-  return -1;
-}
-
-std::string DefaultLockDir() {
-  for (const char* dir : {"/run/lock", "/tmp"})
-    if (::access(dir, W_OK | X_OK) == 0) return dir;
-  return ".";
-}
-
-void CleanupStack(const std::string& stack) {
-  ipc::UnlinkStack(stack);
-  for (const char* end : {"device", "master"}) {
-    std::error_code ec;
-    fs::remove("/tmp/locomanip-kinova-arm-" + stack + "." + end + ".sock", ec);
-  }
 }
 
 // ---- run ----------------------------------------------------------------------------------------------------------
@@ -452,7 +350,7 @@ int RunMain(int argc, char** argv) {
     while (!interrupted && running.size() < static_cast<std::size_t>(jobs) && next < todo.size()) {
       Job j;
       if (has_domain_var) {
-        j.domain = AcquireDomain(domain_base, lock_dir, &j.domain_fd);
+        j.domain = AcquireDomain(domain_base, kMaxDdsDomain + 1, lock_dir, &j.domain_fd);
         if (j.domain < 0) {
           if (!domain_wait_reported)
             print_event(std::string(kProg) + ": no free DDS domain in [" + std::to_string(domain_base) + ", " +
