@@ -30,42 +30,74 @@ RiccatiRecursion::RiccatiRecursion(int N)
     w.K.setZero();
     w.k.setZero();
     w.M.setZero();
+    w.Linv.setZero();
+    w.LinvT.setZero();
     w.Y.setZero();
     w.Z.setZero();
     w.RD.setIdentity();
   }
 }
 
+namespace {
+
+// out.col(c) = Σ_{n ∈ [ptr[c], ptr[c+1])} v[n] · in.col(row[n]) for every column c of out: one
+// sparse-times-dense product, column by column, with the column sum held in a local (registers) instead of
+// read-modify-writing out once per nonzero.
+template <typename Out, typename In, std::size_t NR, std::size_t NP>
+inline void SparseColumnCombine(const In& in, const std::array<uint8_t, NR>& row,
+                                const std::array<double, NR>& v, const std::array<uint16_t, NP>& ptr,
+                                Out& out) noexcept {
+  using Column = Eigen::Matrix<double, In::RowsAtCompileTime, 1>;
+  for (int c = 0; c + 1 < static_cast<int>(NP); ++c) {
+    Column acc = Column::Zero();
+    for (int n = ptr[c]; n < ptr[c + 1]; ++n) acc.noalias() += v[n] * in.col(row[n]);
+    out.col(c) = acc;
+  }
+}
+
+// L⁻¹ of a lower-triangular L (column by column forward substitution; 16×16: ≈ 700 multiply-adds).
+template <int n>
+inline void LowerTriangularInverse(const Eigen::Matrix<double, n, n>& L,
+                                   Eigen::Matrix<double, n, n>& Li) noexcept {
+  Li.setZero();
+  for (int j = 0; j < n; ++j) {
+    Li(j, j) = 1.0 / L(j, j);
+    for (int i = j + 1; i < n; ++i) {
+      double acc = 0.0;
+      for (int k = j; k < i; ++k) acc -= L(i, k) * Li(k, j);
+      Li(i, j) = acc / L(i, i);
+    }
+  }
+}
+
+}  // namespace
+
 void RiccatiRecursion::StageQuadratic(int k, bool skip_x, StateMatrix& Qxx) noexcept {
   const RiccatiStage& s = stages_[k];
   Work& w = work_[k];
   const StateMatrix& Pn = work_[k + 1].P;
-  // AᵀP'A, BᵀP'A, BᵀP'B as column AXPYs over the nonzeros of E = A − 1 and B (Pattern()).
-  for (int n = 0; n < nb_; ++n) b_v_[n] = s.B(b_i_[n], b_j_[n]);
-  const int nb = nb_;
-  PB_.setZero();  // P'B
-  for (int n = 0; n < nb; ++n) PB_.col(b_j_[n]) += b_v_[n] * Pn.col(b_i_[n]);
+  // AᵀP'A, BᵀP'A, BᵀP'B over the nonzeros of E = A − 1 and B (Pattern()), A = 1 + E.
+  for (int c = 0; c < kNu; ++c)
+    for (int n = b_ptr_[c]; n < b_ptr_[c + 1]; ++n) b_v_[n] = s.B(b_i_[n], c);
+  SparseColumnCombine(Pn, b_i_, b_v_, b_ptr_, PB_);  // P'B
   PBt_ = PB_.transpose();
-  w.Quu = s.R;
-  for (int n = 0; n < nb; ++n) w.Quu.col(b_j_[n]) += b_v_[n] * PBt_.col(b_i_[n]);  // + BᵀP'B
+  SparseColumnCombine(PBt_, b_i_, b_v_, b_ptr_, w.Quu);  // BᵀP'B
+  w.Quu += s.R;
   if (skip_x) return;
-  for (int n = 0; n < ne_; ++n) e_v_[n] = s.A(e_i_[n], e_j_[n]) - (e_i_[n] == e_j_[n] ? 1.0 : 0.0);
-  const int ne = ne_;
-  PA_.setZero();  // P'E
-  for (int n = 0; n < ne; ++n) PA_.col(e_j_[n]) += e_v_[n] * Pn.col(e_i_[n]);
-  T1_ = PA_.transpose();  // EᵀP'
-  X_.setZero();           // EᵀP'E
-  for (int n = 0; n < ne; ++n) X_.col(e_j_[n]) += e_v_[n] * T1_.col(e_i_[n]);
-  Qxx = s.Q + Pn + PA_ + T1_ + X_;  // Q + AᵀP'A
-  Mt_ = Pn + T1_;                   // AᵀP'
-  G_.setZero();                     // AᵀP'B
-  for (int n = 0; n < nb; ++n) G_.col(b_j_[n]) += b_v_[n] * Mt_.col(b_i_[n]);
+  for (int c = 0; c < kNx; ++c)
+    for (int n = e_ptr_[c]; n < e_ptr_[c + 1]; ++n) e_v_[n] = s.A(e_i_[n], c) - (e_i_[n] == c ? 1.0 : 0.0);
+  SparseColumnCombine(Pn, e_i_, e_v_, e_ptr_, PA_);  // P'E
+  T1_ = PA_.transpose();                             // EᵀP'
+  SparseColumnCombine(T1_, e_i_, e_v_, e_ptr_, X_);  // EᵀP'E
+  Qxx = s.Q + Pn + PA_ + T1_ + X_;                   // Q + AᵀP'A
+  Mt_ = Pn + T1_;                                    // AᵀP'
+  SparseColumnCombine(Mt_, b_i_, b_v_, b_ptr_, G_);  // AᵀP'B
   w.Qux = s.S + G_.transpose();
 }
 
 void RiccatiRecursion::Pattern() noexcept {
   // The union over the stages of the nonzeros of E = A − 1 and B (the NMPC's Euler dynamics: ~15 % and ~30 %,
-  // the same structure at every stage). A stage's own zeros inside the union only add zero AXPYs: exact for
+  // the same structure at every stage). A stage's own zeros inside the union only add zero terms: exact for
   // any data. Σ|·| is zero exactly where every stage is zero (no cancellation; NaN and Inf count as nonzero).
   X_.setZero();
   PB_.setZero();
@@ -74,19 +106,19 @@ void RiccatiRecursion::Pattern() noexcept {
     PB_ += stages_[k].B.cwiseAbs();
   }
   ne_ = 0;
-  for (int j = 0; j < kNx; ++j)
+  for (int j = 0; j < kNx; ++j) {
+    e_ptr_[j] = static_cast<uint16_t>(ne_);
     for (int i = 0; i < kNx; ++i)
-      if (X_(i, j) != 0.0) {
-        e_i_[ne_] = static_cast<uint8_t>(i);
-        e_j_[ne_++] = static_cast<uint8_t>(j);
-      }
+      if (X_(i, j) != 0.0) e_i_[ne_++] = static_cast<uint8_t>(i);
+  }
+  e_ptr_[kNx] = static_cast<uint16_t>(ne_);
   nb_ = 0;
-  for (int j = 0; j < kNu; ++j)
+  for (int j = 0; j < kNu; ++j) {
+    b_ptr_[j] = static_cast<uint16_t>(nb_);
     for (int i = 0; i < kNx; ++i)
-      if (PB_(i, j) != 0.0) {
-        b_i_[nb_] = static_cast<uint8_t>(i);
-        b_j_[nb_++] = static_cast<uint8_t>(j);
-      }
+      if (PB_(i, j) != 0.0) b_i_[nb_++] = static_cast<uint8_t>(i);
+  }
+  b_ptr_[kNu] = static_cast<uint16_t>(nb_);
 }
 
 RiccatiRecursion::Result RiccatiRecursion::Factorize(bool first_state_fixed) noexcept {
@@ -97,10 +129,13 @@ RiccatiRecursion::Result RiccatiRecursion::Factorize(bool first_state_fixed) noe
   work_[N_].P = terminal_.Q;
   StateMatrix Qxx;
   Eigen::Matrix<double, kNh, kNx> Tl;
+  Eigen::Matrix<double, kNx, kNh> TlT;
   InputStateMatrix Qt;
-  Eigen::Matrix<double, kNw, kNx> V, Kw;
+  Eigen::Matrix<double, kNw, kNx> G, V, Kw;
+  Eigen::Matrix<double, kNx, kNw> VT;
   Eigen::Matrix<double, kNw, kNw> Hr, HrlM;
   Eigen::Matrix<double, kNh, kNw> HllM;
+  Eigen::Matrix<double, kNw, kNh> MT;
   StateMatrix Ysym;
   for (int k = N_ - 1; k >= 0; --k) {
     const RiccatiStage& s = stages_[k];
@@ -112,34 +147,39 @@ RiccatiRecursion::Result RiccatiRecursion::Factorize(bool first_state_fixed) noe
     w.pivot = w.lu.rcond() >= kPivotMinRcond;
     if (w.pivot) {
       w.M.noalias() = -w.lu.solve(s.D.leftCols<kNw>());
+      MT = w.M.transpose();  // materialised: a product with a column-major left factor vectorises
       // Ĥ = Q̄uu_ww + Q̄uu_wλ M + Mᵀ Q̄uu_λw + Mᵀ Q̄uu_λλ M.
       HrlM.noalias() = w.Quu.topRightCorner<kNw, kNh>().lazyProduct(w.M);
       HllM.noalias() = w.Quu.bottomRightCorner<kNh, kNh>().lazyProduct(w.M);
       Hr = w.Quu.topLeftCorner<kNw, kNw>() + HrlM + HrlM.transpose();
-      Hr.noalias() += w.M.transpose().lazyProduct(HllM);
+      Hr.noalias() += MT.lazyProduct(HllM);
       w.llt.compute(Hr);
       if (w.llt.info() != Eigen::Success) {
         failed_stage_ = k;
         return Result::kNotPositiveDefinite;
       }
+      LowerTriangularInverse<kNw>(w.llt.matrixLLT(), w.Linv);  // matrixLLT: L in the lower triangle
+      w.LinvT = w.Linv.transpose();
       if (skip_x) continue;
       Tl.noalias() = -w.lu.solve(s.C);
       // Q̄ux + Q̄uu T (T = [0; T_λ]) and G = Zᵀ(Q̄ux + Q̄uu T).
       Qt = w.Qux;
       Qt.noalias() += w.Quu.rightCols<kNh>().lazyProduct(Tl);
-      V = Qt.topRows<kNw>();
-      V.noalias() += w.M.transpose().lazyProduct(Qt.bottomRows<kNh>());
-      w.llt.matrixL().solveInPlace(V);  // V = L⁻¹G
-      Kw = V;
-      w.llt.matrixU().solveInPlace(Kw);  // Ĥ⁻¹G
-      w.K.topRows<kNw>() = -Kw;          // K = T + Z K_w = [K_w; T_λ + M K_w]
+      G = Qt.topRows<kNw>();
+      G.noalias() += MT.lazyProduct(Qt.bottomRows<kNh>());
+      V.noalias() = w.Linv.lazyProduct(G);    // L⁻¹G
+      Kw.noalias() = w.LinvT.lazyProduct(V);  // Ĥ⁻¹G
+      w.K.topRows<kNw>() = -Kw;               // K = T + Z K_w = [K_w; T_λ + M K_w]
       w.K.bottomRows<kNh>() = Tl;
       w.K.bottomRows<kNh>().noalias() -= w.M.lazyProduct(Kw);
       // TᵀQ̄ux + Q̄uxᵀT + TᵀQ̄uuT = Ysym + Ysymᵀ with Ysym = T_λᵀ (Q̄ux,λ + ½ Q̄uu,λλ T_λ) = T_λᵀ ½(Q̄ux,λ + Qt_λ).
       Qt.bottomRows<kNh>() += w.Qux.bottomRows<kNh>();
-      Ysym.noalias() = (0.5 * Tl.transpose()).lazyProduct(Qt.bottomRows<kNh>());
+      TlT = 0.5 * Tl.transpose();
+      Ysym.noalias() = TlT.lazyProduct(Qt.bottomRows<kNh>());
+      // P = Q̄xx + Ysym + Ysymᵀ − VᵀV (VᵀV = GᵀĤ⁻¹G).
+      VT = V.transpose();
       w.P = Qxx + Ysym + Ysym.transpose();
-      w.P.noalias() -= V.transpose().lazyProduct(V);
+      w.P.noalias() -= VT.lazyProduct(V);
       w.P = 0.5 * (w.P + w.P.transpose()).eval();
       continue;
     }
@@ -196,17 +236,17 @@ void RiccatiRecursion::Solve(const StateVector& dx0) noexcept {
     const Work& n = work_[k + 1];
     const bool skip_x = first_state_fixed_ && k == 0;
     StateVector v = n.p;
-    v.noalias() += n.P * s.b;  // P'b + p'
+    v.noalias() += n.P.lazyProduct(s.b);  // P'b + p'
     w.qu = s.r;
-    w.qu.noalias() += s.B.transpose() * v;
+    w.qu.noalias() += s.B.transpose().lazyProduct(v);
     if (w.pivot) {
       // t = [0; t_λ], t_λ = −D_λ⁻¹ e;  k_w = −Ĥ⁻¹ Zᵀ(q̄u + Q̄uu t);  k = [k_w; t_λ + M k_w].
       const EqVector tl = -w.lu.solve(s.e);
       InputVector g = w.qu;
-      g.noalias() += w.Quu.rightCols<kNh>() * tl;
-      Eigen::Matrix<double, kNw, 1> kw = g.head<kNw>();
-      kw.noalias() += w.M.transpose() * g.tail<kNh>();
-      w.llt.solveInPlace(kw);
+      g.noalias() += w.Quu.rightCols<kNh>().lazyProduct(tl);
+      Eigen::Matrix<double, kNw, 1> gw = g.head<kNw>();
+      gw.noalias() += w.M.transpose().lazyProduct(g.tail<kNh>());
+      const Eigen::Matrix<double, kNw, 1> kw = w.LinvT.lazyProduct(w.Linv.lazyProduct(gw).eval());
       w.k.head<kNw>() = -kw;
       w.k.tail<kNh>() = tl;
       w.k.tail<kNh>().noalias() -= w.M * kw;
@@ -226,11 +266,11 @@ void RiccatiRecursion::Solve(const StateVector& dx0) noexcept {
     if (skip_x) continue;  // p_0 is never used
     // p = q̄x + Q̄uxᵀk + KᵀQ̄uu k + Kᵀq̄u = q̄x + Q̄uxᵀk + Kᵀ(Q̄uu k + q̄u).
     InputVector h = w.qu;
-    h.noalias() += w.Quu * w.k;
+    h.noalias() += w.Quu.lazyProduct(w.k);
     w.p = s.q;
-    w.p.noalias() += s.A.transpose() * v;
-    w.p.noalias() += w.Qux.transpose() * w.k;
-    w.p.noalias() += w.K.transpose() * h;
+    w.p.noalias() += s.A.transpose().lazyProduct(v);
+    w.p.noalias() += w.Qux.transpose().lazyProduct(w.k);
+    w.p.noalias() += w.K.transpose().lazyProduct(h);
   }
   dx_[0] = first_state_fixed_ ? StateVector::Zero() : dx0;
   for (int k = 0; k < N_; ++k) {
@@ -238,15 +278,15 @@ void RiccatiRecursion::Solve(const StateVector& dx0) noexcept {
     const Work& w = work_[k];
     const bool skip_x = first_state_fixed_ && k == 0;  // Δx_0 = 0: K_0 and Q̄ux,0 are not formed
     du_[k] = w.k;
-    if (!skip_x) du_[k].noalias() += w.K * dx_[k];
+    if (!skip_x) du_[k].noalias() += w.K.lazyProduct(dx_[k]);
     dx_[k + 1] = s.b;
-    if (!skip_x) dx_[k + 1].noalias() += s.A * dx_[k];
-    dx_[k + 1].noalias() += s.B * du_[k];
+    if (!skip_x) dx_[k + 1].noalias() += s.A.lazyProduct(dx_[k]);
+    dx_[k + 1].noalias() += s.B.lazyProduct(du_[k]);
     pi_[k] = -work_[k + 1].p;
-    pi_[k].noalias() -= work_[k + 1].P * dx_[k + 1];
+    pi_[k].noalias() -= work_[k + 1].P.lazyProduct(dx_[k + 1]);
     InputVector rho = w.qu;
-    if (!skip_x) rho.noalias() += w.Qux * dx_[k];
-    rho.noalias() += w.Quu * du_[k];
+    if (!skip_x) rho.noalias() += w.Qux.lazyProduct(dx_[k]);
+    rho.noalias() += w.Quu.lazyProduct(du_[k]);
     if (w.pivot) {
       // D_λᵀ η = −ρ_λ with P D_λ = L U: D_λᵀ = Uᵀ Lᵀ P, so Uᵀ y = −ρ_λ, Lᵀ z = y, η = Pᵀ z.
       EqVector y = -rho.tail<kNh>();

@@ -41,10 +41,10 @@
 // corrector). Factorize(/*first_state_fixed=*/true) skips what only Δx_0 ≠ 0 needs (P_0, K_0 and stage 0's
 // Q̄xx, Q̄ux): the NMPC's x_0 is fixed, its step is Δx_0 = 0; Solve must then be called with d_0 = 0.
 //
-// Cost per stage (counted, not measured): AᵀP'A, BᵀP'A, BᵀP'B as column AXPYs over the nonzeros of A − 1 and
-// B (union over the stages; the NMPC: 119 of 1024 and 169 of 704), then the pivot-block projection: ≈ 60 k
-// multiply-adds per stage against ≈ 95 k with the Householder basis (dense 22 × 16 Z, 22 × 32 T). Measured on
-// the NMPC's data (mpc/README.md): Factorize 0.77× the time of the Householder-only recursion.
+// Cost per stage (counted, not measured): AᵀP'A, BᵀP'A, BᵀP'B as sparse-column sums over the nonzeros of A −
+// 1 and B (union over the stages; the NMPC: 119 of 1024 and 169 of 704), then the pivot-block projection: ≈
+// 60 k multiply-adds per stage against ≈ 95 k with the Householder basis (dense 22 × 16 Z, 22 × 32 T).
+// Measured on the NMPC's data (mpc/README.md): Factorize 0.77× the time of the Householder-only recursion.
 //
 // RT class: the constructor allocates (N stages); Factorize and Solve are noexcept and allocation-free.
 #pragma once
@@ -130,9 +130,13 @@ class RiccatiRecursion {
     InputStateMatrix K;    // K
     InputVector k;         // k
     bool pivot = true;     // case (a) of the header comment
-    // (a): LU of D_λ and M = −D_λ⁻¹ D_w.
+    // (a): LU of D_λ, M = −D_λ⁻¹ D_w, and L⁻¹ (with its transpose) for Ĥ = L Lᵀ. The explicit triangular
+    // inverse turns the 16×16 triangular solves (Eigen's generic blocked kernel at this size) into fixed-size
+    // vectorised products; a triangular inverse is accurate componentwise (Higham, "Accuracy and Stability of
+    // Numerical Algorithms", 2nd ed., §8.3), unlike the explicit Ĥ⁻¹ (tried: 4× the dense-KKT deviation).
     PivotLu lu;
     Eigen::Matrix<double, kNh, kNw> M;
+    Eigen::Matrix<double, kNw, kNw> Linv, LinvT;
     // (b): Householder basis.
     Eigen::Matrix<double, kNu, kNh> Y;
     Eigen::Matrix<double, kNu, kNw> Z;
@@ -155,14 +159,17 @@ class RiccatiRecursion {
   std::vector<StateVector> dx_, pi_;
   std::vector<InputVector> du_;
   std::vector<EqVector> eta_;
-  // Scratch (nonzeros of A − 1 and B as (row, column, value) lists).
+  // Scratch. The nonzeros of A − 1 and B are kept column by column (compressed sparse columns: row index and
+  // value lists, column c's entries at [ptr[c], ptr[c+1]) ).
   StateMatrix PA_, T1_, X_, Mt_;
   StateInputMatrix PB_, G_;
   Eigen::Matrix<double, kNu, kNx> PBt_;
-  std::array<uint8_t, kNx * kNx> e_i_{}, e_j_{};
+  std::array<uint8_t, kNx * kNx> e_i_{};
   std::array<double, kNx * kNx> e_v_{};
-  std::array<uint8_t, kNx * kNu> b_i_{}, b_j_{};
+  std::array<uint16_t, kNx + 1> e_ptr_{};
+  std::array<uint8_t, kNx * kNu> b_i_{};
   std::array<double, kNx * kNu> b_v_{};
+  std::array<uint16_t, kNu + 1> b_ptr_{};
   int ne_ = 0, nb_ = 0;
 };
 
