@@ -10,18 +10,25 @@ namespace {
 // d^n/dx^n sin(x) and cos(x) from (sin x, cos x).
 inline double DSin(int n, double s, double c) noexcept {
   switch (n & 3) {
-    case 0: return s;
-    case 1: return c;
-    case 2: return -s;
-    default: return -c;
+    case 0:
+      return s;
+    case 1:
+      return c;
+    case 2:
+      return -s;
+    default:
+      return -c;
   }
 }
-inline double DCos(int n, double s, double c) noexcept { return DSin(n + 1, s, c); }
+inline double DCos(int n, double s, double c) noexcept {
+  return DSin(n + 1, s, c);
+}
 }  // namespace
 
 ArmGravity::ArmGravity(const model::Model<double, 4>& arm_model) : model_(arm_model), data_(model_) {
   for (int k = 1; k < model_.kNumLinks; ++k) {
-    if (model_.parent[k] != k - 1) throw std::invalid_argument("ArmGravity: the arm model must be a serial chain");
+    if (model_.parent[k] != k - 1)
+      throw std::invalid_argument("ArmGravity: the arm model must be a serial chain");
   }
   const Vec3 g = model_.gravity_W;
   if (std::abs(g.x()) > 0.0 || std::abs(g.y()) > 0.0 || !(g.z() < 0.0)) {
@@ -59,8 +66,24 @@ void ArmGravity::Kinematics(const ArmVector& q) noexcept {
 }
 
 void ArmGravity::Compute(const ArmVector& q, ArmVector& G, ArmMatrix& dG_dq) noexcept {
+  // Newest first: the matching entry is usually one horizon (N stages) back.
+  for (int n = 1; n <= kCacheSize; ++n) {
+    const CacheEntry& e = cache_[(next_ - n + kCacheSize) % kCacheSize];
+    if (!e.valid) break;
+    if (e.q == q) {  // exact equality: the same inputs give the same bits
+      G = e.G;
+      dG_dq = e.dG;
+      return;
+    }
+  }
   ArmMatrix unused;
   ComputeImpl(q, nullptr, G, dG_dq, unused);
+  CacheEntry& e = cache_[next_];
+  e.q = q;
+  e.G = G;
+  e.dG = dG_dq;
+  e.valid = true;
+  next_ = (next_ + 1) % kCacheSize;
 }
 
 void ArmGravity::Compute(const ArmVector& q, const ArmVector& rho, ArmVector& G, ArmMatrix& dG_dq,
@@ -85,10 +108,14 @@ void ArmGravity::ComputeImpl(const ArmVector& q, const ArmVector* rho, ArmVector
     int nr = 0, np = 0, nj = 0;
     std::array<int, 3> joints{};
     for (int i = 0; i < n; ++i) {
-      if (idx[i] == 3) ++nr;
-      else if (idx[i] == 4) ++np;
-      else if (idx[i] == 5) return 0.0;  // V does not depend on yaw
-      else joints[nj++] = idx[i] - 6;
+      if (idx[i] == 3)
+        ++nr;
+      else if (idx[i] == 4)
+        ++np;
+      else if (idx[i] == 5)
+        return 0.0;  // V does not depend on yaw
+      else
+        joints[nj++] = idx[i] - 6;
     }
     // Partial derivatives commute: sort the joint indices (at most three).
     if (nj > 1 && joints[0] > joints[1]) std::swap(joints[0], joints[1]);
@@ -96,9 +123,15 @@ void ArmGravity::ComputeImpl(const ArmVector& q, const ArmVector* rho, ArmVector
     if (nj > 2 && joints[0] > joints[1]) std::swap(joints[0], joints[1]);
     Vec3 dh;
     switch (nj) {
-      case 0: dh = h_; break;
-      case 1: dh = dh_[joints[0]]; break;
-      case 2: dh = d2h_[joints[0]][joints[1]]; break;
+      case 0:
+        dh = h_;
+        break;
+      case 1:
+        dh = dh_[joints[0]];
+        break;
+      case 2:
+        dh = d2h_[joints[0]][joints[1]];
+        break;
       default:
         dh = axis_[joints[0]].cross(axis_[joints[1]].cross(axis_[joints[2]].cross(moment_[joints[2]])));
         break;
@@ -126,7 +159,7 @@ void ArmGravity::ComputeImpl(const ArmVector& q, const ArmVector* rho, ArmVector
       for (int c = 3; c < 10; ++c) {
         if (c == 5 || (*rho)(c) == 0.0) continue;
         const int abc[3] = {a, b, c};
-        s += (*rho)(c) * derivative(abc, 3);
+        s += (*rho)(c)*derivative(abc, 3);
       }
       hess(a, b) = hess(b, a) = s;
     }

@@ -1,11 +1,12 @@
-// Claims: the stage functions' exact Jacobian and Lagrangian Hessian match central finite differences block by
-// block at seeded random points; the potential-based arm gravity equals model/'s RNEA gravity and its derivative
-// equals model/'s automatic differentiation; the derivative evaluation does not allocate.
+// Claims: the stage functions' exact Jacobian and Lagrangian Hessian match central finite differences block
+// by block at seeded random points; the potential-based arm gravity equals model/'s RNEA gravity and its
+// derivative equals model/'s automatic differentiation; the derivative evaluation does not allocate.
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>  // before model/floating_arm_derivatives.hpp, which includes unsupported/Eigen/AutoDiff first
 
 #include <random>
+#include <vector>
 
 #include "alloc_guard.hpp"
 #include "locomanip/model/floating_arm_derivatives.hpp"
@@ -17,7 +18,9 @@ namespace {
 using test::MakeRandomStagePoint;
 using test::Robot;
 
-StageModel MakeStageModel() { return StageModel(MakeSrbConstants(Robot(), 1.0 / 60.0, 30.0, 30.0), Robot().arm); }
+StageModel MakeStageModel() {
+  return StageModel(MakeSrbConstants(Robot(), 1.0 / 60.0, 30.0, 30.0), Robot().arm);
+}
 
 const char* BlockName(int col) {
   if (col < kNx) {
@@ -70,8 +73,8 @@ TEST(NmpcStageDerivatives, JacobianMatchesCentralDifferencesBlockByBlock) {
       const StageRows fd = (Constraints(m, s, zp) - Constraints(m, s, zm)) / (2.0 * h);
       for (int r = 0; r < kNumStageRows; ++r) {
         ASSERT_NEAR(J(r, j), fd(r), 1e-5 * (1.0 + std::abs(fd(r))))
-            << "trial " << trial << " row " << r << " (" << RowName(r) << ") column " << j << " (" << BlockName(j)
-            << ")";
+            << "trial " << trial << " row " << r << " (" << RowName(r) << ") column " << j << " ("
+            << BlockName(j) << ")";
       }
     }
   }
@@ -101,8 +104,8 @@ TEST(NmpcStageDerivatives, HessianMatchesDifferencesOfTheExactJacobian) {
       const StageVector fd = (gradient(zp) - gradient(zm)) / (2.0 * h);
       for (int i = 0; i < kNz; ++i) {
         ASSERT_NEAR(H(i, j), fd(i), 2e-5 * (1.0 + std::abs(fd(i))))
-            << "trial " << trial << " block (" << BlockName(i) << ", " << BlockName(j) << ") entry (" << i << ", "
-            << j << ")";
+            << "trial " << trial << " block (" << BlockName(i) << ", " << BlockName(j) << ") entry (" << i
+            << ", " << j << ")";
       }
     }
   }
@@ -123,8 +126,32 @@ TEST(NmpcArmGravity, PotentialGradientEqualsModelRneaGravityAndItsAutodiffJacobi
     grav.Compute(q, G, dG);
     model::ComputeArmGravity(Robot().arm, data, q);
     ad.Compute(q, G_ad, dG_ad);
-    EXPECT_LE((G - data.G).cwiseAbs().maxCoeff(), 1e-10) << "G " << G.transpose() << "\nmodel " << data.G.transpose();
+    EXPECT_LE((G - data.G).cwiseAbs().maxCoeff(), 1e-10)
+        << "G " << G.transpose() << "\nmodel " << data.G.transpose();
     EXPECT_LE((dG - dG_ad).cwiseAbs().maxCoeff(), 1e-10) << dG << "\n\n" << dG_ad;
+  }
+}
+
+// Compute(q, G, dG) remembers its recent results (the solvers evaluate a point's constraints, then its
+// Jacobian): a repeated q returns the bits a fresh object computes, across more distinct points than the
+// cache holds, and the second-derivative overload (which bypasses the cache) does not disturb it.
+TEST(NmpcArmGravity, RememberedResultsEqualFreshComputationsBitForBit) {
+  ArmGravity cached(Robot().arm);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  std::vector<ArmVector> points(100);
+  for (ArmVector& q : points)
+    for (int i = 0; i < 10; ++i) q(i) = U(rng);
+  std::uniform_int_distribution<int> pick(0, 99);
+  for (int n = 0; n < 2000; ++n) {
+    const int i = n < 100 ? n : pick(rng);  // first every point once, then repeats near and far back
+    ArmVector G, G_ref, rho = points[(i + 1) % 100];
+    ArmMatrix dG, dG_ref, H;
+    if (n % 7 == 0) cached.Compute(points[i], rho, G, dG, H);
+    cached.Compute(points[i], G, dG);
+    ArmGravity fresh(Robot().arm);
+    fresh.Compute(points[i], G_ref, dG_ref);
+    ASSERT_TRUE(G == G_ref && dG == dG_ref) << "point " << i << " at call " << n;
   }
 }
 
