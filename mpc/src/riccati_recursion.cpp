@@ -95,7 +95,41 @@ void RiccatiRecursion::StageQuadratic(int k, bool skip_x, StateMatrix& Qxx) noex
   w.Qux = s.S + G_.transpose();
 }
 
+void RiccatiRecursion::SetStructure(const StateMask& A_offdiagonal, const StateInputMask& B) noexcept {
+  int n = 0;
+  for (int j = 0; j < kNx; ++j) {
+    e_off_ptr_[j] = static_cast<uint16_t>(n);
+    for (int i = 0; i < kNx; ++i)
+      if (i != j && A_offdiagonal(i, j)) e_off_i_[n++] = static_cast<uint8_t>(i);
+  }
+  e_off_ptr_[kNx] = static_cast<uint16_t>(n);
+  nb_ = 0;
+  for (int j = 0; j < kNu; ++j) {
+    b_ptr_[j] = static_cast<uint16_t>(nb_);
+    for (int i = 0; i < kNx; ++i)
+      if (B(i, j)) b_i_[nb_++] = static_cast<uint8_t>(i);
+  }
+  b_ptr_[kNu] = static_cast<uint16_t>(nb_);
+  have_structure_ = true;
+}
+
 void RiccatiRecursion::Pattern() noexcept {
+  if (have_structure_) {
+    // E = A − 1 off the diagonal is A's structure; its diagonal A_ii − 1 is checked in every stage.
+    ne_ = 0;
+    for (int j = 0; j < kNx; ++j) {
+      e_ptr_[j] = static_cast<uint16_t>(ne_);
+      bool diagonal = false;
+      for (int k = 0; k < N_ && !diagonal; ++k)
+        diagonal = stages_[k].A(j, j) != 1.0;  // NaN counts as nonzero
+      int n = e_off_ptr_[j];
+      for (; n < e_off_ptr_[j + 1] && e_off_i_[n] < j; ++n) e_i_[ne_++] = e_off_i_[n];
+      if (diagonal) e_i_[ne_++] = static_cast<uint8_t>(j);
+      for (; n < e_off_ptr_[j + 1]; ++n) e_i_[ne_++] = e_off_i_[n];
+    }
+    e_ptr_[kNx] = static_cast<uint16_t>(ne_);
+    return;
+  }
   // The union over the stages of the nonzeros of E = A − 1 and B (the NMPC's Euler dynamics: ~15 % and ~30 %,
   // the same structure at every stage). A stage's own zeros inside the union only add zero terms: exact for
   // any data. Σ|·| is zero exactly where every stage is zero (no cancellation; NaN and Inf count as nonzero).

@@ -12,18 +12,22 @@ namespace locomanip::mpc {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double Ms(Clock::duration d) { return std::chrono::duration<double, std::milli>(d).count(); }
+double Ms(Clock::duration d) {
+  return std::chrono::duration<double, std::milli>(d).count();
+}
 
 constexpr uint8_t kFixed = 1, kLower = 2, kUpper = 4;
 constexpr int kEqRows = kNumDynamicsRows + kNumHolonomicRows;  // 38
 constexpr int kRowsPerStage = kNumStageRows;                   // 54
-constexpr double kKappaSigma = 1e10;                            // Ipopt's kappa_sigma
-constexpr double kSmax = 100.0;                                 // Ipopt's s_max
+constexpr double kKappaSigma = 1e10;                           // Ipopt's kappa_sigma
+constexpr double kSmax = 100.0;                                // Ipopt's s_max
 constexpr double kArmijo = 1e-4;
 constexpr double kRho = 0.1;
 constexpr int kMaxBacktracks = 30;
 
-inline bool Finite(double v) { return std::isfinite(v); }
+inline bool Finite(double v) {
+  return std::isfinite(v);
+}
 
 }  // namespace
 
@@ -39,7 +43,8 @@ struct RiccatiNmpcSolver::Impl {
   Eigen::VectorXd zL, zU, dzL, dzU, rd;
   std::vector<uint8_t> vkind;  // per variable: kFixed | kLower | kUpper
   std::vector<uint8_t> rineq;  // per row: 1 for an active inequality row (finite upper bound)
-  std::vector<uint8_t> recentre;  // per variable: warm start repaired (RepairContactSwitches), multipliers centred
+  std::vector<uint8_t>
+      recentre;  // per variable: warm start repaired (RepairContactSwitches), multipliers centred
   std::vector<StageJacobian> J;
   std::vector<StageHessian> W;
   StateVector W_N;
@@ -53,7 +58,14 @@ struct RiccatiNmpcSolver::Impl {
   int n_compl = 0;
 
   Impl(NmpcProblem& p, const RiccatiSettings& st_)
-      : P(p), set(st_), d(p.dims()), N(d.N), nv(d.num_variables()), nc(d.num_constraints()), rec(d.N), cold(d) {
+      : P(p),
+        set(st_),
+        d(p.dims()),
+        N(d.N),
+        nv(d.num_variables()),
+        nc(d.num_constraints()),
+        rec(d.N),
+        cold(d) {
     for (Eigen::VectorXd* v : {&z, &zt, &dz, &lo, &up, &grad, &zL, &zU, &dzL, &dzU, &rd}) v->setZero(nv);
     for (Eigen::VectorXd* v : {&c, &ct, &rlo, &rup, &s, &st, &ds, &lam, &lam_plus, &dlam}) v->setZero(nc);
     vkind.assign(nv, 0);
@@ -65,6 +77,19 @@ struct RiccatiNmpcSolver::Impl {
     for (auto& w : W) w.setZero();
     W_N.setZero();
     rows_tmp.setZero();
+    // The structure of A = −∂c_dyn/∂x and B = −∂c_dyn/∂u: the problem's structural stage-Jacobian pattern
+    // (the one Ipopt's sparse Jacobian relies on; a problem test asserts entries outside it are exactly
+    // zero).
+    RiccatiRecursion::StateMask a_mask = RiccatiRecursion::StateMask::Zero();
+    RiccatiRecursion::StateInputMask b_mask = RiccatiRecursion::StateInputMask::Zero();
+    for (const auto& [r, col] : p.stage_jacobian_pattern()) {
+      if (r >= kNx) continue;
+      if (col < kNx)
+        a_mask(r, col) = 1;
+      else
+        b_mask(r, col - kNx) = 1;
+    }
+    rec.SetStructure(a_mask, b_mask);
   }
 
   // ---- problem data ----
@@ -92,8 +117,8 @@ struct RiccatiNmpcSolver::Impl {
     }
   }
 
-  // f, ∇f, c and the stage Jacobians at z. have_values: f and c are already those of z (the accepted trial point
-  // of the line search, evaluated there at the same z), only the derivatives are new.
+  // f, ∇f, c and the stage Jacobians at z. have_values: f and c are already those of z (the accepted trial
+  // point of the line search, evaluated there at the same z), only the derivatives are new.
   void EvaluateAll(bool have_values) noexcept {
     if (!have_values) {
       f = P.EvalObjective(z.data());
@@ -107,7 +132,8 @@ struct RiccatiNmpcSolver::Impl {
   }
 
   // Primal infeasibility θ (ℓ1 and ∞) of (constraint values cc, slacks ss).
-  void Infeasibility(const Eigen::VectorXd& cc, const Eigen::VectorXd& ss, double& l1, double& linf) const noexcept {
+  void Infeasibility(const Eigen::VectorXd& cc, const Eigen::VectorXd& ss, double& l1,
+                     double& linf) const noexcept {
     l1 = 0.0;
     linf = 0.0;
     for (int k = 0; k < N; ++k) {
@@ -428,10 +454,14 @@ struct RiccatiNmpcSolver::Impl {
         z(i) = std::min(z(i), up(i) - push * std::max(1.0, std::abs(up(i))));
       }
       const bool centre = !use_warm || recentre[i];
-      if (k & kLower) zL(i) = centre ? mu0 / (z(i) - lo(i)) : std::max(zL(i), mpush);
-      else zL(i) = 0.0;
-      if (k & kUpper) zU(i) = centre ? mu0 / (up(i) - z(i)) : std::max(zU(i), mpush);
-      else zU(i) = 0.0;
+      if (k & kLower)
+        zL(i) = centre ? mu0 / (z(i) - lo(i)) : std::max(zL(i), mpush);
+      else
+        zL(i) = 0.0;
+      if (k & kUpper)
+        zU(i) = centre ? mu0 / (up(i) - z(i)) : std::max(zU(i), mpush);
+      else
+        zU(i) = 0.0;
     }
     P.EvalConstraints(z.data(), c.data());
     for (int i = 0; i < nc; ++i) {
@@ -448,14 +478,15 @@ struct RiccatiNmpcSolver::Impl {
     }
   }
 
-  // The shifted warm start repeats the last stage's input, and every stage inherits the contact forces of the stage
-  // after it: when the contact set of a stage differs from the one its warm-start forces were computed for (a foot
-  // with force that is now in swing, or a stance foot without force, i.e. one that was in swing), the forces are
-  // infeasible for this problem (bounds fix the first to 0 and push the second to f_min with multipliers ~0).
-  // Measured (bench --trace): such a cycle took 8–10 iterations and ~10 line-search backtracks against 3 and 0.
-  // Repair: keep the stage's total warm-start contact force (the SRB's linear momentum plan) and share it equally
-  // among the stance feet, and start those feet's bound and friction multipliers centred (μ₀/slack) instead of at
-  // the warm value. Any stage with the same contact set as its warm start is left as it is.
+  // The shifted warm start repeats the last stage's input, and every stage inherits the contact forces of the
+  // stage after it: when the contact set of a stage differs from the one its warm-start forces were computed
+  // for (a foot with force that is now in swing, or a stance foot without force, i.e. one that was in swing),
+  // the forces are infeasible for this problem (bounds fix the first to 0 and push the second to f_min with
+  // multipliers ~0). Measured (bench --trace): such a cycle took 8–10 iterations and ~10 line-search
+  // backtracks against 3 and 0. Repair: keep the stage's total warm-start contact force (the SRB's linear
+  // momentum plan) and share it equally among the stance feet, and start those feet's bound and friction
+  // multipliers centred (μ₀/slack) instead of at the warm value. Any stage with the same contact set as its
+  // warm start is left as it is.
   void RepairContactSwitches() noexcept {
     const double f_min = P.config().min_normal_force;
     for (int k = 0; k < N; ++k) {
@@ -500,14 +531,22 @@ RiccatiNmpcSolver::RiccatiNmpcSolver(NmpcProblem& problem, const RiccatiSettings
     : impl_(std::make_unique<Impl>(problem, settings)) {}
 RiccatiNmpcSolver::~RiccatiNmpcSolver() = default;
 
-void RiccatiNmpcSolver::set_max_iterations(int n) noexcept { impl_->set.max_iterations = n; }
-void RiccatiNmpcSolver::set_deadline_ms(double ms) noexcept { impl_->set.deadline_ms = ms; }
+void RiccatiNmpcSolver::set_max_iterations(int n) noexcept {
+  impl_->set.max_iterations = n;
+}
+void RiccatiNmpcSolver::set_deadline_ms(double ms) noexcept {
+  impl_->set.deadline_ms = ms;
+}
 void RiccatiNmpcSolver::set_tolerance(double tol, double constraint_tol) noexcept {
   impl_->set.tolerance = tol;
   impl_->set.constraint_tolerance = constraint_tol;
 }
-const RiccatiSettings& RiccatiNmpcSolver::settings() const noexcept { return impl_->set; }
-const RiccatiNmpcSolver::Stats& RiccatiNmpcSolver::last_stats() const noexcept { return impl_->stats; }
+const RiccatiSettings& RiccatiNmpcSolver::settings() const noexcept {
+  return impl_->set;
+}
+const RiccatiNmpcSolver::Stats& RiccatiNmpcSolver::last_stats() const noexcept {
+  return impl_->stats;
+}
 
 const SolveInfo& RiccatiNmpcSolver::Solve(const Solution* warm, Solution& out) noexcept {
   Impl& m = *impl_;
@@ -528,7 +567,7 @@ const SolveInfo& RiccatiNmpcSolver::Solve(const Solution* warm, Solution& out) n
   double mu = mu_cap;
   const StateVector dx0 = StateVector::Zero();
   m.f = m.P.EvalObjective(m.z.data());  // Initialize evaluated c at the initial z
-  bool have_values = true;               // f, c of the current z are known (from Initialize or the line search)
+  bool have_values = true;  // f, c of the current z are known (from Initialize or the line search)
   for (;;) {
     const auto te = Clock::now();
     m.EvaluateAll(have_values);
@@ -704,7 +743,8 @@ const SolveInfo& RiccatiNmpcSolver::Solve(const Solution* warm, Solution& out) n
   info.status = status;
   info.solver_code = static_cast<int>(status);
   if (!out.z.allFinite() || !out.lambda.allFinite() || !std::isfinite(info.objective)) {
-    // Cannot happen by construction (only finite points are accepted); never publish non-finite values anyway.
+    // Cannot happen by construction (only finite points are accepted); never publish non-finite values
+    // anyway.
     info.status = SolveStatus::kNonFinite;
     m.P.ColdStartGuess(out.z.data());
     out.lambda.setZero();

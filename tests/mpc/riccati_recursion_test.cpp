@@ -1,7 +1,7 @@
-// Claims: the Riccati recursion (mpc/riccati_recursion.hpp) solves the stage-wise equality-constrained QP exactly:
-// its step and multipliers equal a dense direct solve of the same KKT system (seeded random data of the real sizes:
-// N = 8, nx = 32, nu = 22, 6 stage equality rows), for several seeds and horizons; a reduced Hessian that is not
-// positive definite is reported, not silently factored.
+// Claims: the Riccati recursion (mpc/riccati_recursion.hpp) solves the stage-wise equality-constrained QP
+// exactly: its step and multipliers equal a dense direct solve of the same KKT system (seeded random data of
+// the real sizes: N = 8, nx = 32, nu = 22, 6 stage equality rows), for several seeds and horizons; a reduced
+// Hessian that is not positive definite is reported, not silently factored.
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
@@ -21,13 +21,14 @@ Eigen::Matrix<double, R, C> Random(std::mt19937& rng, double scale = 1.0) {
   return m;
 }
 
-// Fills a recursion with random data; the stage Hessians are random symmetric with a positive-definite part, some
-// stages indefinite in x (allowed: only the reduced Hessians in u must be positive definite).
+// Fills a recursion with random data; the stage Hessians are random symmetric with a positive-definite part,
+// some stages indefinite in x (allowed: only the reduced Hessians in u must be positive definite).
 void Fill(RiccatiRecursion& rec, std::mt19937& rng) {
   for (int k = 0; k < rec.horizon(); ++k) {
     RiccatiStage& s = rec.stage(k);
     const auto M = Random<kNz, kNz>(rng);
-    Eigen::Matrix<double, kNz, kNz> H = M.transpose() * M / kNz + 0.1 * Eigen::Matrix<double, kNz, kNz>::Identity();
+    Eigen::Matrix<double, kNz, kNz> H =
+        M.transpose() * M / kNz + 0.1 * Eigen::Matrix<double, kNz, kNz>::Identity();
     if (k % 3 == 1) H.topLeftCorner<kNx, kNx>() -= 0.05 * StateMatrix::Identity();
     s.Q = H.topLeftCorner<kNx, kNx>();
     s.S = H.bottomLeftCorner<kNu, kNx>();
@@ -46,7 +47,8 @@ void Fill(RiccatiRecursion& rec, std::mt19937& rng) {
   rec.terminal().q = Random<kNx, 1>(rng);
 }
 
-// Dense KKT over y = [x_0 u_0 x_1 … x_N], rows: x_0 = d_0, then per stage the dynamics and the stage equalities.
+// Dense KKT over y = [x_0 u_0 x_1 … x_N], rows: x_0 = d_0, then per stage the dynamics and the stage
+// equalities.
 struct Dense {
   Eigen::VectorXd y, mult;
 };
@@ -111,7 +113,8 @@ TEST(RiccatiRecursion, StepAndMultipliersEqualADenseKktSolve) {
       const Dense ref = DenseSolve(rec, d0);
       double scale = ref.y.cwiseAbs().maxCoeff(), mscale = ref.mult.cwiseAbs().maxCoeff();
       double err = 0.0, merr = 0.0;
-      for (int k = 0; k <= N; ++k) err = std::max(err, (rec.dx(k) - ref.y.segment<kNx>(k * kNz)).cwiseAbs().maxCoeff());
+      for (int k = 0; k <= N; ++k)
+        err = std::max(err, (rec.dx(k) - ref.y.segment<kNx>(k * kNz)).cwiseAbs().maxCoeff());
       for (int k = 0; k < N; ++k) {
         err = std::max(err, (rec.du(k) - ref.y.segment<kNu>(k * kNz + kNx)).cwiseAbs().maxCoeff());
         const int mo = kNx + k * (kNx + kNh);
@@ -129,7 +132,8 @@ TEST(RiccatiRecursion, StepAndMultipliersEqualADenseKktSolve) {
   }
 }
 
-// Largest deviation of the recursion's step and multipliers from the dense solve, relative to the dense solution.
+// Largest deviation of the recursion's step and multipliers from the dense solve, relative to the dense
+// solution.
 struct Deviation {
   double step = 0.0, multipliers = 0.0;
 };
@@ -142,17 +146,57 @@ Deviation CompareWithDense(const RiccatiRecursion& rec, const StateVector& d0) {
   for (int k = 0; k < N; ++k) {
     dev.step = std::max(dev.step, (rec.du(k) - ref.y.segment<kNu>(k * kNz + kNx)).cwiseAbs().maxCoeff());
     const int mo = kNx + k * (kNx + kNh);
-    dev.multipliers = std::max(dev.multipliers, (rec.pi(k) - ref.mult.segment<kNx>(mo)).cwiseAbs().maxCoeff());
-    dev.multipliers = std::max(dev.multipliers, (rec.eta(k) - ref.mult.segment<kNh>(mo + kNx)).cwiseAbs().maxCoeff());
+    dev.multipliers =
+        std::max(dev.multipliers, (rec.pi(k) - ref.mult.segment<kNx>(mo)).cwiseAbs().maxCoeff());
+    dev.multipliers =
+        std::max(dev.multipliers, (rec.eta(k) - ref.mult.segment<kNh>(mo + kNx)).cwiseAbs().maxCoeff());
   }
   dev.step /= ref.y.cwiseAbs().maxCoeff();
   dev.multipliers /= ref.mult.cwiseAbs().maxCoeff();
   return dev;
 }
 
-// The random D of Fill has an invertible last 6×6 block: every stage above took the pivot-block basis. A stage
-// whose pivot block D_λ is singular while D still has full row rank takes the Householder basis, and the step is
-// the same exact solution.
+// With a declared structure (SetStructure: A off its diagonal and B, sparse, the same at every stage) the
+// step is the dense solve's, including stages whose A has some diagonal entries exactly 1 and others not (the
+// diagonal is checked at run time), and a declared superset of the nonzeros changes nothing.
+TEST(RiccatiRecursion, DeclaredSparsityStructureGivesTheDenseStep) {
+  for (uint32_t seed : {31u, 32u}) {
+    std::mt19937 rng(seed);
+    std::bernoulli_distribution keep(0.2);
+    RiccatiRecursion::StateMask a_mask = RiccatiRecursion::StateMask::Zero();
+    RiccatiRecursion::StateInputMask b_mask = RiccatiRecursion::StateInputMask::Zero();
+    for (int j = 0; j < kNx; ++j)
+      for (int i = 0; i < kNx; ++i) a_mask(i, j) = i != j && keep(rng);
+    for (int j = 0; j < kNu; ++j)
+      for (int i = 0; i < kNx; ++i) b_mask(i, j) = keep(rng);
+    RiccatiRecursion rec(8);
+    Fill(rec, rng);
+    for (int k = 0; k < 8; ++k) {
+      RiccatiStage& s = rec.stage(k);
+      for (int j = 0; j < kNx; ++j)
+        for (int i = 0; i < kNx; ++i)
+          if (i == j)
+            s.A(i, i) = (i + k) % 3 == 0 ? 1.0 : s.A(i, i);  // some diagonals exactly 1
+          else if (!a_mask(i, j))
+            s.A(i, j) = 0.0;
+      s.B = (b_mask.cast<double>().array() * s.B.array()).matrix();
+    }
+    // A superset: a few more declared entries than the data has.
+    RiccatiRecursion::StateMask a_declared = a_mask;
+    a_declared(0, 5) = a_declared(7, 2) = 1;
+    const StateVector d0 = Random<kNx, 1>(rng, 0.1);
+    rec.SetStructure(a_declared, b_mask);
+    ASSERT_EQ(rec.Factorize(), RiccatiRecursion::Result::kOk) << "seed " << seed;
+    rec.Solve(d0);
+    const Deviation dev = CompareWithDense(rec, d0);
+    EXPECT_LE(dev.step, 1e-9) << "seed " << seed;
+    EXPECT_LE(dev.multipliers, 1e-9) << "seed " << seed;
+  }
+}
+
+// The random D of Fill has an invertible last 6×6 block: every stage above took the pivot-block basis. A
+// stage whose pivot block D_λ is singular while D still has full row rank takes the Householder basis, and
+// the step is the same exact solution.
 TEST(RiccatiRecursion, SingularPivotBlockFallsBackToTheOrthogonalBasisWithTheSameStep) {
   for (uint32_t seed : {21u, 22u, 23u}) {
     std::mt19937 rng(seed);
@@ -177,8 +221,8 @@ TEST(RiccatiRecursion, SingularPivotBlockFallsBackToTheOrthogonalBasisWithTheSam
   }
 }
 
-// The solver's x_0 is fixed (Δx_0 = 0): Factorize(true) leaves out P_0, K_0 and stage 0's x-part, and the step and
-// multipliers are still the dense solution with d_0 = 0, for both bases at stage 0.
+// The solver's x_0 is fixed (Δx_0 = 0): Factorize(true) leaves out P_0, K_0 and stage 0's x-part, and the
+// step and multipliers are still the dense solution with d_0 = 0, for both bases at stage 0.
 TEST(RiccatiRecursion, FixedFirstStateGivesTheSameStepWithoutStageZerosStatePart) {
   for (int N : {1, 3, 8}) {
     for (bool householder_first : {false, true}) {
@@ -207,7 +251,8 @@ TEST(RiccatiRecursion, OneFactorisationServesSeveralRightHandSides) {
     rec.Solve(StateVector::Zero());
     const Dense ref = DenseSolve(rec, StateVector::Zero());
     double err = 0.0;
-    for (int k = 0; k < 8; ++k) err = std::max(err, (rec.du(k) - ref.y.segment<kNu>(k * kNz + kNx)).cwiseAbs().maxCoeff());
+    for (int k = 0; k < 8; ++k)
+      err = std::max(err, (rec.du(k) - ref.y.segment<kNu>(k * kNz + kNx)).cwiseAbs().maxCoeff());
     EXPECT_LE(err, 1e-9 * ref.y.cwiseAbs().maxCoeff());
   }
 }

@@ -103,6 +103,13 @@ class RiccatiRecursion {
   RiccatiTerminal& terminal() noexcept { return terminal_; }
   const RiccatiTerminal& terminal() const noexcept { return terminal_; }
 
+  // Optional: the structural nonzeros of A (off the diagonal) and of B, the same at every stage (a structural
+  // superset: an entry outside it must be exactly zero in every stage the recursion is given). Factorize then
+  // scans only A's diagonal at run time instead of every entry of A and B (≈ 4 % of an NMPC solve).
+  using StateMask = Eigen::Matrix<uint8_t, kNx, kNx>;
+  using StateInputMask = Eigen::Matrix<uint8_t, kNx, kNu>;
+  void SetStructure(const StateMask& A_offdiagonal, const StateInputMask& B) noexcept;
+
   // Backward matrix pass. On failure failed_stage() names the stage. first_state_fixed: see above.
   Result Factorize(bool first_state_fixed = false) noexcept;
   int failed_stage() const noexcept { return failed_stage_; }
@@ -171,6 +178,11 @@ class RiccatiRecursion {
   std::array<double, kNx * kNu> b_v_{};
   std::array<uint16_t, kNu + 1> b_ptr_{};
   int ne_ = 0, nb_ = 0;
+  // SetStructure: the off-diagonal pattern of A by columns (rows in e_off_i_, column c at
+  // [e_off_ptr_[c], e_off_ptr_[c+1])); B's lists above are then fixed.
+  bool have_structure_ = false;
+  std::array<uint8_t, kNx * kNx> e_off_i_{};
+  std::array<uint16_t, kNx + 1> e_off_ptr_{};
 };
 
 }  // namespace locomanip::mpc
