@@ -10,6 +10,7 @@ add_library(locomanip_mpc
   src/config.cpp
   src/problem.cpp
   src/solution.cpp
+  src/ipopt_driver.cpp
   src/ipopt_solver.cpp
   src/riccati_recursion.cpp
   src/riccati_solver.cpp
