@@ -32,6 +32,8 @@ foothold:                       # Raibert heuristic (mpc/gait.hpp)
   feedback_gain: 0.17
   max_offset: 0.15
   ground_height: 0.0
+  com_shift_gain: 1.0           # neutral point moved by this × the planar offset of the whole-robot CoM (SRB + arm)
+                                # from the SRB CoM, in [0, 2]; 0 = about the SRB CoM (forward creep, issue #7)
 solver: riccati                 # riccati (structure-exploiting IPM, mpc/riccati_solver.hpp) | ipopt (reference)
 ipopt:                          # measured choices: mpc/README.md "Solver options"
   max_iterations: 10

@@ -3,35 +3,36 @@
 # z ≈ 0.25 m); over-the-panel (0, 1.8, 4.6, 0) (0.57 m ahead, z ≈ 0.38 m, above the 0.32 m front panel); carry
 # (0, 3.8, 5.6, 0).
 #
-# Operator's correction: with the arm reaching forward the decomposition stack creeps forward at 0.11–0.16 m/s under
-# a zero velocity command (measured, tools/sim/README.md "Scenario objects"); while the arm is out (t = 5 … 30) every
-# velocity command carries −0.13 m/s, as a teleoperator watching the robot would.
+# No operator correction: the −0.13 m/s every velocity command carried while the arm was out (t = 5 … 33)
+# compensated the decomposition stack's forward creep with the arm extended (0.11–0.16 m/s, pose-dependent: the cup
+# miss), gone since its footholds are centred on the whole-robot CoM (issue #7, config/nmpc.yaml
+# foothold.com_shift_gain): the velocities below are the net ones the script wants.
 keyframes:
   - {t: 0, velocity: [0.0, 0.0], height: 0.27, arm_q: [0.0, 3.8, 5.6, 0.0], gripper: 0.0}
   - {t: 3}
-  - {t: 5, velocity: [-0.13, 0.0], arm_q: [0.0, 2.84, 4.96, 0.0]}   # correction ramps in, arm on its way
+  - {t: 5, arm_q: [0.0, 2.84, 4.96, 0.0]}           # arm on its way
   - {t: 8, arm_q: [0.0, 1.4, 4.0, 0.0]}             # reach the handle
   - {t: 9}
   - {t: 10, gripper: 1.0}                           # grasp the handle (t = 9.5)
-  - {t: 11, velocity: [-0.13, 0.0]}
-  - {t: 12, velocity: [-0.35, 0.0]}                 # walk back, pulling the drawer (−0.23 m/s net was not enough:
-  - {t: 15, velocity: [-0.35, 0.0]}                 #   the robot stood still holding the handle, README)
-  - {t: 16, velocity: [-0.13, 0.0]}
+  - {t: 11}
+  - {t: 12, velocity: [-0.22, 0.0]}                 # walk back, pulling the drawer (a weaker pull was not enough:
+  - {t: 15, velocity: [-0.22, 0.0]}                 #   the robot stood still holding the handle, README)
+  - {t: 16, velocity: [0.0, 0.0]}
   - {t: 16.2, gripper: 1.0}
   - {t: 17, gripper: 0.0}                           # release the handle (t = 16.6)
   - {t: 17.2}
   - {t: 19, arm_q: [0.0, 1.8, 4.6, 0.0]}             # hand up over the front panel
-  - {t: 19.5, velocity: [-0.13, 0.0]}
-  - {t: 20.5, velocity: [-0.03, 0.0]}               # step in: 0.05 + 0.05 + 0.05 = 0.15 m (net)
-  - {t: 21, velocity: [-0.03, 0.0]}
-  - {t: 22, velocity: [-0.13, 0.0]}
+  - {t: 19.5}
+  - {t: 20.5, velocity: [0.1, 0.0]}                 # step in: 0.05 + 0.05 + 0.05 = 0.15 m
+  - {t: 21, velocity: [0.1, 0.0]}
+  - {t: 22, velocity: [0.0, 0.0]}
   - {t: 23}
   - {t: 25, arm_q: [0.0, 1.4, 4.0, 0.0]}             # down to the cup
   - {t: 26, gripper: 0.0}
   - {t: 27, gripper: 1.0}                           # grasp the cup (t = 26.5)
   - {t: 28}
   - {t: 30, arm_q: [0.0, 1.8, 4.6, 0.0]}             # lift it out
-  - {t: 33, arm_q: [0.0, 3.8, 5.6, 0.0], velocity: [0.0, 0.0]}   # carry; the correction ramps out
+  - {t: 33, arm_q: [0.0, 3.8, 5.6, 0.0]}            # carry
   - {t: 33.5, velocity: [0.0, 0.0]}
   - {t: 34.5, velocity: [0.15, 0.0]}                # push the drawer shut: 0.075 + 0.15 × 2.1 + 0.075 = 0.47 m
   - {t: 36.6, velocity: [0.15, 0.0]}

@@ -115,7 +115,12 @@ NmpcConfig Read(const ConfigNode& root) {
     b->CheckNoUnknownKeys();
   }
   if (auto w = root.Optional("weights")) ReadWeights(*w, c.weights);
-  if (auto f = root.Optional("foothold")) ReadFootholdSection(*f, c.foothold);
+  if (auto f = root.Optional("foothold")) {
+    // Read before the shared section reader, which then counts the key as known. The key is this NMPC's only: the
+    // kino-centroidal baseline (mpc/kinocentroidal, the same reader) rejects it as unknown.
+    c.foothold_com_shift_gain = f->GetDouble("com_shift_gain", c.foothold_com_shift_gain, 0.0, 2.0);
+    ReadFootholdSection(*f, c.foothold);
+  }
   if (auto s = root.Optional("ipopt")) ReadIpoptSection(*s, c.ipopt);
   if (auto s = root.Optional("solver")) {
     c.solver = s->AsEnum({"ipopt", "riccati"}) == "riccati" ? NmpcSolverType::kRiccati : NmpcSolverType::kIpopt;

@@ -92,6 +92,10 @@ struct NmpcConfig {
   double baumgarte_beta = 30.0;       // 1/s
   NmpcWeights weights;
   FootholdParameters foothold;
+  // foothold.com_shift_gain: fraction of the planar offset of the whole-robot CoM (SRB + arm) from the SRB CoM by
+  // which the footholds' neutral point moves (NmpcFrontEnd::Prepare; issue #7, the forward creep with the arm
+  // extended). 1: footholds centred on the whole-robot CoM; 0: on the SRB CoM (the behaviour before the fix).
+  double foothold_com_shift_gain = 1.0;
   IpoptSettings ipopt;
   NmpcSolverType solver = NmpcSolverType::kRiccati;  // "solver: ipopt | riccati" (riccati: 100 % valid in the closed-loop tests, mpc/README.md)
   RiccatiSettings riccati;

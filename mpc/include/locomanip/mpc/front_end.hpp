@@ -34,12 +34,13 @@ struct NmpcMeasurement {
 // The contact plan of a horizon of N stages of Ts from `time`, shared by both NMPC formulations (this one and
 // mpc/kinocentroidal): per stage the stance mask and contact points (the measured foot `feet_now` for a stance
 // that has begun, the Raibert foothold for one that starts inside the horizon), and the next touchdown point and
-// time of every foot. p, v: SRB centre of mass and its velocity (world), yaw: trunk yaw now. RT: noexcept, no
-// allocation.
+// time of every foot. p, v: SRB centre of mass and its velocity (world), yaw: trunk yaw now. neutral_shift (world,
+// only x, y used): moves the footholds' neutral point from p, e.g. to the whole-robot centre of mass (the
+// decomposition NMPC: p + WholeBodyComShift, issue #7); zero keeps it at p. RT: noexcept, no allocation.
 void PlanContacts(const GaitSchedule& gait, const FootholdPlanner& planner, double time, const FootPositions& feet_now,
                   const Vec3& p, const Vec3& v, double yaw, const NmpcReference& ref, double Ts, int N,
-                  StageParameters* stages, FootPositions& footholds,
-                  std::array<double, kNumFeet>& touchdown) noexcept;
+                  StageParameters* stages, FootPositions& footholds, std::array<double, kNumFeet>& touchdown,
+                  const Vec3& neutral_shift = Vec3::Zero()) noexcept;
 
 class NmpcFrontEnd {
  public:
@@ -53,6 +54,9 @@ class NmpcFrontEnd {
   // The next touchdown point of each foot planned in the last Prepare (world) and its time.
   const FootPositions& planned_footholds() const noexcept { return planned_; }
   const std::array<double, kNumFeet>& planned_touchdown_time() const noexcept { return touchdown_; }
+  // The footholds' neutral-point shift of the last Prepare (world, z = 0): foothold.com_shift_gain × the planar
+  // offset of the whole-robot CoM (SRB + arm) from the SRB CoM.
+  const Vec3& foothold_shift() const noexcept { return foothold_shift_; }
   // Commanded CoM velocity in world axes at yaw ψ.
   static Vec3 WorldVelocity(const NmpcReference& ref, double yaw) noexcept;
 
@@ -63,6 +67,9 @@ class NmpcFrontEnd {
   FootholdPlanner planner_;
   SrbConstants constants_;
   double Ts_ = 1.0 / 60.0;
+  double arm_mass_fraction_ = 0.0;  // M_arm / (m_SRB + M_arm)
+  double com_shift_gain_ = 1.0;     // NmpcConfig::foothold_com_shift_gain
+  Vec3 foothold_shift_ = Vec3::Zero();
   FootPositions planned_{};
   std::array<double, kNumFeet> touchdown_{};
   std::vector<StageParameters> stages_;  // horizon-sized buffer of PlanContacts
