@@ -19,13 +19,6 @@ namespace locomanip::tools::bench {
 
 namespace fs = std::filesystem;
 
-std::string SelfDirectory() {
-  char self[PATH_MAX];
-  const ssize_t n = ::readlink("/proc/self/exe", self, sizeof(self) - 1);
-  if (n <= 0) return ".";
-  return fs::path(std::string(self, static_cast<std::size_t>(n))).parent_path().string();
-}
-
 std::string ReadFile(const std::string& path) {
   std::ifstream in(path);
   std::stringstream ss;
@@ -54,13 +47,6 @@ bool AppendLine(const std::string& path, const std::string& line) {
   return n == static_cast<ssize_t>(text.size());
 }
 
-std::string FindDefaultConfig() {
-  for (const fs::path& p : {fs::path("config/sim.yaml"), fs::path(SelfDirectory()) / "../../config/sim.yaml",
-                            fs::path("/etc/locomanip/sim.yaml")})
-    if (fs::exists(p)) return fs::weakly_canonical(p).string();
-  return "config/sim.yaml";
-}
-
 std::string Duration(double s) {
   char buf[32];
   if (!std::isfinite(s) || s < 0) return "?";
@@ -73,7 +59,9 @@ std::string Duration(double s) {
   return buf;
 }
 
-double NowS() { return static_cast<double>(runtime::MonotonicNowNs()) / 1e9; }
+double NowS() {
+  return static_cast<double>(runtime::MonotonicNowNs()) / 1e9;
+}
 
 pid_t Launch(const std::vector<std::string>& argv, const std::string& log_path) {
   const pid_t pid = ::fork();

@@ -1,7 +1,7 @@
 // What the campaign programs (locomanip-bench-terrain, locomanip-bench-robustness) share to run many
-// `locomanip run`s as child processes on one host: result files appended or replaced atomically, a child in its
-// own process group, a host-wide DDS domain lock per running stack, and the clean-up of a stack's leftovers.
-// Set-up / orchestration code: none of it runs in a control loop.
+// `locomanip run`s as child processes on one host: result files appended or replaced atomically, a child in
+// its own process group, a host-wide DDS domain lock per running stack, and the clean-up of a stack's
+// leftovers. Set-up / orchestration code: none of it runs in a control loop.
 #pragma once
 
 #include <sys/types.h>
@@ -9,27 +9,32 @@
 #include <string>
 #include <vector>
 
+#include "tools/common/install_paths.hpp"
+
 namespace locomanip::tools::bench {
 
-inline constexpr int kMaxDdsDomain = 232;  // RTPS port mapping: 7400 + 250 * domain + offsets must stay below 65536
+using tools::FindDefaultConfig;  // config/sim.yaml here, beside the build, in the source tree, or in
+                                 // /etc/locomanip
+using tools::SelfDirectory;  // the directory of this executable (its siblings: locomanip, the plot scripts)
 
-std::string SelfDirectory();  // the directory of this executable (its siblings: locomanip, the plot scripts)
-std::string ReadFile(const std::string& path);  // "" if unreadable
+inline constexpr int kMaxDdsDomain =
+    232;  // RTPS port mapping: 7400 + 250 * domain + offsets must stay below 65536
+
+std::string ReadFile(const std::string& path);                           // "" if unreadable
 bool WriteFileAtomic(const std::string& path, const std::string& text);  // temp file + rename
 // One line with a single write(2) on O_APPEND: lines of concurrent writers never interleave.
 bool AppendLine(const std::string& path, const std::string& line);
-std::string FindDefaultConfig();  // config/sim.yaml here, beside the build, or in /etc/locomanip
-std::string Duration(double s);   // "42 s", "3.5 min", "1.2 h"; "?" if unknown
-double NowS();                    // CLOCK_MONOTONIC, s
+std::string Duration(double s);  // "42 s", "3.5 min", "1.2 h"; "?" if unknown
+double NowS();                   // CLOCK_MONOTONIC, s
 
 // fork + exec of argv in its own process group (a stuck child is killed with its supervisor and stack), stdin
 // from /dev/null, stdout and stderr to log_path. Returns the pid, -1 if fork failed; exit 127 if exec failed.
 pid_t Launch(const std::vector<std::string>& argv, const std::string& log_path);
 
-// A DDS domain for one child: the first of [first, last) (and ≤ kMaxDdsDomain) whose lock file in lock_dir this
-// process can flock. Held (fd open) while the child runs, released on close or when the process dies, so
-// concurrent benches on one host (shards of GNU parallel, Slurm array tasks sharing a node) never share a domain.
-// Returns -1 if none is free.
+// A DDS domain for one child: the first of [first, last) (and ≤ kMaxDdsDomain) whose lock file in lock_dir
+// this process can flock. Held (fd open) while the child runs, released on close or when the process dies, so
+// concurrent benches on one host (shards of GNU parallel, Slurm array tasks sharing a node) never share a
+// domain. Returns -1 if none is free.
 int AcquireDomain(int first, int last, const std::string& lock_dir, int* fd_out);
 std::string DefaultLockDir();  // /run/lock, else /tmp, else .
 

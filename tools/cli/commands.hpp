@@ -1,17 +1,16 @@
-// The built-in subcommands of the `locomanip` front command. Each takes the arguments after its name and returns
-// the process exit code.
+// The built-in subcommands of the `locomanip` front command. Each takes the arguments after its name and
+// returns the process exit code.
 #pragma once
 
 #include <string>
 #include <vector>
+
+#include "tools/common/install_paths.hpp"  // SelfDirectory, FindDefaultConfig
 
 namespace locomanip::tools {
 
 int HealthCommand(std::vector<std::string> args);
 int OperatorCommand(const std::string& verb, std::vector<std::string> args);  // arm, disarm, damp, clear
 int RunCommand(std::vector<std::string> args);
-
-// Directory of the running executable (build/bin or /usr/bin): sibling programs are found there.
-std::string SelfDirectory();
 
 }  // namespace locomanip::tools

@@ -1,5 +1,5 @@
-#include <CLI/CLI.hpp>
 #include <unistd.h>
+#include <CLI/CLI.hpp>
 
 #include <chrono>
 #include <climits>
@@ -15,15 +15,9 @@
 
 namespace locomanip::tools {
 
-std::string SelfDirectory() {
-  char self[PATH_MAX];
-  const ssize_t n = ::readlink("/proc/self/exe", self, sizeof(self) - 1);
-  if (n <= 0) return ".";
-  return std::filesystem::path(std::string(self, static_cast<std::size_t>(n))).parent_path().string();
-}
-
 int HealthCommand(std::vector<std::string> args) {
-  CLI::App app{"locomanip health: every process's rate, cycle times, misses, restarts, input ages, and the mode"};
+  CLI::App app{
+      "locomanip health: every process's rate, cycle times, misses, restarts, input ages, and the mode"};
   std::string stack = ipc::DefaultStackName();
   bool json = false, watch = false;
   double interval = 0.5;

@@ -1,15 +1,16 @@
-// `locomanip run`: the one-shot main job. Brings up the supervisor with a deployment (default config/sim.yaml),
-// arms the stack, runs for --duration (simulated seconds on the lockstep clock, wall seconds otherwise) with a
-// progress line, then stops everything cleanly and prints (and optionally writes) a summary. With a simulator in
-// the deployment its evaluation (OUT/sim_summary.json, OUT/series.csv: tools/sim/evaluation.hpp) is merged into the
-// summary and plotted by the sibling `locomanip-plot` (OUT/velocity.png, OUT/trajectory.png; without python3 +
-// matplotlib a one-line warning, not a failure). Exits 1 if any fault happened during the run, 2 on set-up errors.
-#include <CLI/CLI.hpp>
+// `locomanip run`: the one-shot main job. Brings up the supervisor with a deployment (default
+// config/sim.yaml), arms the stack, runs for --duration (simulated seconds on the lockstep clock, wall
+// seconds otherwise) with a progress line, then stops everything cleanly and prints (and optionally writes) a
+// summary. With a simulator in the deployment its evaluation (OUT/sim_summary.json, OUT/series.csv:
+// tools/sim/evaluation.hpp) is merged into the summary and plotted by the sibling `locomanip-plot`
+// (OUT/velocity.png, OUT/trajectory.png; without python3 + matplotlib a one-line warning, not a failure).
+// Exits 1 if any fault happened during the run, 2 on set-up errors.
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
+#include <CLI/CLI.hpp>
 
 #include <cerrno>
 #include <chrono>
@@ -35,15 +36,6 @@
 
 namespace locomanip::tools {
 namespace {
-
-std::string FindDefaultConfig() {
-  namespace fs = std::filesystem;
-  for (const fs::path& p : {fs::path("config/sim.yaml"), fs::path(SelfDirectory()) / "../../config/sim.yaml",
-                            fs::path("/etc/locomanip/sim.yaml")}) {
-    if (fs::exists(p)) return fs::weakly_canonical(p).string();
-  }
-  return "config/sim.yaml";
-}
 
 bool SendOperator(const std::string& stack, ipc::OperatorCommand cmd, std::string* message) {
   try {
@@ -99,7 +91,8 @@ double FlatNumber(const std::string& json, const std::string& key) {
   }
 }
 
-// Runs `program args...`, its stdout and stderr captured into *output. Returns its exit status (127: no exec).
+// Runs `program args...`, its stdout and stderr captured into *output. Returns its exit status (127: no
+// exec).
 int RunCaptured(const std::vector<std::string>& argv_in, std::string* output) {
   int fds[2];
   if (::pipe(fds) != 0) return 127;
@@ -138,8 +131,8 @@ std::string FirstLine(const std::string& text) {
   return text.substr(start, text.find('\n', start) - start);
 }
 
-// The run's plots (tools/plot/plot_run.py as the sibling locomanip-plot). Returns the PNG paths, empty when not
-// plotted (then one warning line on stderr says why).
+// The run's plots (tools/plot/plot_run.py as the sibling locomanip-plot). Returns the PNG paths, empty when
+// not plotted (then one warning line on stderr says why).
 std::vector<std::string> PlotRun(const std::string& out_abs) {
   const std::string series = out_abs + "/series.csv";
   if (!std::filesystem::exists(series)) {
@@ -149,7 +142,8 @@ std::vector<std::string> PlotRun(const std::string& out_abs) {
   }
   const std::string program = SelfDirectory() + "/locomanip-plot";
   if (::access(program.c_str(), X_OK) != 0) {
-    std::fprintf(stderr, "locomanip run: warning: no plots: %s is missing (build tools/plot)\n", program.c_str());
+    std::fprintf(stderr, "locomanip run: warning: no plots: %s is missing (build tools/plot)\n",
+                 program.c_str());
     return {};
   }
   std::string output;
@@ -161,8 +155,9 @@ std::vector<std::string> PlotRun(const std::string& out_abs) {
     return pngs;
   }
   if (rc == 3)
-    std::fprintf(stderr, "locomanip run: warning: no plots: python3 matplotlib is not available "
-                         "(install python3-matplotlib, tools/install-deps.sh)\n");
+    std::fprintf(stderr,
+                 "locomanip run: warning: no plots: python3 matplotlib is not available "
+                 "(install python3-matplotlib, tools/install-deps.sh)\n");
   else
     std::fprintf(stderr, "locomanip run: warning: no plots: locomanip-plot exited %d: %s\n", rc,
                  FirstLine(output).c_str());
@@ -181,12 +176,14 @@ void PrintEvaluation(const std::string& sim) {
     std::printf("tracking: no velocity command (reference %s: zero command)\n",
                 reference.empty() ? "absent" : reference.c_str());
   } else {
-    std::printf("tracking over %.2f s of nonzero command (reference fresh %.2f s): mean/rms |error| vx %.3f/%.3f m/s, "
-                "vy %.3f/%.3f m/s, yaw rate %.3f/%.3f rad/s, |v| %.3f m/s\n",
-                active, FlatNumber(sim, "reference_fresh_s"), FlatNumber(sim, "track_vx_err_mean_mps"),
-                FlatNumber(sim, "track_vx_err_rms_mps"), FlatNumber(sim, "track_vy_err_mean_mps"),
-                FlatNumber(sim, "track_vy_err_rms_mps"), FlatNumber(sim, "track_yaw_rate_err_mean_radps"),
-                FlatNumber(sim, "track_yaw_rate_err_rms_radps"), FlatNumber(sim, "track_v_err_mean_mps"));
+    std::printf(
+        "tracking over %.2f s of nonzero command (reference fresh %.2f s): mean/rms |error| vx %.3f/%.3f "
+        "m/s, "
+        "vy %.3f/%.3f m/s, yaw rate %.3f/%.3f rad/s, |v| %.3f m/s\n",
+        active, FlatNumber(sim, "reference_fresh_s"), FlatNumber(sim, "track_vx_err_mean_mps"),
+        FlatNumber(sim, "track_vx_err_rms_mps"), FlatNumber(sim, "track_vy_err_mean_mps"),
+        FlatNumber(sim, "track_vy_err_rms_mps"), FlatNumber(sim, "track_yaw_rate_err_mean_radps"),
+        FlatNumber(sim, "track_yaw_rate_err_rms_radps"), FlatNumber(sim, "track_v_err_mean_mps"));
   }
   const double plans = FlatNumber(sim, "nmpc_plans");
   if (!(plans > 0)) {
@@ -198,9 +195,11 @@ void PrintEvaluation(const std::string& sim) {
   }
   const double est = FlatNumber(sim, "estimator_samples");
   if (est > 0) {
-    std::printf("estimator vs truth: horizontal drift %.3f m over %.2f m walked (%.1f %%), velocity RMS error %.3f m/s\n",
-                FlatNumber(sim, "estimator_drift_xy_m"), FlatNumber(sim, "estimator_path_m"),
-                100.0 * FlatNumber(sim, "estimator_drift_per_m"), FlatNumber(sim, "estimator_velocity_rms_mps"));
+    std::printf(
+        "estimator vs truth: horizontal drift %.3f m over %.2f m walked (%.1f %%), velocity RMS error %.3f "
+        "m/s\n",
+        FlatNumber(sim, "estimator_drift_xy_m"), FlatNumber(sim, "estimator_path_m"),
+        100.0 * FlatNumber(sim, "estimator_drift_per_m"), FlatNumber(sim, "estimator_velocity_rms_mps"));
   }
 }
 
@@ -216,10 +215,12 @@ int RunCommand(std::vector<std::string> args) {
   std::vector<std::string> vars;
   app.add_option("--config", config_path, "deployment YAML (default: config/sim.yaml)");
   app.add_option("--scenario", scenario, "scenario YAML for the simulator (variable 'scenario')");
-  app.add_option("--controller", controller,
-                 "decomposition (NMPC + WBC, default) | kinocentroidal (the baseline NMPC + WBC + arm PD) | stand "
-                 "(variables 'controller', 'gait', 'nmpc', 'arm_pd_config')");
-  app.add_option("--clock", clock, "wall | lockstep (overrides the config)")->check(CLI::IsMember({"wall", "lockstep"}));
+  app.add_option(
+      "--controller", controller,
+      "decomposition (NMPC + WBC, default) | kinocentroidal (the baseline NMPC + WBC + arm PD) | stand "
+      "(variables 'controller', 'gait', 'nmpc', 'arm_pd_config')");
+  app.add_option("--clock", clock, "wall | lockstep (overrides the config)")
+      ->check(CLI::IsMember({"wall", "lockstep"}));
   app.add_option("--duration", duration, "seconds to run: simulated on the lockstep clock, wall otherwise")
       ->check(CLI::PositiveNumber);
   app.add_option("--seed", seed, "seed for everything random (variable 'seed')");
@@ -227,7 +228,8 @@ int RunCommand(std::vector<std::string> args) {
   app.add_option("--out", out_dir, "directory for the run's log and artefacts");
   app.add_option("--stack", stack_override, "override the config's stack name");
   app.add_option("--record-video", record_video, "render the run to this video (variable 'video')");
-  app.add_option("--record", record, "record every channel from time 0 into this MCAP file (locomanip-record)");
+  app.add_option("--record", record,
+                 "record every channel from time 0 into this MCAP file (locomanip-record)");
   app.add_option("--var", vars, "NAME=VALUE: any other variable of the config");
   app.add_flag("--verbose", verbose, "show the stack's log on stderr instead of writing it to OUT/stack.log");
   app.add_flag("--no-arm", no_arm, "do not arm the stack (it stays in STANDBY)");
@@ -262,10 +264,10 @@ int RunCommand(std::vector<std::string> args) {
     set_var(v.substr(0, eq), v.substr(eq + 1));
   }
   if (!scenario.empty()) set_var("scenario", scenario);
-  // --controller decomposition = the paper's stack (NMPC + WBC, trotting); kinocentroidal = the paper's baseline
-  // (Section IV-D: the kino-centroidal NMPC, the same WBC, the arm tracked by the joint PD of the config's
-  // kinocentroidal.yaml); stand = the stand controller alone. Anything else names a locomanip-<controller> program
-  // with the config's gait.
+  // --controller decomposition = the paper's stack (NMPC + WBC, trotting); kinocentroidal = the paper's
+  // baseline (Section IV-D: the kino-centroidal NMPC, the same WBC, the arm tracked by the joint PD of the
+  // config's kinocentroidal.yaml); stand = the stand controller alone. Anything else names a
+  // locomanip-<controller> program with the config's gait.
   if (controller == "decomposition") {
     set_default("controller", "wbc");
     set_default("gait", "trot");
@@ -273,7 +275,8 @@ int RunCommand(std::vector<std::string> args) {
     set_default("controller", "wbc");
     set_default("gait", "trot");
     set_default("nmpc", "nmpc-kinocentroidal");
-    const std::filesystem::path kino = std::filesystem::path(config_path).parent_path() / "kinocentroidal.yaml";
+    const std::filesystem::path kino =
+        std::filesystem::path(config_path).parent_path() / "kinocentroidal.yaml";
     set_default("arm_pd_config", std::filesystem::absolute(kino).string());
   } else if (controller == "stand") {
     set_default("controller", "stand");
@@ -286,8 +289,8 @@ int RunCommand(std::vector<std::string> args) {
   std::filesystem::create_directories(out_dir);
   const std::string out_abs = std::filesystem::canonical(out_dir).string();
   // Artefacts of an earlier run in the same folder must not be mistaken for this run's.
-  for (const char* stale :
-       {"sim_summary.json", "summary.json", "series.csv", "velocity.png", "trajectory.png", "arm_tracking.png"})
+  for (const char* stale : {"sim_summary.json", "summary.json", "series.csv", "velocity.png",
+                            "trajectory.png", "arm_tracking.png"})
     std::filesystem::remove(out_abs + "/" + stale);
 
   daemon::DeploymentConfig config;
@@ -303,20 +306,21 @@ int RunCommand(std::vector<std::string> args) {
   const bool lockstep = clock.empty() ? config.clock == daemon::ClockKind::kLockstep : clock == "lockstep";
 
   // Start the supervisor.
-  std::vector<std::string> sup_args{SelfDirectory() + "/locomanip-supervisor", "--config", config_path, "--stack",
-                                    stack};
+  std::vector<std::string> sup_args{SelfDirectory() + "/locomanip-supervisor", "--config", config_path,
+                                    "--stack", stack};
   if (!clock.empty()) sup_args.insert(sup_args.end(), {"--clock", clock});
-  // On the lockstep clock the run may go many times faster than real time: the clock master itself stops time at
-  // the end, so the run lasts exactly --duration simulated seconds.
+  // On the lockstep clock the run may go many times faster than real time: the clock master itself stops time
+  // at the end, so the run lasts exactly --duration simulated seconds.
   if (lockstep) {
     std::ostringstream stop;
     stop << duration;
     sup_args.insert(sup_args.end(), {"--lockstep-stop-at", stop.str()});
   }
   for (const auto& v : vars) sup_args.insert(sup_args.end(), {"--var", v});
-  // The recorder is a process of the supervisor (daemon/supervisor/deployment_config.hpp AddRecorderProcess): it
-  // starts with the stack, records from time 0 and finishes the file when the stack stops.
-  if (!record.empty()) sup_args.insert(sup_args.end(), {"--record", std::filesystem::absolute(record).string()});
+  // The recorder is a process of the supervisor (daemon/supervisor/deployment_config.hpp AddRecorderProcess):
+  // it starts with the stack, records from time 0 and finishes the file when the stack stops.
+  if (!record.empty())
+    sup_args.insert(sup_args.end(), {"--record", std::filesystem::absolute(record).string()});
   const std::string log_path = out_abs + "/stack.log";
   runtime::InstallStopSignalHandlers();
   const pid_t sup = ::fork();
@@ -325,8 +329,9 @@ int RunCommand(std::vector<std::string> args) {
     ::signal(SIGINT, SIG_IGN);  // Ctrl-C is handled by `run`, which then stops the supervisor in order
     ExecOrExit127(sup_args);
   }
-  std::fprintf(stderr, "locomanip run: %s, stack '%s', %s clock, %.1f s%s\n", config_path.c_str(), stack.c_str(),
-               lockstep ? "lockstep" : "wall", duration, verbose ? "" : (", log " + log_path).c_str());
+  std::fprintf(stderr, "locomanip run: %s, stack '%s', %s clock, %.1f s%s\n", config_path.c_str(),
+               stack.c_str(), lockstep ? "lockstep" : "wall", duration,
+               verbose ? "" : (", log " + log_path).c_str());
 
   auto supervisor_alive = [&]() {
     int status;
@@ -396,15 +401,16 @@ int RunCommand(std::vector<std::string> args) {
     const double rate = wall > 0.1 ? elapsed / wall : 0;
     const double eta = rate > 0 ? (duration - elapsed) / rate : 0;
     if (tty || wall - last_progress_wall >= 5.0) {
-      std::fprintf(stderr, "%s  t = %6.2f / %.2f s  %-8s  %d/%zu processes running  %.1fx real time  ETA %4.0f s   %s",
-                   tty ? "\r" : "", elapsed, duration, ipc::ToString(mode), up, last.processes.size(), rate,
-                   std::max(0.0, eta), tty ? "" : "\n");
+      std::fprintf(
+          stderr, "%s  t = %6.2f / %.2f s  %-8s  %d/%zu processes running  %.1fx real time  ETA %4.0f s   %s",
+          tty ? "\r" : "", elapsed, duration, ipc::ToString(mode), up, last.processes.size(), rate,
+          std::max(0.0, eta), tty ? "" : "\n");
       last_progress_wall = wall;
     }
     if (elapsed >= duration) {
       // Lockstep: simulated time reached the end when the master began its last instant; wait until every
-      // participant has finished that instant (asked for a later cycle), so the last instant is complete in the
-      // recording (--record) and in the outputs, whatever the machine's load.
+      // participant has finished that instant (asked for a later cycle), so the last instant is complete in
+      // the recording (--record) and in the outputs, whatever the machine's load.
       for (int i = 0; lockstep && i < 1000 && !runtime::StopRequested().load(); ++i) {
         int64_t now = 0;
         bool done = true;
@@ -492,11 +498,12 @@ int RunCommand(std::vector<std::string> args) {
     json = json.substr(0, json.size() - 1) + "," + text.substr(1);
   }
 
-  std::printf("\nsummary (%s clock): ran %.2f s in %.1f s wall, final mode %s%s\n", lockstep ? "lockstep" : "wall",
-              elapsed, wall_s, final_snapshot.running ? ipc::ToString(final_snapshot.status.mode) : "none",
+  std::printf("\nsummary (%s clock): ran %.2f s in %.1f s wall, final mode %s%s\n",
+              lockstep ? "lockstep" : "wall", elapsed, wall_s,
+              final_snapshot.running ? ipc::ToString(final_snapshot.status.mode) : "none",
               faulted ? (", FAULT: " + fault_reason).c_str() : "");
-  std::printf("%-16s %9s %10s %10s %10s %8s %4s\n", "process", "rate_hz", "p50_ms", "p99_ms", "max_ms", "misses",
-              "rst");
+  std::printf("%-16s %9s %10s %10s %10s %8s %4s\n", "process", "rate_hz", "p50_ms", "p99_ms", "max_ms",
+              "misses", "rst");
   for (const auto& p : final_snapshot.processes) {
     if (!p.has_health) {
       std::printf("%-16s %9s\n", p.supervised.name, ipc::ToString(p.supervised.state));
