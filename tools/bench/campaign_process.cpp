@@ -107,4 +107,25 @@ void CleanupStack(const std::string& stack) {
   }
 }
 
+ProgressPrinter::ProgressPrinter() : tty_(::isatty(2) != 0) {}
+
+void ProgressPrinter::Status(const std::string& line, bool force) {
+  const double now = NowS();
+  if (!force && now - last_status_s_ < (tty_ ? 1.0 : 60.0)) return;
+  if (tty_)
+    std::fprintf(stderr, "\r%-110s", line.c_str());
+  else
+    std::fprintf(stderr, "%s\n", line.c_str());
+  last_status_s_ = now;
+}
+
+void ProgressPrinter::Event(const std::string& text) {
+  if (tty_) std::fprintf(stderr, "\r%-110s\r", "");
+  std::fprintf(stderr, "%s\n", text.c_str());
+}
+
+void ProgressPrinter::Finish() {
+  if (tty_) std::fprintf(stderr, "\n");
+}
+
 }  // namespace locomanip::tools::bench

@@ -27,6 +27,22 @@ bool AppendLine(const std::string& path, const std::string& line);
 std::string Duration(double s);  // "42 s", "3.5 min", "1.2 h"; "?" if unknown
 double NowS();                   // CLOCK_MONOTONIC, s
 
+// Progress on stderr for a campaign: on a terminal the status line is redrawn in place at most once a second,
+// otherwise (a log file) printed as its own line at most once a minute; events are whole lines that never mix
+// with a half-drawn status line. Finish() ends the redrawn line.
+class ProgressPrinter {
+ public:
+  ProgressPrinter();
+  bool tty() const noexcept { return tty_; }
+  void Status(const std::string& line, bool force);
+  void Event(const std::string& text);
+  void Finish();
+
+ private:
+  bool tty_;
+  double last_status_s_ = -1e9;
+};
+
 // fork + exec of argv in its own process group (a stuck child is killed with its supervisor and stack), stdin
 // from /dev/null, stdout and stderr to log_path. Returns the pid, -1 if fork failed; exit 127 if exec failed.
 pid_t Launch(const std::vector<std::string>& argv, const std::string& log_path);

@@ -29,8 +29,8 @@
 #include "daemon/runtime/signals.hpp"
 #include "ipc/segment.hpp"
 #include "locomanip/version.hpp"
-#include "tools/bench/robustness_results.hpp"
 #include "tools/bench/campaign_process.hpp"
+#include "tools/bench/robustness_results.hpp"
 #include "tools/common/child_process.hpp"
 #include "tools/common/json_writer.hpp"
 
@@ -272,12 +272,11 @@ int main(int argc, char** argv) {
   }
 
   runtime::InstallStopSignalHandlers();
-  const bool tty = ::isatty(2) != 0;
+  ProgressPrinter progress;
   const double t0 = NowS();
   std::vector<Job> running;
   std::size_t finished = 0, passed = 0, failed = 0, errors = 0, launches = 0;
   bool interrupted = false, forwarded = false, domain_wait_reported = false;
-  double last_status = -1e9;
   const std::size_t remaining0 = planned - done_before;
   auto status_line = [&]() {
     const double elapsed = NowS() - t0;
@@ -291,22 +290,8 @@ int main(int argc, char** argv) {
                   finished > 0 ? Duration(eta).c_str() : "?");
     return std::string(buf);
   };
-  auto print_status = [&](bool force) {
-    const double now = NowS();
-    if (tty) {
-      if (force || now - last_status >= 1.0) {
-        std::fprintf(stderr, "\r%-110s", status_line().c_str());
-        last_status = now;
-      }
-    } else if (force || now - last_status >= 60.0) {
-      std::fprintf(stderr, "%s\n", status_line().c_str());
-      last_status = now;
-    }
-  };
-  auto print_event = [&](const std::string& text) {
-    if (tty) std::fprintf(stderr, "\r%-110s\r", "");
-    std::fprintf(stderr, "%s\n", text.c_str());
-  };
+  auto print_status = [&](bool force) { progress.Status(status_line(), force); };
+  auto print_event = [&](const std::string& text) { progress.Event(text); };
 
   while (true) {
     if (runtime::StopRequested().load()) interrupted = true;
@@ -488,7 +473,7 @@ int main(int argc, char** argv) {
     print_status(false);
     std::this_thread::sleep_for(std::chrono::milliseconds(200));
   }
-  if (tty) std::fprintf(stderr, "\n");
+  progress.Finish();
 
   const auto quoted = [](const std::string& s) {
     tools::JsonWriter w;

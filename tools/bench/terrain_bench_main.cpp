@@ -1,11 +1,12 @@
-// locomanip-bench-terrain (`locomanip bench terrain`): the paper's rough-terrain campaign. N seeded random block
-// terrains (config/scenarios/trot_blocks.yaml with --seed), each one episode = one `locomanip run` on the lockstep
-// clock, trotting at the scripted 0.5 m/s; success = 10 m along +x without a fall. Episodes run in parallel
-// (--jobs), each with its own stack name, DDS domain and folder; results are appended one JSON line per episode to
-// OUT/episodes.jsonl, so an interrupted campaign resumes where it stopped; OUT/summary.json has the success rate
-// per controller, and the sibling locomanip-plot-terrain draws the Fig. 6 curve and the solve-time histogram.
-// `merge DIR...` combines the folders of shards (--shard I/N) run anywhere. README.md has the method.
-#include <CLI/CLI.hpp>
+// locomanip-bench-terrain (`locomanip bench terrain`): the paper's rough-terrain campaign. N seeded random
+// block terrains (config/scenarios/trot_blocks.yaml with --seed), each one episode = one `locomanip run` on
+// the lockstep clock, trotting at the scripted 0.5 m/s; success = 10 m along +x without a fall. Episodes run
+// in parallel
+// (--jobs), each with its own stack name, DDS domain and folder; results are appended one JSON line per
+// episode to OUT/episodes.jsonl, so an interrupted campaign resumes where it stopped; OUT/summary.json has
+// the success rate per controller, and the sibling locomanip-plot-terrain draws the Fig. 6 curve and the
+// solve-time histogram. `merge DIR...` combines the folders of shards (--shard I/N) run anywhere. README.md
+// has the method.
 #include <fcntl.h>
 #include <limits.h>
 #include <signal.h>
@@ -13,6 +14,7 @@
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
+#include <CLI/CLI.hpp>
 
 #include <algorithm>
 #include <chrono>
@@ -31,8 +33,8 @@
 #include "daemon/supervisor/deployment_config.hpp"
 #include "ipc/segment.hpp"
 #include "locomanip/version.hpp"
-#include "tools/bench/terrain_bench.hpp"
 #include "tools/bench/campaign_process.hpp"
+#include "tools/bench/terrain_bench.hpp"
 #include "tools/common/child_process.hpp"
 #include "tools/common/json_writer.hpp"
 
@@ -85,13 +87,15 @@ std::vector<std::string> Plot(const std::string& out_dir) {
   }
   const int rc = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
   if (rc == 3) {
-    std::fprintf(stderr, "%s: warning: no plots: python3 matplotlib is not available (python3-matplotlib)\n", kProg);
+    std::fprintf(stderr, "%s: warning: no plots: python3 matplotlib is not available (python3-matplotlib)\n",
+                 kProg);
     return {};
   }
   if (rc != 0) {
     std::string first = ReadFile(out_dir + "/plot.log");
     first = first.substr(0, first.find('\n'));
-    std::fprintf(stderr, "%s: warning: no plots: locomanip-plot-terrain exited %d: %s\n", kProg, rc, first.c_str());
+    std::fprintf(stderr, "%s: warning: no plots: locomanip-plot-terrain exited %d: %s\n", kProg, rc,
+                 first.c_str());
     return {};
   }
   std::vector<std::string> pngs;
@@ -109,19 +113,21 @@ void PrintHuman(const CampaignSpec& spec, const std::vector<Episode>& episodes, 
     if (std::find(controllers.begin(), controllers.end(), e.controller) == controllers.end())
       controllers.push_back(e.controller);
   }
-  std::printf("\nterrain bench: %s, %zu episodes (seeds %s), %.1f s each, success = %.1f m along +x without a fall\n",
-              spec.scenario.c_str(), episodes.size(), FormatSeeds(seeds).c_str(), spec.duration_s,
-              spec.success_distance_m);
-  std::printf("%-14s %8s %8s %8s  %-15s %5s %8s %12s %6s %6s  %s\n", "controller", "episodes", "success", "rate",
-              "95% CI (Wilson)", "tilt", "low_base", "body_contact", "fault", "short", "nmpc solve ms p50/p99/max");
+  std::printf(
+      "\nterrain bench: %s, %zu episodes (seeds %s), %.1f s each, success = %.1f m along +x without a fall\n",
+      spec.scenario.c_str(), episodes.size(), FormatSeeds(seeds).c_str(), spec.duration_s,
+      spec.success_distance_m);
+  std::printf("%-14s %8s %8s %8s  %-15s %5s %8s %12s %6s %6s  %s\n", "controller", "episodes", "success",
+              "rate", "95% CI (Wilson)", "tilt", "low_base", "body_contact", "fault", "short",
+              "nmpc solve ms p50/p99/max");
   for (const auto& name : controllers) {
     const auto s = Summarize(name, episodes, spec.success_distance_m);
     char ci[40];
     std::snprintf(ci, sizeof(ci), "[%.1f, %.1f] %%", 100 * s.ci95_low, 100 * s.ci95_high);
-    std::printf("%-14s %8d %8d %6.1f %%  %-15s %5d %8d %12d %6d %6d  %.1f / %.1f / %.1f\n", name.c_str(), s.episodes,
-                s.successes, 100 * s.success_rate, ci, s.failures.at("tilt"), s.failures.at("low_base"),
-                s.failures.at("body_contact"), s.failures.at("fault"), s.failures.at("short"), s.nmpc_solve_ms_p50,
-                s.nmpc_solve_ms_p99, s.nmpc_solve_ms_max);
+    std::printf("%-14s %8d %8d %6.1f %%  %-15s %5d %8d %12d %6d %6d  %.1f / %.1f / %.1f\n", name.c_str(),
+                s.episodes, s.successes, 100 * s.success_rate, ci, s.failures.at("tilt"),
+                s.failures.at("low_base"), s.failures.at("body_contact"), s.failures.at("fault"),
+                s.failures.at("short"), s.nmpc_solve_ms_p50, s.nmpc_solve_ms_p99, s.nmpc_solve_ms_max);
   }
   for (const auto& e : episodes)
     if (!e.success)
@@ -131,7 +137,8 @@ void PrintHuman(const CampaignSpec& spec, const std::vector<Episode>& episodes, 
   for (const auto& p : pngs) std::printf("plot: %s\n", p.c_str());
 }
 
-// ---- one episode as a child process -------------------------------------------------------------------------------
+// ---- one episode as a child process
+// -------------------------------------------------------------------------------
 
 struct Job {
   int64_t seed = 0;
@@ -149,34 +156,44 @@ std::vector<std::string> ControllerRunArgs(const std::string& controller) {
   return {};
 }
 
-// ---- run ----------------------------------------------------------------------------------------------------------
+// ---- run
+// ----------------------------------------------------------------------------------------------------------
 
 int RunMain(int argc, char** argv) {
-  CLI::App app{"locomanip bench terrain: success rate on N seeded random block terrains (the paper's Fig. 6).\n"
-               "  locomanip bench terrain merge DIR... [--out DIR] [--json]: combine result folders"};
-  std::string seeds_text = "0:200", controller = "decomposition", out_dir = "out/bench-terrain", shard_text = "0/1";
-  std::string config_path, scenario_path, teleop_path, stack_prefix, locomanip_path, lock_dir = DefaultLockDir();
+  CLI::App app{
+      "locomanip bench terrain: success rate on N seeded random block terrains (the paper's Fig. 6).\n"
+      "  locomanip bench terrain merge DIR... [--out DIR] [--json]: combine result folders"};
+  std::string seeds_text = "0:200", controller = "decomposition", out_dir = "out/bench-terrain",
+              shard_text = "0/1";
+  std::string config_path, scenario_path, teleop_path, stack_prefix, locomanip_path,
+      lock_dir = DefaultLockDir();
   int jobs = 1, domain_base = 100;
   double duration = 30, success_distance = 10, episode_timeout = 0;
   bool json = false, no_plot = false, dry_run = false;
   app.add_option("--seeds", seeds_text, "seeds: A:B (A <= seed < B), N, or a list A:B,C:D (default 0:200)");
   app.add_option("--controller", controller, "decomposition | kinocentroidal | both");
-  app.add_option("--jobs,-j", jobs, "episodes in parallel (each NMPC needs about one core)")->check(CLI::Range(1, 64));
+  app.add_option("--jobs,-j", jobs, "episodes in parallel (each NMPC needs about one core)")
+      ->check(CLI::Range(1, 64));
   app.add_option("--out", out_dir, "campaign folder: episodes.jsonl, summary.json, runs/, plots");
   app.add_option("--duration", duration, "simulated seconds per episode")->check(CLI::PositiveNumber);
   app.add_option("--success-distance", success_distance, "metres along +x to reach without a fall")
       ->check(CLI::PositiveNumber);
-  app.add_option("--shard", shard_text, "I/N: run only the I-th (0-based) of N round-robin slices of the seeds");
+  app.add_option("--shard", shard_text,
+                 "I/N: run only the I-th (0-based) of N round-robin slices of the seeds");
   app.add_option("--config", config_path, "deployment (default: config/sim.yaml)");
   app.add_option("--scenario", scenario_path, "scenario (default: <config dir>/scenarios/trot_blocks.yaml)");
-  app.add_option("--teleop", teleop_path, "reference script (default: the deployment's, teleop/trot_forward.yaml)");
+  app.add_option("--teleop", teleop_path,
+                 "reference script (default: the deployment's, teleop/trot_forward.yaml)");
   app.add_option("--dds-domain-base", domain_base,
                  "each episode takes the first free DDS domain from BASE on (lock files in --lock-dir)")
       ->check(CLI::Range(0, kMaxDdsDomain));
-  app.add_option("--lock-dir", lock_dir, "where the DDS domain locks live (default /run/lock, else /tmp): host-wide");
+  app.add_option("--lock-dir", lock_dir,
+                 "where the DDS domain locks live (default /run/lock, else /tmp): host-wide");
   app.add_option("--stack-prefix", stack_prefix, "stack names PREFIX<seed> (default: tb<pid>s)");
-  app.add_option("--episode-timeout", episode_timeout, "wall seconds before an episode is killed (default 60 x duration + 300)");
-  app.add_option("--locomanip", locomanip_path, "the locomanip front command (default: the sibling of this program)");
+  app.add_option("--episode-timeout", episode_timeout,
+                 "wall seconds before an episode is killed (default 60 x duration + 300)");
+  app.add_option("--locomanip", locomanip_path,
+                 "the locomanip front command (default: the sibling of this program)");
   app.add_flag("--json", json, "print the summary JSON on stdout (progress stays on stderr)");
   app.add_flag("--no-plot", no_plot, "do not draw the plots");
   app.add_flag("--dry-run", dry_run, "list the episodes that would run and exit");
@@ -211,7 +228,8 @@ int RunMain(int argc, char** argv) {
     return 2;
   }
   config_path = fs::canonical(config_path).string();
-  if (scenario_path.empty()) scenario_path = (fs::path(config_path).parent_path() / "scenarios/trot_blocks.yaml").string();
+  if (scenario_path.empty())
+    scenario_path = (fs::path(config_path).parent_path() / "scenarios/trot_blocks.yaml").string();
   if (!fs::exists(scenario_path)) {
     std::fprintf(stderr, "%s: scenario %s does not exist\n", kProg, scenario_path.c_str());
     return 2;
@@ -229,7 +247,8 @@ int RunMain(int argc, char** argv) {
     const auto probe = daemon::LoadDeploymentConfig(config_path);
     has_domain_var = probe.variables.count("dds_domain") != 0;
     if (!teleop_path.empty() && probe.variables.count("teleop") == 0) {
-      std::fprintf(stderr, "%s: --teleop: the deployment %s has no variable 'teleop'\n", kProg, config_path.c_str());
+      std::fprintf(stderr, "%s: --teleop: the deployment %s has no variable 'teleop'\n", kProg,
+                   config_path.c_str());
       return 2;
     }
   } catch (const std::exception& e) {
@@ -273,11 +292,12 @@ int RunMain(int argc, char** argv) {
   for (const auto& e : existing) {
     if (e.scenario != spec.scenario || std::fabs(e.duration_s - spec.duration_s) > 1e-9 ||
         std::fabs(e.success_distance_m - spec.success_distance_m) > 1e-9) {
-      std::fprintf(stderr,
-                   "%s: %s holds episodes of another campaign (seed %lld: scenario %s, %.3g s, goal %.3g m; this one: "
-                   "%s, %.3g s, %.3g m): use another --out, or the same parameters to resume\n",
-                   kProg, episodes_path.c_str(), static_cast<long long>(e.seed), e.scenario.c_str(), e.duration_s,
-                   e.success_distance_m, spec.scenario.c_str(), spec.duration_s, spec.success_distance_m);
+      std::fprintf(
+          stderr,
+          "%s: %s holds episodes of another campaign (seed %lld: scenario %s, %.3g s, goal %.3g m; this one: "
+          "%s, %.3g s, %.3g m): use another --out, or the same parameters to resume\n",
+          kProg, episodes_path.c_str(), static_cast<long long>(e.seed), e.scenario.c_str(), e.duration_s,
+          e.success_distance_m, spec.scenario.c_str(), spec.duration_s, spec.success_distance_m);
       return 2;
     }
     done.insert({e.controller, e.seed});
@@ -300,46 +320,34 @@ int RunMain(int argc, char** argv) {
   }
 
   runtime::InstallStopSignalHandlers();
-  const bool tty = ::isatty(2) != 0;
+  ProgressPrinter progress;
   const double t0 = NowS();
   std::vector<Job> running;
   std::size_t next = 0, finished = 0, ok = 0, failed = 0, errors = 0;
   bool interrupted = false, forwarded = false, domain_wait_reported = false;
-  double last_status = -1e9;
   auto status_line = [&]() {
     const double elapsed = NowS() - t0;
     const std::size_t remaining = total - finished;
     // Each finished episode took `elapsed / finished` of this campaign's wall time with `jobs` in parallel.
-    const double eta = finished > 0 ? elapsed / static_cast<double>(finished) * static_cast<double>(remaining) : NAN;
+    const double eta =
+        finished > 0 ? elapsed / static_cast<double>(finished) * static_cast<double>(remaining) : NAN;
     char buf[256];
-    std::snprintf(buf, sizeof(buf), "[%zu/%zu] %zu ok, %zu failed, %zu errors | %zu running | %s elapsed, ETA %s",
-                  finished, total, ok, failed, errors, running.size(), Duration(elapsed).c_str(),
+    std::snprintf(buf, sizeof(buf),
+                  "[%zu/%zu] %zu ok, %zu failed, %zu errors | %zu running | %s elapsed, ETA %s", finished,
+                  total, ok, failed, errors, running.size(), Duration(elapsed).c_str(),
                   finished > 0 ? Duration(eta).c_str() : "?");
     return std::string(buf);
   };
-  auto print_status = [&](bool force) {
-    const double now = NowS();
-    if (tty) {
-      if (force || now - last_status >= 1.0) {
-        std::fprintf(stderr, "\r%-110s", status_line().c_str());
-        last_status = now;
-      }
-    } else if (force || now - last_status >= 60.0) {
-      std::fprintf(stderr, "%s\n", status_line().c_str());
-      last_status = now;
-    }
-  };
-  auto print_event = [&](const std::string& text) {
-    if (tty) std::fprintf(stderr, "\r%-110s\r", "");
-    std::fprintf(stderr, "%s\n", text.c_str());
-  };
+  auto print_status = [&](bool force) { progress.Status(status_line(), force); };
+  auto print_event = [&](const std::string& text) { progress.Event(text); };
 
   while (true) {
     if (runtime::StopRequested().load()) interrupted = true;
     if (interrupted && !forwarded) {
       forwarded = true;
-      print_event(std::string(kProg) + ": interrupted: stopping the running episodes (they are not recorded; a "
-                                       "second invocation resumes)");
+      print_event(std::string(kProg) +
+                  ": interrupted: stopping the running episodes (they are not recorded; a "
+                  "second invocation resumes)");
       for (auto& j : running) {
         ::kill(j.pid, SIGTERM);
         j.term_sent = true;
@@ -353,8 +361,8 @@ int RunMain(int argc, char** argv) {
         j.domain = AcquireDomain(domain_base, kMaxDdsDomain + 1, lock_dir, &j.domain_fd);
         if (j.domain < 0) {
           if (!domain_wait_reported)
-            print_event(std::string(kProg) + ": no free DDS domain in [" + std::to_string(domain_base) + ", " +
-                        std::to_string(kMaxDdsDomain) + "] (locks " + lock_dir +
+            print_event(std::string(kProg) + ": no free DDS domain in [" + std::to_string(domain_base) +
+                        ", " + std::to_string(kMaxDdsDomain) + "] (locks " + lock_dir +
                         "/locomanip-dds-domain-*.lock held by other episodes); waiting");
           domain_wait_reported = true;
           break;
@@ -369,10 +377,15 @@ int RunMain(int argc, char** argv) {
       j.run_dir_abs = out_abs + "/" + j.run_dir_rel;
       fs::remove_all(j.run_dir_abs, ec);
       fs::create_directories(j.run_dir_abs, ec);
-      j.stack = stack_prefix + std::to_string(j.seed) + (controllers.size() > 1 ? j.controller.substr(0, 1) : "");
+      j.stack =
+          stack_prefix + std::to_string(j.seed) + (controllers.size() > 1 ? j.controller.substr(0, 1) : "");
       CleanupStack(j.stack);
-      std::vector<std::string> args{locomanip_path, "run", "--config", config_path, "--scenario", scenario_path,
-                                    "--seed", std::to_string(j.seed), "--out", j.run_dir_abs, "--stack", j.stack,
+      std::vector<std::string> args{locomanip_path,   "run",
+                                    "--config",       config_path,
+                                    "--scenario",     scenario_path,
+                                    "--seed",         std::to_string(j.seed),
+                                    "--out",          j.run_dir_abs,
+                                    "--stack",        j.stack,
                                     "--summary-json", j.run_dir_abs + "/run_summary.json"};
       std::ostringstream d;
       d.precision(12);
@@ -431,15 +444,16 @@ int RunMain(int argc, char** argv) {
       } else {
         std::string perr;
         const auto sim = ParseFlatJson(ReadFile(j.run_dir_abs + "/sim_summary.json"), &perr);
-        const auto run = ParseFlatJson(ReadFile(j.run_dir_abs + "/run_summary.json"), &perr, /*lenient=*/true);
+        const auto run =
+            ParseFlatJson(ReadFile(j.run_dir_abs + "/run_summary.json"), &perr, /*lenient=*/true);
         std::string serr;
         const auto series = ReadSeries(j.run_dir_abs + "/series.csv", &serr);
         if (!sim) {
-          error = "no simulator summary (locomanip run exited " + std::to_string(rc) + "; see " + j.run_dir_abs +
-                  "/run.log and stack.log)";
+          error = "no simulator summary (locomanip run exited " + std::to_string(rc) + "; see " +
+                  j.run_dir_abs + "/run.log and stack.log)";
         } else {
-          e = ClassifyEpisode(j.seed, j.controller, spec, *sim, run ? *run : FlatJson{}, series ? &*series : nullptr,
-                              &error);
+          e = ClassifyEpisode(j.seed, j.controller, spec, *sim, run ? *run : FlatJson{},
+                              series ? &*series : nullptr, &error);
           if (e && !std::isfinite(e->wall_time_s)) e->wall_time_s = wall;
         }
       }
@@ -451,12 +465,15 @@ int RunMain(int argc, char** argv) {
           print_event(std::string(kProg) + ": cannot append to " + episodes_path);
           interrupted = true;
         }
-        if (e->success) ++ok;
-        else ++failed;
+        if (e->success)
+          ++ok;
+        else
+          ++failed;
         char line[512];
-        std::snprintf(line, sizeof(line), "%s: %s, %.2f m, max |roll| %.2f |pitch| %.2f rad, solve p50 %.1f ms (%s)",
-                      head, e->success ? "success" : ("FAILED: " + e->failure_reason).c_str(), e->distance_m,
-                      e->max_abs_roll_rad, e->max_abs_pitch_rad, e->nmpc_solve_ms_p50, Duration(wall).c_str());
+        std::snprintf(
+            line, sizeof(line), "%s: %s, %.2f m, max |roll| %.2f |pitch| %.2f rad, solve p50 %.1f ms (%s)",
+            head, e->success ? "success" : ("FAILED: " + e->failure_reason).c_str(), e->distance_m,
+            e->max_abs_roll_rad, e->max_abs_pitch_rad, e->nmpc_solve_ms_p50, Duration(wall).c_str());
         print_event(line);
       } else {
         ++errors;
@@ -480,7 +497,7 @@ int RunMain(int argc, char** argv) {
     print_status(false);
     std::this_thread::sleep_for(std::chrono::milliseconds(200));
   }
-  if (tty) std::fprintf(stderr, "\n");
+  progress.Finish();
 
   // The summary covers every episode of the folder (earlier invocations included).
   warnings.clear();
@@ -496,31 +513,34 @@ int RunMain(int argc, char** argv) {
     w.Value(s);
     return w.str();
   };
-  const std::string summary =
-      SummaryJson(spec, all,
-                  {{"requested_seeds", quoted(FormatSeeds(selected))},
-                   {"shard", quoted(shard_text)},
-                   {"missing_seeds", quoted(FormatSeeds(missing))},
-                   {"config", quoted(config_path)},
-                   {"git_revision", quoted(kGitRevision)},
-                   {"scenario_file", quoted(scenario_path)}});
+  const std::string summary = SummaryJson(spec, all,
+                                          {{"requested_seeds", quoted(FormatSeeds(selected))},
+                                           {"shard", quoted(shard_text)},
+                                           {"missing_seeds", quoted(FormatSeeds(missing))},
+                                           {"config", quoted(config_path)},
+                                           {"git_revision", quoted(kGitRevision)},
+                                           {"scenario_file", quoted(scenario_path)}});
   if (!WriteFileAtomic(out_abs + "/summary.json", summary + "\n")) {
     std::fprintf(stderr, "%s: cannot write %s/summary.json\n", kProg, out_abs.c_str());
     return 2;
   }
   const std::vector<std::string> pngs = no_plot || all.empty() ? std::vector<std::string>{} : Plot(out_abs);
-  if (json) std::printf("%s\n", summary.c_str());
-  else PrintHuman(spec, all, out_abs, pngs);
+  if (json)
+    std::printf("%s\n", summary.c_str());
+  else
+    PrintHuman(spec, all, out_abs, pngs);
   if (interrupted) return 130;
   if (!missing.empty()) {
-    std::fprintf(stderr, "%s: %zu requested episodes have no result (errors: %s); run the same command again\n",
+    std::fprintf(stderr,
+                 "%s: %zu requested episodes have no result (errors: %s); run the same command again\n",
                  kProg, missing.size(), errors_path.c_str());
     return 1;
   }
   return 0;
 }
 
-// ---- merge --------------------------------------------------------------------------------------------------------
+// ---- merge
+// --------------------------------------------------------------------------------------------------------
 
 int MergeMain(int argc, char** argv) {
   CLI::App app{"locomanip bench terrain merge: combine the result folders of shards into one campaign"};
@@ -540,7 +560,8 @@ int MergeMain(int argc, char** argv) {
   fs::create_directories(out_dir, ec);
   const std::string out_abs = fs::weakly_canonical(out_dir).string();
   std::vector<Episode> all;
-  std::map<std::pair<std::string, int64_t>, std::pair<std::string, std::string>> seen;  // → (dir, distance text)
+  std::map<std::pair<std::string, int64_t>, std::pair<std::string, std::string>>
+      seen;  // → (dir, distance text)
   int duplicates = 0;
   for (const auto& d : dirs) {
     const std::string path = d + "/episodes.jsonl";
@@ -557,18 +578,21 @@ int MergeMain(int argc, char** argv) {
       if (auto it = seen.find(key); it != seen.end()) {
         ++duplicates;
         if (it->second.second != e.distance_text)
-          std::fprintf(stderr, "%s merge: warning: %s seed %lld: %s has distance %s m, %s has %s m; kept the first\n",
+          std::fprintf(stderr,
+                       "%s merge: warning: %s seed %lld: %s has distance %s m, %s has %s m; kept the first\n",
                        kProg, e.controller.c_str(), static_cast<long long>(e.seed), it->second.first.c_str(),
                        it->second.second.c_str(), d.c_str(), e.distance_text.c_str());
         continue;
       }
-      if (!all.empty() && (e.scenario != all[0].scenario || std::fabs(e.duration_s - all[0].duration_s) > 1e-9 ||
-                           std::fabs(e.success_distance_m - all[0].success_distance_m) > 1e-9)) {
-        std::fprintf(stderr,
-                     "%s merge: %s seed %lld is from another campaign (%s, %.3g s, %.3g m; the first folder: %s, "
-                     "%.3g s, %.3g m)\n",
-                     kProg, path.c_str(), static_cast<long long>(e.seed), e.scenario.c_str(), e.duration_s,
-                     e.success_distance_m, all[0].scenario.c_str(), all[0].duration_s, all[0].success_distance_m);
+      if (!all.empty() &&
+          (e.scenario != all[0].scenario || std::fabs(e.duration_s - all[0].duration_s) > 1e-9 ||
+           std::fabs(e.success_distance_m - all[0].success_distance_m) > 1e-9)) {
+        std::fprintf(
+            stderr,
+            "%s merge: %s seed %lld is from another campaign (%s, %.3g s, %.3g m; the first folder: %s, "
+            "%.3g s, %.3g m)\n",
+            kProg, path.c_str(), static_cast<long long>(e.seed), e.scenario.c_str(), e.duration_s,
+            e.success_distance_m, all[0].scenario.c_str(), all[0].duration_s, all[0].success_distance_m);
         return 2;
       }
       seen[key] = {d, e.distance_text};
@@ -602,8 +626,10 @@ int MergeMain(int argc, char** argv) {
     return 2;
   }
   const std::vector<std::string> pngs = no_plot ? std::vector<std::string>{} : Plot(out_abs);
-  if (json) std::printf("%s\n", summary.c_str());
-  else PrintHuman(spec, all, out_abs, pngs);
+  if (json)
+    std::printf("%s\n", summary.c_str());
+  else
+    PrintHuman(spec, all, out_abs, pngs);
   return 0;
 }
 
