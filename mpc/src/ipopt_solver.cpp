@@ -42,27 +42,13 @@ bool IpoptNmpcSolver::malloc_tuned() const noexcept {
 
 const SolveInfo& IpoptNmpcSolver::Solve(const Solution* warm, Solution& out) {
   Impl& m = *impl_;
-  detail::IpoptSolveState& st = m.tnlp->state;
-  st.t_start = detail::IpoptClock::now();
-  const bool use_warm = m.settings.warm_start && warm != nullptr && warm->has_duals && warm->info.valid;
-  if (use_warm) {
-    st.start = warm;
-  } else {
-    m.problem.ColdStartGuess(m.cold.z.data());
-    m.cold.z_L.setZero();
-    m.cold.z_U.setZero();
-    m.cold.lambda.setZero();
-    st.start = &m.cold;
-  }
-  m.driver.SetMode(use_warm, m.settings);
-  m.driver.Solve(
-      m.tnlp, st, m.settings,
+  return detail::SolveFromWarmOrCold(
+      m.driver, m.tnlp, m.problem, m.settings, m.cold, warm,
       [&m](const double* z) {
         const NmpcProblem::Residuals r = m.problem.EvalResiduals(z);
         return std::pair{std::max({r.dynamics, r.holonomic, r.friction, r.bounds, 0.0}), r.phi};
       },
       out);
-  return out.info;
 }
 
 }  // namespace locomanip::mpc

@@ -190,4 +190,30 @@ class IpoptDriver {
   bool mode_set_ = false, last_mode_warm_ = false;
 };
 
+// One solve of either formulation: the warm start when it is usable (settings.warm_start, a valid shifted
+// previous solution with duals), else the problem's cold-start guess with zero multipliers in `cold`; then
+// the driver.
+template <class Problem>
+const SolveInfo& SolveFromWarmOrCold(IpoptDriver& driver, const Ipopt::SmartPtr<ProblemTnlp<Problem>>& tnlp,
+                                     Problem& problem, const IpoptSettings& settings, Solution& cold,
+                                     const Solution* warm,
+                                     const std::function<std::pair<double, double>(const double*)>& violation,
+                                     Solution& out) {
+  IpoptSolveState& st = tnlp->state;
+  st.t_start = IpoptClock::now();
+  const bool use_warm = settings.warm_start && warm != nullptr && warm->has_duals && warm->info.valid;
+  if (use_warm) {
+    st.start = warm;
+  } else {
+    problem.ColdStartGuess(cold.z.data());
+    cold.z_L.setZero();
+    cold.z_U.setZero();
+    cold.lambda.setZero();
+    st.start = &cold;
+  }
+  driver.SetMode(use_warm, settings);
+  driver.Solve(tnlp, st, settings, violation, out);
+  return out.info;
+}
+
 }  // namespace locomanip::mpc::detail
