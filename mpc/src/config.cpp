@@ -103,12 +103,7 @@ NmpcConfig Read(const ConfigNode& root) {
   c.sampling_time = root.GetDouble("sampling_time", c.sampling_time, 1e-4, 1.0);
   if (auto g = root.Optional("gait")) ReadGaitSection(*g, c.gait);
   c.friction_coefficient = root.GetDouble("friction_coefficient", c.friction_coefficient, 0.05, 2.0);
-  if (auto f = root.Optional("normal_force")) {
-    c.min_normal_force = f->GetDouble("min", c.min_normal_force, 0.0, 1e4);
-    c.max_normal_force = f->GetDouble("max", c.max_normal_force, 1.0, 1e5);
-    if (c.max_normal_force <= c.min_normal_force) f->Fail("max <= min", "normal_force.max > normal_force.min");
-    f->CheckNoUnknownKeys();
-  }
+  if (auto f = root.Optional("normal_force")) ReadNormalForceSection(*f, c.min_normal_force, c.max_normal_force);
   if (auto b = root.Optional("baumgarte")) {
     c.baumgarte_alpha = b->GetDouble("alpha", c.baumgarte_alpha, 0.0, 1e4);
     c.baumgarte_beta = b->GetDouble("beta", c.baumgarte_beta, 0.0, 1e4);
@@ -149,6 +144,13 @@ void ReadFootholdSection(const ConfigNode& f, FootholdParameters& out) {
 }
 
 void ReadIpoptSection(const ConfigNode& s, IpoptSettings& out) { ReadIpopt(s, out); }
+
+void ReadNormalForceSection(const ConfigNode& f, double& min_force, double& max_force) {
+  min_force = f.GetDouble("min", min_force, 0.0, 1e4);
+  max_force = f.GetDouble("max", max_force, 1.0, 1e5);
+  if (max_force <= min_force) f.Fail("max <= min", "normal_force.max > normal_force.min");
+  f.CheckNoUnknownKeys();
+}
 
 const char* ToString(NmpcSolverType s) noexcept { return s == NmpcSolverType::kRiccati ? "riccati" : "ipopt"; }
 

@@ -57,13 +57,7 @@ KinoConfig Read(const ConfigNode& root) {
   c.sampling_time = root.GetDouble("sampling_time", c.sampling_time, 1e-4, 1.0);
   if (auto g = root.Optional("gait")) ReadGaitSection(*g, c.gait);
   c.friction_coefficient = root.GetDouble("friction_coefficient", c.friction_coefficient, 0.05, 2.0);
-  if (auto f = root.Optional("normal_force")) {
-    c.min_normal_force = f->GetDouble("min", c.min_normal_force, 0.0, 1e4);
-    c.max_normal_force = f->GetDouble("max", c.max_normal_force, 1.0, 1e5);
-    if (c.max_normal_force <= c.min_normal_force)
-      f->Fail("max <= min", "normal_force.max > normal_force.min");
-    f->CheckNoUnknownKeys();
-  }
+  if (auto f = root.Optional("normal_force")) ReadNormalForceSection(*f, c.min_normal_force, c.max_normal_force);
   if (auto f = root.Optional("foothold")) ReadFootholdSection(*f, c.foothold);
   if (auto w = root.Optional("weights")) ReadWeights(*w, c.weights);
   if (auto s = root.Optional("ipopt")) ReadIpoptSection(*s, c.ipopt);

@@ -110,6 +110,8 @@ std::string DefaultNmpcConfigPath();
 // kinocentroidal.yaml): the same keys, defaults from `out`, the same validation and error messages.
 void ReadGaitSection(const config::ConfigNode& node, GaitParameters& out);
 void ReadFootholdSection(const config::ConfigNode& node, FootholdParameters& out);
+// `normal_force: {min, max}` (N), max > min.
+void ReadNormalForceSection(const config::ConfigNode& node, double& min_force, double& max_force);
 void ReadIpoptSection(const config::ConfigNode& node, IpoptSettings& out);
 
 }  // namespace locomanip::mpc
