@@ -44,7 +44,8 @@ std::string BoxInertial(double mass, const Eigen::Vector3d& centre, const Eigen:
          "\"/>\n";
 }
 std::string Weld(const std::string& name, const std::string& hand) {
-  // The relative pose is written at grasp time (Objects::Step); the values here are placeholders.
+  // Inactive, with MuJoCo's default relative pose: Objects::Step writes the hand-to-object pose into eq_data when it
+  // activates the weld at a grasp.
   return "    <weld name=\"" + name + "_grip\" body1=\"" + hand + "\" body2=\"" + name +
          "\" active=\"false\" solref=\"0.01 1\"/>\n";
 }
