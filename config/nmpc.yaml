@@ -34,6 +34,12 @@ foothold:                       # Raibert heuristic (mpc/gait.hpp)
   ground_height: 0.0
   com_shift_gain: 1.0           # neutral point moved by this × the planar offset of the whole-robot CoM (SRB + arm)
                                 # from the SRB CoM, in [0, 2]; 0 = about the SRB CoM (forward creep, issue #7)
+velocity_integral:              # integral action on the commanded velocity (mpc/velocity_integral.hpp): the command
+  gain: 1.0                     # becomes v_cmd + b, db/dt = gain (v_cmd - v_measured) - b / leak_time (1/s; 0 = off)
+  limit: 0.25                   # anti-windup clamp |b| <= min(limit, standing_limit + command_ratio |v_cmd|) (m/s):
+  command_ratio: 1.0            #   no lurch when a blocked pull is released; at a zero command only enough to stop
+  standing_limit: 0.03          #   a slow creep
+  leak_time: 0.0                # s; 0 = no leak
 solver: riccati                 # riccati (structure-exploiting IPM, mpc/riccati_solver.hpp) | ipopt (reference)
 ipopt:                          # measured choices: mpc/README.md "Solver options"
   max_iterations: 10

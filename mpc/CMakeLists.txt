@@ -16,6 +16,7 @@ add_library(locomanip_mpc
   src/riccati_solver.cpp
   src/kkt.cpp
   src/front_end.cpp
+  src/velocity_integral.cpp
   src/plant.cpp
   src/closed_loop.cpp
   src/generated/srb_core_generated.cpp

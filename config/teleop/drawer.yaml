@@ -15,17 +15,17 @@ keyframes:
   - {t: 9}
   - {t: 10, gripper: 1.0}                           # grasp the handle (t = 9.5)
   - {t: 11}
-  - {t: 12, velocity: [-0.22, 0.0]}                 # walk back, pulling the drawer (a weaker pull was not enough:
-  - {t: 15, velocity: [-0.22, 0.0]}                 #   the robot stood still holding the handle, README)
+  - {t: 12, velocity: [-0.22, 0.0]}                 # walk back, pulling the drawer to its 0.3 m end stop (a
+  - {t: 15, velocity: [-0.22, 0.0]}                 #   weaker pull was not enough: the robot stood still, README)
   - {t: 16, velocity: [0.0, 0.0]}
   - {t: 16.2, gripper: 1.0}
   - {t: 17, gripper: 0.0}                           # release the handle (t = 16.6)
   - {t: 17.2}
   - {t: 19, arm_q: [0.0, 1.8, 4.6, 0.0]}             # hand up over the front panel
   - {t: 19.5}
-  - {t: 20.5, velocity: [0.1, 0.0]}                 # step in: 0.05 + 0.05 + 0.05 = 0.15 m
-  - {t: 21, velocity: [0.1, 0.0]}
-  - {t: 22, velocity: [0.0, 0.0]}
+  - {t: 20.5, velocity: [0.1, 0.0]}                 # step in: 0.05 + 0.07 + 0.05 = 0.17 m (scenario: cup 1 cm
+  - {t: 21.2, velocity: [0.1, 0.0]}                 #   ahead of the hand then)
+  - {t: 22.2, velocity: [0.0, 0.0]}
   - {t: 23}
   - {t: 25, arm_q: [0.0, 1.4, 4.0, 0.0]}             # down to the cup
   - {t: 26, gripper: 0.0}
@@ -34,6 +34,6 @@ keyframes:
   - {t: 30, arm_q: [0.0, 1.8, 4.6, 0.0]}             # lift it out
   - {t: 33, arm_q: [0.0, 3.8, 5.6, 0.0]}            # carry
   - {t: 33.5, velocity: [0.0, 0.0]}
-  - {t: 34.5, velocity: [0.15, 0.0]}                # push the drawer shut: 0.075 + 0.15 × 2.1 + 0.075 = 0.47 m
-  - {t: 36.6, velocity: [0.15, 0.0]}
-  - {t: 37.6, velocity: [0.0, 0.0]}
+  - {t: 34.5, velocity: [0.15, 0.0]}                # push the drawer shut: 0.075 + 0.15 × 2.5 + 0.075 = 0.525 m
+  - {t: 37.0, velocity: [0.15, 0.0]}                #   (from 0.13 m behind the start; the cabinet front is 0.72 m
+  - {t: 38.0, velocity: [0.0, 0.0]}                 #   ahead, the head sphere ~0.33 m ahead of the base)

@@ -116,6 +116,7 @@ NmpcConfig Read(const ConfigNode& root) {
     c.foothold_com_shift_gain = f->GetDouble("com_shift_gain", c.foothold_com_shift_gain, 0.0, 2.0);
     ReadFootholdSection(*f, c.foothold);
   }
+  if (auto v = root.Optional("velocity_integral")) ReadVelocityIntegralSection(*v, c.velocity_integral);
   if (auto s = root.Optional("ipopt")) ReadIpoptSection(*s, c.ipopt);
   if (auto s = root.Optional("solver")) {
     c.solver = s->AsEnum({"ipopt", "riccati"}) == "riccati" ? NmpcSolverType::kRiccati : NmpcSolverType::kIpopt;
@@ -126,6 +127,15 @@ NmpcConfig Read(const ConfigNode& root) {
 }
 
 }  // namespace
+
+void ReadVelocityIntegralSection(const ConfigNode& n, VelocityIntegralParameters& out) {
+  out.gain = n.GetDouble("gain", out.gain, 0.0, 20.0);
+  out.limit = n.GetDouble("limit", out.limit, 0.0, 2.0);
+  out.command_ratio = n.GetDouble("command_ratio", out.command_ratio, 0.0, 10.0);
+  out.standing_limit = n.GetDouble("standing_limit", out.standing_limit, 0.0, 2.0);
+  out.leak_time = n.GetDouble("leak_time", out.leak_time, 0.0, 1e4);
+  n.CheckNoUnknownKeys();
+}
 
 void ReadGaitSection(const ConfigNode& g, GaitParameters& out) {
   if (auto t = g.Optional("type")) {

@@ -17,10 +17,12 @@ NmpcFrontEnd::NmpcFrontEnd(const NmpcRobot& robot, const NmpcConfig& config)
       arm_data_(arm_),
       gait_(config.gait),
       planner_(NeutralFeet(robot), config.foothold),
-      constants_(MakeSrbConstants(robot, config.sampling_time, config.baumgarte_alpha, config.baumgarte_beta)),
+      constants_(
+          MakeSrbConstants(robot, config.sampling_time, config.baumgarte_alpha, config.baumgarte_beta)),
       Ts_(config.sampling_time),
       arm_mass_fraction_(robot.arm_mass / (robot.srb_parameters.mass + robot.arm_mass)),
       com_shift_gain_(config.foothold_com_shift_gain),
+      velocity_integral_(config.velocity_integral),
       stages_(static_cast<std::size_t>(config.horizon)) {}
 
 Vec3 NmpcFrontEnd::WorldVelocity(const NmpcReference& ref, double yaw) noexcept {
@@ -28,12 +30,14 @@ Vec3 NmpcFrontEnd::WorldVelocity(const NmpcReference& ref, double yaw) noexcept 
   return Vec3(c * ref.velocity.x() - s * ref.velocity.y(), s * ref.velocity.x() + c * ref.velocity.y(), 0.0);
 }
 
-void PlanContacts(const GaitSchedule& gait, const FootholdPlanner& planner, double time, const FootPositions& feet_now,
-                  const Vec3& p, const Vec3& v, double yaw, const NmpcReference& ref, double Ts, int N,
-                  StageParameters* stages, FootPositions& footholds, std::array<double, kNumFeet>& touchdown,
+void PlanContacts(const GaitSchedule& gait, const FootholdPlanner& planner, double time,
+                  const FootPositions& feet_now, const Vec3& p, const Vec3& v, double yaw,
+                  const NmpcReference& ref, double Ts, int N, StageParameters* stages,
+                  FootPositions& footholds, std::array<double, kNumFeet>& touchdown,
                   const Vec3& neutral_shift) noexcept {
   const Vec3 v_ref0 = NmpcFrontEnd::WorldVelocity(ref, yaw);
-  // The planner measures its neutral point from the point it is given: moving that point moves every foothold.
+  // The planner measures its neutral point from the point it is given: moving that point moves every
+  // foothold.
   const Vec3 p_neutral = p + Vec3(neutral_shift.x(), neutral_shift.y(), 0.0);
   const ContactMask now = gait.ContactAt(time);
   // Next touchdown of every foot (for the plan and the swing trajectories of the WBC).
@@ -41,10 +45,9 @@ void PlanContacts(const GaitSchedule& gait, const FootholdPlanner& planner, doub
     const double t_switch = gait.NextSwitch(l, time);
     const double t_td = now[l] ? gait.NextSwitch(l, t_switch + 1e-6) : t_switch;
     touchdown[l] = t_td;
-    footholds[l] = std::isfinite(t_td)
-                       ? planner.Foothold(l, p_neutral, v, yaw, v_ref0, ref.yaw_rate, t_td - time,
-                                          gait.stance_duration())
-                       : feet_now[l];
+    footholds[l] = std::isfinite(t_td) ? planner.Foothold(l, p_neutral, v, yaw, v_ref0, ref.yaw_rate,
+                                                          t_td - time, gait.stance_duration())
+                                       : feet_now[l];
   }
   for (int k = 0; k < N; ++k) {
     const double tk = time + k * Ts;
@@ -65,23 +68,39 @@ void PlanContacts(const GaitSchedule& gait, const FootholdPlanner& planner, doub
   }
 }
 
-bool NmpcFrontEnd::Prepare(const NmpcMeasurement& m, const NmpcReference& ref, NmpcProblem& problem) noexcept {
+NmpcReference WithVelocityIntegral(VelocityIntegral& integral, double time, const Vec3& v_world, double yaw,
+                                   const NmpcReference& command) noexcept {
+  NmpcReference ref = command;
+  if (!integral.enabled()) return ref;
+  const double c = std::cos(yaw), s = std::sin(yaw);
+  const Eigen::Vector2d v_heading(c * v_world.x() + s * v_world.y(), -s * v_world.x() + c * v_world.y());
+  const Eigen::Vector2d& b = integral.Update(time, command.velocity.head<2>(), v_heading);
+  ref.velocity.head<2>() += b;
+  return ref;
+}
+
+bool NmpcFrontEnd::Prepare(const NmpcMeasurement& m, const NmpcReference& command,
+                           NmpcProblem& problem) noexcept {
   if (!m.x.allFinite()) return false;
+  const NmpcReference ref =
+      WithVelocityIntegral(velocity_integral_, m.time, m.x.segment<3>(xi::kV), m.x(xi::kTheta + 2), command);
   // D̄ = D(q̂_arm), frozen over the horizon (Section IV-A).
   const ArmVector q_arm = m.x.segment<10>(xi::kArm);
   model::ComputeArmMassGravityJacobian(arm_, arm_data_, q_arm);
   const Vec3 p = m.x.segment<3>(xi::kP), v = m.x.segment<3>(xi::kV);
-  // Footholds about the whole-robot CoM, not the SRB's (issue #7). In a trot the two stance feet of a diagonal
-  // pair are a line contact: contact forces have no moment about that line, so a weight whose line of action
-  // misses it (the arm reaching forward moves the composite CoM ahead of the SRB CoM) can only be balanced by
-  // accelerating the CoM: the robot falls forward into a walk until the Raibert velocity terms place the feet
-  // ahead of it, a steady creep. Raibert (1986, Legged Robots That Balance) and the MIT Cheetah 3 (Di Carlo et
-  // al., IROS 2018) centre the foothold's neutral point on the body's CoM; with the arm's mass M that CoM is
-  // c = (m p + M c_arm) / (m + M), so the planar shift is M / (m + M) (c_arm − p). Measured (trot in place, zero
-  // command, arm joint 2 at 1.25 … 2.0 rad): shift 5.6–6.8 cm, creep 0.11–0.15 m/s without it, < 0.01 with it.
+  // Footholds about the whole-robot CoM, not the SRB's (issue #7). In a trot the two stance feet of a
+  // diagonal pair are a line contact: contact forces have no moment about that line, so a weight whose line
+  // of action misses it (the arm reaching forward moves the composite CoM ahead of the SRB CoM) can only be
+  // balanced by accelerating the CoM: the robot falls forward into a walk until the Raibert velocity terms
+  // place the feet ahead of it, a steady creep. Raibert (1986, Legged Robots That Balance) and the MIT
+  // Cheetah 3 (Di Carlo et al., IROS 2018) centre the foothold's neutral point on the body's CoM; with the
+  // arm's mass M that CoM is c = (m p + M c_arm) / (m + M), so the planar shift is M / (m + M) (c_arm − p).
+  // Measured (trot in place, zero command, arm joint 2 at 1.25 … 2.0 rad): shift 5.6–6.8 cm, creep 0.11–0.15
+  // m/s without it, < 0.01 with it.
   model::CenterOfMass(arm_, arm_data_.rigid_body, model::ArmFreeConfiguration<double>(q_arm));
   const Vec3& arm_com = arm_data_.rigid_body.p_WCcm;
-  foothold_shift_ = com_shift_gain_ * arm_mass_fraction_ * Vec3(arm_com.x() - p.x(), arm_com.y() - p.y(), 0.0);
+  foothold_shift_ =
+      com_shift_gain_ * arm_mass_fraction_ * Vec3(arm_com.x() - p.x(), arm_com.y() - p.y(), 0.0);
   if (!problem.SetFrozenMassMatrix(arm_data_.D)) return false;
   problem.SetInitialState(m.x);
 
@@ -90,8 +109,8 @@ bool NmpcFrontEnd::Prepare(const NmpcMeasurement& m, const NmpcReference& ref, N
   PlanContacts(gait_, planner_, m.time, m.feet, p, v, yaw0, ref, Ts_, N, stages_.data(), planned_, touchdown_,
                foothold_shift_);
   for (int k = 0; k < N; ++k) problem.SetStage(k, stages_[k]);
-  // Reference: heading-frame velocity integrated from the measured position, height, roll/pitch, yaw rate; arm
-  // joints. The arm-base entries follow from the constraint (their weights are 0 in the paper).
+  // Reference: heading-frame velocity integrated from the measured position, height, roll/pitch, yaw rate;
+  // arm joints. The arm-base entries follow from the constraint (their weights are 0 in the paper).
   Vec3 p_ref(p.x(), p.y(), ref.height);
   for (int k = 0; k <= N; ++k) {
     const double yaw_k = yaw0 + k * Ts_ * ref.yaw_rate;

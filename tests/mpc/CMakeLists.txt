@@ -4,6 +4,8 @@ locomanip_add_gtest(mpc_stage_derivatives_test SOURCES stage_derivatives_test.cp
 locomanip_add_gtest(mpc_problem_test SOURCES problem_test.cpp LIBS locomanip_mpc locomanip_config)
 # The front end's footholds about the whole-robot CoM (issue #7, the forward creep with the arm extended).
 locomanip_add_gtest(mpc_front_end_test SOURCES front_end_test.cpp LIBS locomanip_mpc locomanip_config)
+# The velocity integral both front ends apply to the command (issue #7: sustained unmodelled forces).
+locomanip_add_gtest(mpc_velocity_integral_test SOURCES velocity_integral_test.cpp LIBS locomanip_mpc locomanip_config)
 locomanip_add_gtest(mpc_open_loop_test SOURCES open_loop_test.cpp LIBS locomanip_mpc TIMEOUT 600)
 locomanip_add_gtest(mpc_closed_loop_test SOURCES closed_loop_test.cpp LIBS locomanip_mpc LABELS slow TIMEOUT 1200)
 # The estimator and NMPC processes in the full simulated chain (tests/mpc/nmpc_process_test.cpp).

@@ -59,6 +59,7 @@ KinoConfig Read(const ConfigNode& root) {
   c.friction_coefficient = root.GetDouble("friction_coefficient", c.friction_coefficient, 0.05, 2.0);
   if (auto f = root.Optional("normal_force")) ReadNormalForceSection(*f, c.min_normal_force, c.max_normal_force);
   if (auto f = root.Optional("foothold")) ReadFootholdSection(*f, c.foothold);
+  if (auto v = root.Optional("velocity_integral")) ReadVelocityIntegralSection(*v, c.velocity_integral);
   if (auto w = root.Optional("weights")) ReadWeights(*w, c.weights);
   if (auto s = root.Optional("ipopt")) ReadIpoptSection(*s, c.ipopt);
   if (auto a = root.Optional("arm_pd")) {

@@ -10,6 +10,7 @@ KinoFrontEnd::KinoFrontEnd(const KinoModel& model, const KinoConfig& config,
       gait_(config.gait),
       planner_(neutral_feet_C, config.foothold),
       Ts_(config.sampling_time),
+      velocity_integral_(config.velocity_integral),
       stages_(static_cast<std::size_t>(config.horizon)) {}
 
 State KinoFrontEnd::MeasuredState(const KinoMeasurement& m) const noexcept {
@@ -20,7 +21,7 @@ State KinoFrontEnd::MeasuredState(const KinoMeasurement& m) const noexcept {
   return x;
 }
 
-bool KinoFrontEnd::Prepare(const KinoMeasurement& m, const NmpcReference& ref,
+bool KinoFrontEnd::Prepare(const KinoMeasurement& m, const NmpcReference& command,
                            KinoProblem& problem) noexcept {
   const State x0 = MeasuredState(m);
   if (!x0.allFinite()) return false;
@@ -31,6 +32,7 @@ bool KinoFrontEnd::Prepare(const KinoMeasurement& m, const NmpcReference& ref,
   const Mat3 R = model::RotationZYX<double>(m.theta);
   const Vec3 p_C = m.p + R * p_TC, v_C = m.p_dot + m.omega.cross(R * p_TC);
   const double yaw0 = m.theta.z();
+  const NmpcReference ref = WithVelocityIntegral(velocity_integral_, m.time, v_C, yaw0, command);
   PlanContacts(gait_, planner_, m.time, m.feet, p_C, v_C, yaw0, ref, Ts_, N, stages_.data(), planned_,
                touchdown_);
   for (int k = 0; k < N; ++k) problem.SetStage(k, stages_[k]);

@@ -9,6 +9,7 @@
 
 #include "locomanip/mpc/gait.hpp"
 #include "locomanip/mpc/types.hpp"
+#include "locomanip/mpc/velocity_integral.hpp"
 
 namespace locomanip::config {
 class ConfigNode;
@@ -96,6 +97,7 @@ struct NmpcConfig {
   // which the footholds' neutral point moves (NmpcFrontEnd::Prepare; issue #7, the forward creep with the arm
   // extended). 1: footholds centred on the whole-robot CoM; 0: on the SRB CoM (the behaviour before the fix).
   double foothold_com_shift_gain = 1.0;
+  VelocityIntegralParameters velocity_integral;  // `velocity_integral: {gain, limit, leak_time}` (velocity_integral.hpp)
   IpoptSettings ipopt;
   NmpcSolverType solver = NmpcSolverType::kRiccati;  // "solver: ipopt | riccati" (riccati: 100 % valid in the closed-loop tests, mpc/README.md)
   RiccatiSettings riccati;
@@ -113,5 +115,6 @@ void ReadFootholdSection(const config::ConfigNode& node, FootholdParameters& out
 // `normal_force: {min, max}` (N), max > min.
 void ReadNormalForceSection(const config::ConfigNode& node, double& min_force, double& max_force);
 void ReadIpoptSection(const config::ConfigNode& node, IpoptSettings& out);
+void ReadVelocityIntegralSection(const config::ConfigNode& node, VelocityIntegralParameters& out);
 
 }  // namespace locomanip::mpc

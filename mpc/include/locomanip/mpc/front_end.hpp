@@ -9,6 +9,7 @@
 #include "locomanip/model/floating_arm.hpp"
 #include "locomanip/mpc/gait.hpp"
 #include "locomanip/mpc/problem.hpp"
+#include "locomanip/mpc/velocity_integral.hpp"
 
 #include <vector>
 
@@ -42,6 +43,12 @@ void PlanContacts(const GaitSchedule& gait, const FootholdPlanner& planner, doub
                   StageParameters* stages, FootPositions& footholds, std::array<double, kNumFeet>& touchdown,
                   const Vec3& neutral_shift = Vec3::Zero()) noexcept;
 
+// The command with the velocity integral's correction added (velocity_integral.hpp): advances `integral` with the
+// heading-frame error between command.velocity and the measured CoM velocity v_world at trunk yaw `yaw`. Shared by
+// both NMPC formulations. RT: noexcept, no allocation.
+NmpcReference WithVelocityIntegral(VelocityIntegral& integral, double time, const Vec3& v_world, double yaw,
+                                   const NmpcReference& command) noexcept;
+
 class NmpcFrontEnd {
  public:
   NmpcFrontEnd(const NmpcRobot& robot, const NmpcConfig& config);
@@ -57,6 +64,9 @@ class NmpcFrontEnd {
   // The footholds' neutral-point shift of the last Prepare (world, z = 0): foothold.com_shift_gain × the planar
   // offset of the whole-robot CoM (SRB + arm) from the SRB CoM.
   const Vec3& foothold_shift() const noexcept { return foothold_shift_; }
+  // b of the velocity integral (heading frame, m/s), added to the command of the last Prepare.
+  const Eigen::Vector2d& velocity_correction() const noexcept { return velocity_integral_.correction(); }
+  void ResetVelocityIntegral() noexcept { velocity_integral_.Reset(); }
   // Commanded CoM velocity in world axes at yaw ψ.
   static Vec3 WorldVelocity(const NmpcReference& ref, double yaw) noexcept;
 
@@ -70,6 +80,7 @@ class NmpcFrontEnd {
   double arm_mass_fraction_ = 0.0;  // M_arm / (m_SRB + M_arm)
   double com_shift_gain_ = 1.0;     // NmpcConfig::foothold_com_shift_gain
   Vec3 foothold_shift_ = Vec3::Zero();
+  VelocityIntegral velocity_integral_;
   FootPositions planned_{};
   std::array<double, kNumFeet> touchdown_{};
   std::vector<StageParameters> stages_;  // horizon-sized buffer of PlanContacts

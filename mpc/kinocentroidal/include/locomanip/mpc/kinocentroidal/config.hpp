@@ -44,6 +44,7 @@ struct KinoConfig {
   double min_normal_force = 2.0;
   double max_normal_force = 250.0;
   FootholdParameters foothold;
+  VelocityIntegralParameters velocity_integral;  // the decomposition NMPC's section, same reader and defaults
   KinoWeights weights;
   IpoptSettings ipopt;
   ArmPdGains arm_pd;

@@ -37,17 +37,21 @@ class KinoFrontEnd {
   // The state x̂ of a measurement.
   State MeasuredState(const KinoMeasurement& m) const noexcept;
   // Returns false (problem untouched) if the measurement is not finite.
-  bool Prepare(const KinoMeasurement& m, const NmpcReference& ref, KinoProblem& problem) noexcept;
+  // `command` gets the velocity integral's correction first (mpc::WithVelocityIntegral), as in the decomposition NMPC.
+  bool Prepare(const KinoMeasurement& m, const NmpcReference& command, KinoProblem& problem) noexcept;
 
   const GaitSchedule& gait() const noexcept { return gait_; }
   const FootPositions& planned_footholds() const noexcept { return planned_; }
   const std::array<double, kNumFeet>& planned_touchdown_time() const noexcept { return touchdown_; }
+  // b of the velocity integral (heading frame, m/s), the same as the decomposition NMPC's (velocity_integral.hpp).
+  const Eigen::Vector2d& velocity_correction() const noexcept { return velocity_integral_.correction(); }
 
  private:
   const KinoModel& model_;
   GaitSchedule gait_;
   FootholdPlanner planner_;
   double Ts_;
+  VelocityIntegral velocity_integral_;
   FootPositions planned_{};
   std::array<double, kNumFeet> touchdown_{};
   std::vector<StageParameters> stages_;
