@@ -38,8 +38,13 @@ if(LOCOMANIP_BUILD_BENCH)
 endif()
 
 # The NMPC process: estimate + arm.state + reference → "nmpc.plan" at 60 Hz (lockstep rank 2). See nmpc_main.cpp.
+# The process side both NMPC executables share (inputs, health record, warm-start chain, plan header).
+add_library(locomanip_mpc_process STATIC process/nmpc_process_io.cpp)
+target_link_libraries(locomanip_mpc_process PUBLIC locomanip_mpc locomanip_ipc locomanip_runtime)
+target_include_directories(locomanip_mpc_process PUBLIC ${PROJECT_SOURCE_DIR})
+locomanip_target_defaults(locomanip_mpc_process)
 add_executable(locomanip-nmpc nmpc_main.cpp)
-target_link_libraries(locomanip-nmpc PRIVATE locomanip_mpc locomanip_ipc locomanip_runtime)
+target_link_libraries(locomanip-nmpc PRIVATE locomanip_mpc_process)
 locomanip_target_defaults(locomanip-nmpc)
 install(TARGETS locomanip-nmpc RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 

@@ -18,6 +18,6 @@ target_compile_definitions(locomanip_mpc_kinocentroidal PRIVATE
   LOCOMANIP_KINOCENTROIDAL_DEFAULT_CONFIG="${PROJECT_SOURCE_DIR}/config/kinocentroidal.yaml")
 
 add_executable(locomanip-nmpc-kinocentroidal kinocentroidal_main.cpp)
-target_link_libraries(locomanip-nmpc-kinocentroidal PRIVATE locomanip_mpc_kinocentroidal locomanip_ipc locomanip_runtime)
+target_link_libraries(locomanip-nmpc-kinocentroidal PRIVATE locomanip_mpc_kinocentroidal locomanip_mpc_process)
 locomanip_target_defaults(locomanip-nmpc-kinocentroidal)
 install(TARGETS locomanip-nmpc-kinocentroidal RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

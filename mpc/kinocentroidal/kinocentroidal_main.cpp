@@ -17,32 +17,19 @@
 #include <limits>
 #include <memory>
 
-#include "daemon/runtime/cycle_stats.hpp"
 #include "daemon/runtime/periodic_loop.hpp"
 #include "daemon/runtime/process_context.hpp"
 #include "ipc/latest_channel.hpp"
-#include "ipc/messages/estimate.hpp"
 #include "ipc/messages/plan.hpp"
-#include "ipc/messages/robot.hpp"
 #include "locomanip/model/description.hpp"
 #include "locomanip/mpc/kinocentroidal/front_end.hpp"
 #include "locomanip/mpc/kinocentroidal/ipopt_solver.hpp"
 #include "locomanip/mpc/kinocentroidal/plan_output.hpp"
 #include "locomanip/mpc/robot.hpp"
-
-namespace {
+#include "mpc/process/nmpc_process_io.hpp"
 
 using namespace locomanip;
 namespace kc = mpc::kinocentroidal;
-
-constexpr bool EstimateUsable(uint32_t status) noexcept {
-  return status <= 3;
-}  // wbc::IsUsable
-double Nearest(double q, double near) noexcept {
-  return near + std::remainder(q - near, 2.0 * M_PI);
-}
-
-}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"locomanip kino-centroidal NMPC (baseline): estimate + arm.state + reference → nmpc.plan"};
@@ -87,149 +74,56 @@ int main(int argc, char** argv) {
     kc::KinoIpoptSolver solver(problem, config.ipopt);
     kc::KinoFrontEnd front_end(model, config, robot.nominal_foot_C);
     const mpc::Dims d = problem.dims();
-    mpc::Solution current(d), warm(d), scratch(d);
-    bool have_warm = false;
-    int warm_age = 0;
-
-    ipc::LatestReader<ipc::BaseEstimate> estimate_in(ctx.stack(), "estimate");
-    ipc::LatestReader<ipc::ArmState> arm_in(ctx.stack(), "arm.state");
-    ipc::LatestReader<ipc::Reference> reference_in(ctx.stack(), "reference");
-    ipc::LatestWriter<ipc::NmpcPlan> plan_out(ctx.stack(), "nmpc.plan");
-    const auto ns = [](double ms) { return static_cast<int64_t>(ms * 1e6); };
-
-    // The health record of locomanip-nmpc (same names: tools and the supervisor read them alike).
-    auto& health = ctx.health();
-    health.DeclareInput(0, "estimate");
-    health.DeclareInput(1, "arm.state");
-    health.DeclareInput(2, "reference");
-    const char* counters[] = {"solves",       "invalid_solves", "late_solves",     "iterations_total",
-                              "solve_p50_us", "solve_p99_us",   "no_input_cycles", "iterations_max"};
-    for (int i = 0; i < 8; ++i) health.DeclareCounter(i, counters[i]);
-    uint64_t solves = 0, invalid = 0, late = 0, iterations_total = 0, no_input = 0, iterations_max = 0;
-    runtime::CycleStats solve_stats;
+    mpc::Solution current(d);
+    mpc::WarmStartChain warm_start(d);  // as locomanip-nmpc
 
     mpc::NmpcReference default_reference;
     default_reference.height = robot.nominal_com_height;
     default_reference.arm_q = robot.nominal_arm_q;
-    ipc::BaseEstimate est{};
-    ipc::ArmState arm{};
-    ipc::Reference ref_msg{};
+    mpc::NmpcInputs inputs(ctx.stack(), ctx.health(),
+                           {estimate_timeout_ms, arm_timeout_ms, reference_timeout_ms}, default_reference);
+    mpc::NmpcSolveRecord record(ctx.health());  // the health record of locomanip-nmpc (the same names)
+    ipc::LatestWriter<ipc::NmpcPlan> plan_out(ctx.stack(), "nmpc.plan");
     auto plan = std::make_unique<ipc::NmpcPlan>();
-    double last_yaw = 0.0;
-    bool have_yaw = false;
-    uint64_t last_estimate_seq = 0;
-    char text[64];
 
     ctx.Ready();
-    runtime::PeriodicLoop loop(ctx.clock(), ctx.exact_period_ns(), &health);
+    runtime::PeriodicLoop loop(ctx.clock(), ctx.exact_period_ns(), &ctx.health());
     loop.Run([&](const runtime::CycleInfo& c) {
-      const ipc::Freshness fe = estimate_in.Check(c.now_ns, ns(estimate_timeout_ms), &est);
-      const ipc::Freshness fa = arm_in.Check(c.now_ns, ns(arm_timeout_ms), &arm);
-      const ipc::Freshness fr = reference_in.Check(c.now_ns, ns(reference_timeout_ms), &ref_msg);
-      const auto age = [&](ipc::Freshness f, const ipc::MsgHeader& h) {
-        return f == ipc::Freshness::kNoData ? int64_t{-1} : c.now_ns - h.stamp_ns;
-      };
-      health.SetInput(0, fe, age(fe, est.header));
-      health.SetInput(1, fa, age(fa, arm.header));
-      health.SetInput(2, fr, age(fr, ref_msg.header));
-      if (fe != ipc::Freshness::kFresh || fa != ipc::Freshness::kFresh || !EstimateUsable(est.status) ||
-          est.header.seq == last_estimate_seq) {
-        health.SetCounter(6, ++no_input);
-        health.SetStatusText(fe != ipc::Freshness::kFresh   ? "no fresh estimate"
-                             : fa != ipc::Freshness::kFresh ? "no fresh arm.state"
-                                                            : "estimate not usable");
-        return runtime::CycleAction::kContinue;
-      }
-      last_estimate_seq = est.header.seq;
-
-      mpc::NmpcReference ref = default_reference;
-      if (fr == ipc::Freshness::kFresh) {
-        ref.velocity = mpc::Vec3(ref_msg.velocity[0], ref_msg.velocity[1], 0.0);
-        ref.yaw_rate = ref_msg.yaw_rate;
-        ref.height = ref_msg.height;
-        ref.pitch = ref_msg.pitch;
-        for (int j = 0; j < 4; ++j) ref.arm_q(j) = ref_msg.arm_q[j];
-      }
+      if (!inputs.Read(c.now_ns)) return runtime::CycleAction::kContinue;
+      const ipc::BaseEstimate& est = inputs.estimate();
+      const ipc::ArmState& arm = inputs.arm();
+      const mpc::NmpcReference& ref = inputs.reference();
 
       // Measurement: trunk pose and twist, continuous yaw, arm joints next to their reference, contact
       // points.
       kc::KinoMeasurement m;
       m.time = est.sample_stamp_ns * 1e-9;
-      double yaw = est.rpy[2];
-      if (have_yaw) yaw = Nearest(yaw, last_yaw);
-      last_yaw = yaw;
-      have_yaw = true;
       m.p = kc::Vec3(est.position[0], est.position[1], est.position[2]);
-      m.theta = kc::Vec3(est.rpy[0], est.rpy[1], yaw);
+      m.theta = kc::Vec3(est.rpy[0], est.rpy[1], inputs.yaw());
       m.p_dot = kc::Vec3(est.linear_velocity[0], est.linear_velocity[1], est.linear_velocity[2]);
       m.omega = kc::Vec3(est.angular_velocity_world[0], est.angular_velocity_world[1],
                          est.angular_velocity_world[2]);
       for (int j = 0; j < 4; ++j) {
-        m.q(j) = Nearest(arm.q[j], ref.arm_q(j));
+        m.q(j) = mpc::NearestAngle(arm.q[j], ref.arm_q(j));
         m.qd(j) = arm.dq[j];
       }
-      for (int l = 0; l < kc::kNumFeet; ++l) {
-        m.feet[l] = kc::Vec3(est.foot_position[3 * l], est.foot_position[3 * l + 1],
-                             est.foot_position[3 * l + 2] - robot.foot_radius);
-      }
+      m.feet = inputs.Feet(robot.foot_radius);
 
       mpc::SolveInfo info;
       const bool prepared = front_end.Prepare(m, ref, problem);
       if (prepared) {
-        info = solver.Solve(have_warm ? &warm : nullptr, current);
+        info = solver.Solve(warm_start.warm(), current);
       } else {
         info.status = mpc::SolveStatus::kNotSolved;
       }
-      ++solves;
-      if (!info.valid) ++invalid;
-      if (info.status == mpc::SolveStatus::kLate) ++late;
-      iterations_total += static_cast<uint64_t>(info.iterations);
-      iterations_max = std::max<uint64_t>(iterations_max, static_cast<uint64_t>(info.iterations));
-      solve_stats.Add(static_cast<float>(info.solve_ms * 1e3));
+      record.Record(info);
+      warm_start.Advance(current, info.valid);
 
-      // Warm start: as locomanip-nmpc (the new solution shifted; after an invalid one the old one shifted
-      // again).
-      if (info.valid) {
-        mpc::ShiftSolution(current, warm);
-        have_warm = true;
-        warm_age = 0;
-      } else if (have_warm && ++warm_age < d.N) {
-        scratch = warm;
-        mpc::ShiftSolution(scratch, warm);
-      } else {
-        have_warm = false;
-      }
-
-      *plan = ipc::NmpcPlan{};
-      plan->state_stamp_ns = est.sample_stamp_ns;
-      plan->sampling_time = config.sampling_time;
-      plan->horizon = static_cast<uint32_t>(d.N);
-      plan->status = static_cast<uint8_t>(info.status);
-      plan->valid = info.valid ? 1 : 0;
-      plan->iterations = static_cast<uint16_t>(std::clamp(info.iterations, 0, 65535));
-      plan->solve_ms = static_cast<float>(info.solve_ms);
-      plan->constraint_violation = static_cast<float>(info.constraint_violation);
-      plan->sequence_of_state = static_cast<uint32_t>(est.header.seq);
+      mpc::FillPlanHeader(est, config.sampling_time, d.N, info, *plan);
       if (prepared && current.z.allFinite()) kc::FillPlanStages(problem, current, *plan);
-      for (int l = 0; l < kc::kNumFeet; ++l) {
-        for (int a = 0; a < 3; ++a) plan->foothold[l][a] = front_end.planned_footholds()[l](a);
-        plan->touchdown_time[l] = front_end.planned_touchdown_time()[l] - m.time;
-      }
+      mpc::FillPlanFootholds(front_end.planned_footholds(), front_end.planned_touchdown_time(), m.time,
+                             *plan);
       plan_out.Publish(*plan, est.sample_stamp_ns);
-
-      health.SetCounter(0, solves);
-      health.SetCounter(1, invalid);
-      health.SetCounter(2, late);
-      health.SetCounter(3, iterations_total);
-      health.SetCounter(7, iterations_max);
-      if (solves % 6 == 1) {
-        const runtime::CycleStats::Summary s = solve_stats.Summarise();
-        health.SetCounter(4, static_cast<uint64_t>(s.p50_us));
-        health.SetCounter(5, static_cast<uint64_t>(s.p99_us));
-      }
-      std::snprintf(text, sizeof(text), "%s it %d %.1f ms", mpc::ToString(info.status), info.iterations,
-                    info.solve_ms);
-      health.SetStatusText(text);
       return runtime::CycleAction::kContinue;
     });
   } catch (const std::exception& e) {

@@ -1,0 +1,117 @@
+// The process side shared by both NMPC executables (locomanip-nmpc, mpc/nmpc_main.cpp, and the
+// kino-centroidal baseline locomanip-nmpc-kinocentroidal, mpc/kinocentroidal/kinocentroidal_main.cpp): they
+// read the same inputs, publish the same health record and the same plan header, and keep the same warm-start
+// chain; only the formulation between "measurement" and "plan stages" differs.
+//
+//   NmpcInputs      the readers of "estimate", "arm.state", "reference" with their freshness checks, the
+//   health
+//                   inputs, the reference from its message (default when stale), the continuous yaw and the
+//                   contact points of the estimate.
+//   NmpcSolveRecord the health counters of the solves (the names tools and the supervisor read) and status
+//   text. WarmStartChain  the next solve's warm start: the new solution shifted, or after an invalid solve
+//   the previous
+//                   warm start shifted once more (its stages stay aligned with time); cold after a horizon of
+//                   them.
+//   FillPlanHeader  the formulation-independent fields of ipc::NmpcPlan.
+//
+// RT class: construction allocates (channels, the Solution scratch); every per-cycle call is noexcept and
+// allocation-free.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "daemon/runtime/cycle_stats.hpp"
+#include "daemon/runtime/health_publisher.hpp"
+#include "ipc/latest_channel.hpp"
+#include "ipc/messages/estimate.hpp"
+#include "ipc/messages/plan.hpp"
+#include "ipc/messages/robot.hpp"
+#include "locomanip/mpc/front_end.hpp"
+#include "locomanip/mpc/solution.hpp"
+
+namespace locomanip::mpc {
+
+// The angle of `q` (mod 2π) closest to `near`: revolute joints are periodic, the reference is not.
+double NearestAngle(double q, double near) noexcept;
+
+class NmpcInputs {
+ public:
+  struct Timeouts {
+    double estimate_ms = 20.0;    // older: no solve
+    double arm_ms = 20.0;         // older: no solve
+    double reference_ms = 500.0;  // older: the default reference (stand in place, arm in its carry pose)
+  };
+  // Declares health inputs 0..2 (estimate, arm.state, reference).
+  NmpcInputs(const std::string& stack, runtime::HealthPublisher& health, const Timeouts& timeouts,
+             const NmpcReference& default_reference);
+
+  // Reads the inputs of the cycle at now_ns and records their freshness in the health record. false: nothing
+  // new to plan from (a stale or unusable estimate, a stale arm state, or the estimate of the last solve);
+  // counted in health counter kNoInputCounter, the status text says which. true: estimate(), arm() and
+  // reference() are this cycle's, and yaw() is the estimate's yaw unwrapped next to the previous cycle's.
+  bool Read(int64_t now_ns) noexcept;
+
+  const ipc::BaseEstimate& estimate() const noexcept { return est_; }
+  const ipc::ArmState& arm() const noexcept { return arm_; }
+  const NmpcReference& reference() const noexcept { return ref_; }
+  double yaw() const noexcept { return yaw_; }
+  // Contact points of the estimate's feet (sphere centres − ρ e_z, world).
+  FootPositions Feet(double foot_radius) const noexcept;
+
+  static constexpr int kNoInputCounter = 6;
+
+ private:
+  runtime::HealthPublisher& health_;
+  Timeouts timeouts_;
+  NmpcReference default_reference_;
+  ipc::LatestReader<ipc::BaseEstimate> estimate_in_;
+  ipc::LatestReader<ipc::ArmState> arm_in_;
+  ipc::LatestReader<ipc::Reference> reference_in_;
+  ipc::BaseEstimate est_{};
+  ipc::ArmState arm_{};
+  ipc::Reference ref_msg_{};
+  NmpcReference ref_;
+  uint64_t last_estimate_seq_ = 0;
+  uint64_t no_input_ = 0;
+  double yaw_ = 0.0;
+  bool have_yaw_ = false;
+};
+
+class NmpcSolveRecord {
+ public:
+  // Declares health counters 0..7 (solves, invalid_solves, late_solves, iterations_total, solve_p50_us,
+  // solve_p99_us, no_input_cycles, iterations_max).
+  explicit NmpcSolveRecord(runtime::HealthPublisher& health);
+  // Counts a solve (one per cycle with input, solved or not) and writes the counters and the status text.
+  void Record(const SolveInfo& info) noexcept;
+
+ private:
+  runtime::HealthPublisher& health_;
+  uint64_t solves_ = 0, invalid_ = 0, late_ = 0, iterations_total_ = 0, iterations_max_ = 0;
+  runtime::CycleStats solve_stats_;
+};
+
+class WarmStartChain {
+ public:
+  explicit WarmStartChain(const Dims& dims) : warm_(dims), scratch_(dims), horizon_(dims.N) {}
+  // The warm start of the next solve, or null (cold start).
+  const Solution* warm() const noexcept { return have_warm_ ? &warm_ : nullptr; }
+  // After a solve whose result is `solved` (info.valid says whether it may seed the next one).
+  void Advance(const Solution& solved, bool valid) noexcept;
+
+ private:
+  Solution warm_, scratch_;
+  int horizon_;
+  bool have_warm_ = false;
+  int age_ = 0;  // cycles since warm_ was shifted from a valid solution
+};
+
+// Resets `plan` and fills what does not depend on the formulation: stamps, sizes, status, solve figures.
+void FillPlanHeader(const ipc::BaseEstimate& est, double sampling_time, int horizon, const SolveInfo& info,
+                    ipc::NmpcPlan& plan) noexcept;
+// The next touchdown point and time (relative to `time`; +inf: none) of every foot.
+void FillPlanFootholds(const FootPositions& footholds, const std::array<double, kNumFeet>& touchdown,
+                       double time, ipc::NmpcPlan& plan) noexcept;
+
+}  // namespace locomanip::mpc
