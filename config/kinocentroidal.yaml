@@ -14,6 +14,7 @@ foothold:
   feedback_gain: 0.17
   max_offset: 0.15
   ground_height: 0.0
+  com_shift_gain: 1.0           # as config/nmpc.yaml: footholds about the whole-robot CoM
 velocity_integral: {gain: 1.0, limit: 0.25, command_ratio: 1.0, standing_limit: 0.03, leak_time: 0.0}   # as config/nmpc.yaml (mpc/velocity_integral.hpp)
 weights:                        # config/nmpc.yaml's, mapped onto this state (README "Cost")
   cost_scale: 1.0e-6

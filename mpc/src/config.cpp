@@ -111,8 +111,8 @@ NmpcConfig Read(const ConfigNode& root) {
   }
   if (auto w = root.Optional("weights")) ReadWeights(*w, c.weights);
   if (auto f = root.Optional("foothold")) {
-    // Read before the shared section reader, which then counts the key as known. The key is this NMPC's only: the
-    // kino-centroidal baseline (mpc/kinocentroidal, the same reader) rejects it as unknown.
+    // Read before the shared section reader, which then counts the key as known (the kino-centroidal baseline's
+    // config reads it the same way).
     c.foothold_com_shift_gain = f->GetDouble("com_shift_gain", c.foothold_com_shift_gain, 0.0, 2.0);
     ReadFootholdSection(*f, c.foothold);
   }

@@ -185,5 +185,41 @@ TEST(KinoCentroidalNmpc, PrepareEvaluationAndPlanOutputDoNotAllocate) {
   EXPECT_TRUE(jac.allFinite() && hess.allFinite());
 }
 
+// Footholds about the whole-robot CoM (foothold.com_shift_gain, as the decomposition NMPC's): with the arm
+// reaching forward the planned footholds move by the planar offset of the whole-robot CoM from the SRB CoM;
+// gain 0 keeps them about the SRB CoM.
+TEST(KinoFrontEnd, FootholdsAreCentredOnTheWholeRobotCom) {
+  Fixture f;
+  f.config.gait.type = GaitType::kTrot;
+  f.config.gait.start_time = 0.0;
+  KinoMeasurement m = Standing(f);
+  m.q = Vec4(0.0, 1.4, 4.0, 0.0);  // reaching forward (config/teleop/drawer.yaml)
+  m.time = 0.05;
+  NmpcReference ref = StandReference(f);
+  ref.arm_q = m.q;
+  auto footholds = [&](double gain) {
+    KinoConfig c = f.config;
+    c.foothold_com_shift_gain = gain;
+    c.velocity_integral.gain = 0.0;
+    KinoProblem problem(f.model, c);
+    KinoFrontEnd front(f.model, c, f.robot.nominal_foot_C);
+    EXPECT_TRUE(front.Prepare(m, ref, problem));
+    return front.planned_footholds();
+  };
+  const FootPositions at_srb = footholds(0.0), at_whole = footholds(1.0);
+  const Vec3 p_C = m.p + f.model.srb().p_TC_T, p_G = m.p + f.model.Kinematics(m.q).c;
+  const Vec3 shift(p_G.x() - p_C.x(), p_G.y() - p_C.y(), 0.0);
+  EXPECT_GT(shift.x(), 0.03);  // the arm out moves the CoM forward by centimetres
+  int moved = 0;
+  for (int l = 0; l < kNumFeet; ++l) {
+    const Vec3 d = at_whole[l] - at_srb[l];
+    ++moved;
+    EXPECT_NEAR((d - shift).norm(), 0.0, 1e-9) << "foot " << l;
+  }
+  EXPECT_EQ(moved, 4);  // the next touchdown of every foot (stance feet: after their coming swing)
+  EXPECT_DOUBLE_EQ(LoadKinoConfig(DefaultKinoConfigPath()).foothold_com_shift_gain,
+                   LoadNmpcConfig(DefaultNmpcConfigPath()).foothold_com_shift_gain);
+}
+
 }  // namespace
 }  // namespace locomanip::mpc::kinocentroidal

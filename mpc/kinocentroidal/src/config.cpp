@@ -57,8 +57,12 @@ KinoConfig Read(const ConfigNode& root) {
   c.sampling_time = root.GetDouble("sampling_time", c.sampling_time, 1e-4, 1.0);
   if (auto g = root.Optional("gait")) ReadGaitSection(*g, c.gait);
   c.friction_coefficient = root.GetDouble("friction_coefficient", c.friction_coefficient, 0.05, 2.0);
-  if (auto f = root.Optional("normal_force")) ReadNormalForceSection(*f, c.min_normal_force, c.max_normal_force);
-  if (auto f = root.Optional("foothold")) ReadFootholdSection(*f, c.foothold);
+  if (auto f = root.Optional("normal_force"))
+    ReadNormalForceSection(*f, c.min_normal_force, c.max_normal_force);
+  if (auto f = root.Optional("foothold")) {
+    c.foothold_com_shift_gain = f->GetDouble("com_shift_gain", c.foothold_com_shift_gain, 0.0, 2.0);
+    ReadFootholdSection(*f, c.foothold);
+  }
   if (auto v = root.Optional("velocity_integral")) ReadVelocityIntegralSection(*v, c.velocity_integral);
   if (auto w = root.Optional("weights")) ReadWeights(*w, c.weights);
   if (auto s = root.Optional("ipopt")) ReadIpoptSection(*s, c.ipopt);

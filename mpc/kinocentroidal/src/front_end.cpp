@@ -10,6 +10,7 @@ KinoFrontEnd::KinoFrontEnd(const KinoModel& model, const KinoConfig& config,
       gait_(config.gait),
       planner_(neutral_feet_C, config.foothold),
       Ts_(config.sampling_time),
+      com_shift_gain_(config.foothold_com_shift_gain),
       velocity_integral_(config.velocity_integral),
       stages_(static_cast<std::size_t>(config.horizon)) {}
 
@@ -33,8 +34,13 @@ bool KinoFrontEnd::Prepare(const KinoMeasurement& m, const NmpcReference& comman
   const Vec3 p_C = m.p + R * p_TC, v_C = m.p_dot + m.omega.cross(R * p_TC);
   const double yaw0 = m.theta.z();
   const NmpcReference ref = WithVelocityIntegral(velocity_integral_, m.time, v_C, yaw0, command);
+  // Footholds about the whole-robot CoM, as the decomposition NMPC's (mpc/front_end.cpp says why: with the
+  // arm reaching out, footholds about the SRB CoM let the trot creep forward; measured here before this
+  // shift, pick- and-place with a zero command: 0.06–0.085 m/s, the hand 0.23 m past the box at the grasp).
+  const Vec3 p_G = m.p + R * model_.Kinematics(m.q).c;
+  const Vec3 shift = com_shift_gain_ * Vec3(p_G.x() - p_C.x(), p_G.y() - p_C.y(), 0.0);
   PlanContacts(gait_, planner_, m.time, m.feet, p_C, v_C, yaw0, ref, Ts_, N, stages_.data(), planned_,
-               touchdown_);
+               touchdown_, shift);
   for (int k = 0; k < N; ++k) problem.SetStage(k, stages_[k]);
 
   const Mat3 I_bar = model_.Kinematics(ref.arm_q).I_bar;

@@ -44,6 +44,9 @@ struct KinoConfig {
   double min_normal_force = 2.0;
   double max_normal_force = 250.0;
   FootholdParameters foothold;
+  // foothold.com_shift_gain: as the decomposition NMPC's (mpc::NmpcConfig): the footholds' neutral point moves by
+  // this × the planar offset of the whole-robot CoM from the SRB CoM (1: centred on the whole-robot CoM).
+  double foothold_com_shift_gain = 1.0;
   VelocityIntegralParameters velocity_integral;  // the decomposition NMPC's section, same reader and defaults
   KinoWeights weights;
   IpoptSettings ipopt;

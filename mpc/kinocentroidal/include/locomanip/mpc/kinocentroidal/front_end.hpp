@@ -51,6 +51,7 @@ class KinoFrontEnd {
   GaitSchedule gait_;
   FootholdPlanner planner_;
   double Ts_;
+  double com_shift_gain_;
   VelocityIntegral velocity_integral_;
   FootPositions planned_{};
   std::array<double, kNumFeet> touchdown_{};
