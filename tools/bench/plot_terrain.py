@@ -142,7 +142,7 @@ def main(argv):
         succ = sum(1 for e in eps if e["success"]) / n
         rate[-1] = succ
         line, = ax.step(ds, [100 * v for v in rate], where="post", linewidth=2,
-                        label=f"{c}: {100 * succ:.0f} % of {n} reach {goal:g} m")
+                        label=f"{c}: {100 * succ:.1f} % of {n} reach {goal:g} m")
         ax.plot([goal], [100 * succ], "o", color=line.get_color())
         for e in eps:
             if e["success"]:
