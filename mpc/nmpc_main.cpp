@@ -16,7 +16,6 @@
 // ipopt_solver.hpp); the Riccati solver does not (riccati_solver.hpp); the rest of the cycle does not.
 #include <CLI/CLI.hpp>
 
-#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>

@@ -11,7 +11,6 @@
 // RT class: the Ipopt solve allocates (as locomanip-nmpc --solver ipopt); the rest of the cycle does not.
 #include <CLI/CLI.hpp>
 
-#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>

@@ -80,6 +80,8 @@ FootPositions NmpcInputs::Feet(double foot_radius) const noexcept {
 NmpcSolveRecord::NmpcSolveRecord(runtime::HealthPublisher& health) : health_(health) {
   const char* names[] = {"solves",       "invalid_solves", "late_solves",     "iterations_total",
                          "solve_p50_us", "solve_p99_us",   "no_input_cycles", "iterations_max"};
+  static_assert(NmpcInputs::kNoInputCounter == 6,
+                "NmpcInputs writes the counter declared here as no_input_cycles");
   for (int i = 0; i < 8; ++i) health_.DeclareCounter(i, names[i]);
 }
 

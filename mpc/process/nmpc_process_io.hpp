@@ -3,16 +3,14 @@
 // read the same inputs, publish the same health record and the same plan header, and keep the same warm-start
 // chain; only the formulation between "measurement" and "plan stages" differs.
 //
-//   NmpcInputs      the readers of "estimate", "arm.state", "reference" with their freshness checks, the
-//   health
-//                   inputs, the reference from its message (default when stale), the continuous yaw and the
-//                   contact points of the estimate.
-//   NmpcSolveRecord the health counters of the solves (the names tools and the supervisor read) and status
-//   text. WarmStartChain  the next solve's warm start: the new solution shifted, or after an invalid solve
-//   the previous
-//                   warm start shifted once more (its stages stay aligned with time); cold after a horizon of
-//                   them.
-//   FillPlanHeader  the formulation-independent fields of ipc::NmpcPlan.
+// - NmpcInputs: the readers of "estimate", "arm.state", "reference" with their freshness checks, the health
+//   inputs, the reference from its message (default when stale), the continuous yaw and the contact points
+//   of the estimate.
+// - NmpcSolveRecord: the health counters of the solves (the names tools and the supervisor read) and the
+//   status text.
+// - WarmStartChain: the next solve's warm start: the new solution shifted, or after an invalid solve the
+//   previous warm start shifted once more (its stages stay aligned with time); cold after a horizon of them.
+// - FillPlanHeader, FillPlanFootholds: the formulation-independent fields of ipc::NmpcPlan.
 //
 // RT class: construction allocates (channels, the Solution scratch); every per-cycle call is noexcept and
 // allocation-free.

@@ -18,14 +18,9 @@ const Eigen::Vector2d& VelocityIntegral::Update(double time, const Eigen::Vector
   if (p_.leak_time > 0.0) b -= (dt / p_.leak_time) * b_;
   const double bound = std::min(p_.limit, p_.standing_limit + p_.command_ratio * v_command.norm());
   const double n = b.norm();
-  if (n > bound) b *= n > 0.0 ? bound / n : 0.0;
+  if (n > bound) b *= bound / n;  // n > bound ≥ 0
   b_ = b;
   return b_;
-}
-
-void VelocityIntegral::Reset() noexcept {
-  b_.setZero();
-  have_time_ = false;
 }
 
 }  // namespace locomanip::mpc

@@ -1,12 +1,11 @@
 // locomanip-bench-terrain (`locomanip bench terrain`): the paper's rough-terrain campaign. N seeded random
 // block terrains (config/scenarios/trot_blocks.yaml with --seed), each one episode = one `locomanip run` on
 // the lockstep clock, trotting at the scripted 0.5 m/s; success = 10 m along +x without a fall. Episodes run
-// in parallel
-// (--jobs), each with its own stack name, DDS domain and folder; results are appended one JSON line per
-// episode to OUT/episodes.jsonl, so an interrupted campaign resumes where it stopped; OUT/summary.json has
-// the success rate per controller, and the sibling locomanip-plot-terrain draws the Fig. 6 curve and the
-// solve-time histogram. `merge DIR...` combines the folders of shards (--shard I/N) run anywhere. README.md
-// has the method.
+// in parallel (--jobs), each with its own stack name, DDS domain and folder; results are appended one JSON
+// line per episode to OUT/episodes.jsonl, so an interrupted campaign resumes where it stopped;
+// OUT/summary.json has the success rate per controller, and the sibling locomanip-plot-terrain draws the Fig.
+// 6 curve and the solve-time histogram. `merge DIR...` combines the folders of shards (--shard I/N) run
+// anywhere. README.md has the method.
 #include <fcntl.h>
 #include <limits.h>
 #include <signal.h>
@@ -138,7 +137,6 @@ void PrintHuman(const CampaignSpec& spec, const std::vector<Episode>& episodes, 
 }
 
 // ---- one episode as a child process
-// -------------------------------------------------------------------------------
 
 struct Job {
   int64_t seed = 0;
@@ -157,7 +155,6 @@ std::vector<std::string> ControllerRunArgs(const std::string& controller) {
 }
 
 // ---- run
-// ----------------------------------------------------------------------------------------------------------
 
 int RunMain(int argc, char** argv) {
   CLI::App app{
@@ -540,7 +537,6 @@ int RunMain(int argc, char** argv) {
 }
 
 // ---- merge
-// --------------------------------------------------------------------------------------------------------
 
 int MergeMain(int argc, char** argv) {
   CLI::App app{"locomanip bench terrain merge: combine the result folders of shards into one campaign"};

@@ -36,7 +36,7 @@ bool KinoFrontEnd::Prepare(const KinoMeasurement& m, const NmpcReference& comman
   const NmpcReference ref = WithVelocityIntegral(velocity_integral_, m.time, v_C, yaw0, command);
   // Footholds about the whole-robot CoM, as the decomposition NMPC's (mpc/front_end.cpp says why: with the
   // arm reaching out, footholds about the SRB CoM let the trot creep forward; measured here before this
-  // shift, pick- and-place with a zero command: 0.06–0.085 m/s, the hand 0.23 m past the box at the grasp).
+  // shift, pick-and-place with a zero command: 0.06–0.085 m/s, the hand 0.23 m past the box at the grasp).
   const Vec3 p_G = m.p + R * model_.Kinematics(m.q).c;
   const Vec3 shift = com_shift_gain_ * Vec3(p_G.x() - p_C.x(), p_G.y() - p_C.y(), 0.0);
   PlanContacts(gait_, planner_, m.time, m.feet, p_C, v_C, yaw0, ref, Ts_, N, stages_.data(), planned_,

@@ -97,7 +97,8 @@ struct NmpcConfig {
   // which the footholds' neutral point moves (NmpcFrontEnd::Prepare; issue #7, the forward creep with the arm
   // extended). 1: footholds centred on the whole-robot CoM; 0: on the SRB CoM (the behaviour before the fix).
   double foothold_com_shift_gain = 1.0;
-  VelocityIntegralParameters velocity_integral;  // `velocity_integral: {gain, limit, leak_time}` (velocity_integral.hpp)
+  // `velocity_integral: {gain, limit, command_ratio, standing_limit, leak_time}` (velocity_integral.hpp).
+  VelocityIntegralParameters velocity_integral;
   IpoptSettings ipopt;
   NmpcSolverType solver = NmpcSolverType::kRiccati;  // "solver: ipopt | riccati" (riccati: 100 % valid in the closed-loop tests, mpc/README.md)
   RiccatiSettings riccati;

@@ -64,9 +64,6 @@ class NmpcFrontEnd {
   // The footholds' neutral-point shift of the last Prepare (world, z = 0): foothold.com_shift_gain × the planar
   // offset of the whole-robot CoM (SRB + arm) from the SRB CoM.
   const Vec3& foothold_shift() const noexcept { return foothold_shift_; }
-  // b of the velocity integral (heading frame, m/s), added to the command of the last Prepare.
-  const Eigen::Vector2d& velocity_correction() const noexcept { return velocity_integral_.correction(); }
-  void ResetVelocityIntegral() noexcept { velocity_integral_.Reset(); }
   // Commanded CoM velocity in world axes at yaw ψ.
   static Vec3 WorldVelocity(const NmpcReference& ref, double yaw) noexcept;
 

@@ -38,10 +38,10 @@ class VelocityIntegral {
   explicit VelocityIntegral(const VelocityIntegralParameters& p) noexcept : p_(p) {}
 
   // Advances b to `time` with the heading-frame command and measurement; returns b. A first call, a step
-  // backwards in time, or a gap longer than max_gap_s (a stalled or restarted loop) only re-arms the clock.
+  // backwards in time, or a gap longer than kMaxGapSeconds (a stalled or restarted loop) only re-arms the
+  // clock.
   const Eigen::Vector2d& Update(double time, const Eigen::Vector2d& v_command,
                                 const Eigen::Vector2d& v_measured) noexcept;
-  void Reset() noexcept;
 
   const Eigen::Vector2d& correction() const noexcept { return b_; }
   bool enabled() const noexcept { return p_.gain > 0.0; }

@@ -37,14 +37,13 @@ class KinoFrontEnd {
   // The state x̂ of a measurement.
   State MeasuredState(const KinoMeasurement& m) const noexcept;
   // Returns false (problem untouched) if the measurement is not finite.
-  // `command` gets the velocity integral's correction first (mpc::WithVelocityIntegral), as in the decomposition NMPC.
+  // `command` gets the velocity integral's correction first (mpc::WithVelocityIntegral), as in the
+  // decomposition NMPC.
   bool Prepare(const KinoMeasurement& m, const NmpcReference& command, KinoProblem& problem) noexcept;
 
   const GaitSchedule& gait() const noexcept { return gait_; }
   const FootPositions& planned_footholds() const noexcept { return planned_; }
   const std::array<double, kNumFeet>& planned_touchdown_time() const noexcept { return touchdown_; }
-  // b of the velocity integral (heading frame, m/s), the same as the decomposition NMPC's (velocity_integral.hpp).
-  const Eigen::Vector2d& velocity_correction() const noexcept { return velocity_integral_.correction(); }
 
  private:
   const KinoModel& model_;
