@@ -3,9 +3,12 @@
 #include <fcntl.h>
 #include <limits.h>
 #include <sys/file.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -63,6 +66,16 @@ double NowS() {
   return static_cast<double>(runtime::MonotonicNowNs()) / 1e9;
 }
 
+std::string CampaignStatusLine(const CampaignCounts& c, double elapsed_s) {
+  const double left = static_cast<double>(c.total > c.finished ? c.total - c.finished : 0);
+  const double eta = c.finished > 0 ? elapsed_s / static_cast<double>(c.finished) * left : NAN;
+  char buf[256];
+  std::snprintf(buf, sizeof(buf), "[%zu/%s%zu] %zu %s, %zu %s, %zu errors | %zu running | %s elapsed, ETA %s",
+                c.finished, c.total_is_estimate ? "~" : "", c.total, c.good, c.good_word, c.bad, c.bad_word,
+                c.errors, c.running, Duration(elapsed_s).c_str(), Duration(eta).c_str());
+  return buf;
+}
+
 pid_t Launch(const std::vector<std::string>& argv, const std::string& log_path) {
   const pid_t pid = ::fork();
   if (pid == 0) {
@@ -99,12 +112,82 @@ std::string DefaultLockDir() {
   return ".";
 }
 
+void ResetDirectory(const std::string& path) {
+  std::error_code ec;
+  fs::remove_all(path, ec);
+  fs::create_directories(path, ec);
+}
+
 void CleanupStack(const std::string& stack) {
   ipc::UnlinkStack(stack);
   for (const char* end : {"device", "master"}) {
     std::error_code ec;
     fs::remove("/tmp/locomanip-kinova-arm-" + stack + "." + end + ".sock", ec);
   }
+}
+
+bool ChildRun::Start(const std::vector<std::string>& argv, const std::string& run_dir_abs,
+                     const std::string& stack, int domain, int domain_fd) {
+  run_dir_abs_ = run_dir_abs;
+  stack_ = stack;
+  domain_ = domain;
+  domain_fd_ = domain_fd;
+  term_s_ = -1;
+  timed_out_ = kill_sent_ = false;
+  CleanupStack(stack);
+  {
+    std::string cmd;
+    for (const auto& a : argv) cmd += (cmd.empty() ? "" : " ") + a;
+    std::ofstream(run_dir_abs + "/command.txt") << cmd << "\n";
+  }
+  start_s_ = NowS();
+  pid_ = Launch(argv, run_dir_abs + "/run.log");
+  if (pid_ < 0) {
+    const int saved = errno;
+    Release();
+    errno = saved;
+    return false;
+  }
+  return true;
+}
+
+bool ChildRun::Poll(double timeout_s, int* rc) {
+  int status = 0;
+  pid_t r;
+  do {
+    r = ::waitpid(pid_, &status, WNOHANG);
+  } while (r < 0 && errno == EINTR);
+  if (r == 0) {
+    const double now = NowS();
+    if (term_s_ < 0 && now - start_s_ > timeout_s) {
+      timed_out_ = true;
+      Terminate();
+    } else if (term_s_ >= 0 && !kill_sent_ && now - term_s_ > kKillGraceS) {
+      ::kill(-pid_, SIGKILL);  // the child's whole process group (supervisor and stack)
+      kill_sent_ = true;
+    }
+    return false;
+  }
+  *rc = r < 0 ? -1 : (WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status));
+  if (kill_sent_) ::kill(-pid_, SIGKILL);  // whatever of the group outlived its leader
+  CleanupStack(stack_);
+  Release();
+  return true;
+}
+
+void ChildRun::Terminate() {
+  if (term_s_ >= 0 || pid_ <= 0) return;
+  ::kill(pid_, SIGTERM);
+  term_s_ = NowS();
+}
+
+double ChildRun::wall_s() const {
+  return NowS() - start_s_;
+}
+
+void ChildRun::Release() {
+  if (domain_fd_ >= 0) ::close(domain_fd_);  // the domain is free again
+  domain_fd_ = -1;
 }
 
 ProgressPrinter::ProgressPrinter() : tty_(::isatty(2) != 0) {}

@@ -58,12 +58,9 @@ struct Task {
 
 struct Job {
   std::size_t task = 0;
-  std::string trial_id, run_dir_rel, run_dir_abs, stack;
+  std::string trial_id, run_dir_rel;
   double value = NAN;
-  pid_t pid = -1;
-  int domain = -1, domain_fd = -1;
-  double start_s = 0;
-  bool term_sent = false, kill_sent = false;
+  ChildRun child;
 };
 
 // The next trial of a task given every result so far: nullopt when the task is complete.
@@ -278,19 +275,13 @@ int main(int argc, char** argv) {
   std::size_t finished = 0, passed = 0, failed = 0, errors = 0, launches = 0;
   bool interrupted = false, forwarded = false, domain_wait_reported = false;
   const std::size_t remaining0 = planned - done_before;
-  auto status_line = [&]() {
-    const double elapsed = NowS() - t0;
-    // Trials of a bisection are sequential, so the ETA is per finished trial at the achieved parallelism.
-    const double left = static_cast<double>(remaining0 > finished ? remaining0 - finished : 0);
-    const double eta = finished > 0 ? elapsed / static_cast<double>(finished) * left : NAN;
-    char buf[256];
-    std::snprintf(buf, sizeof(buf),
-                  "[%zu/~%zu] %zu pass, %zu fail, %zu errors | %zu running | %s elapsed, ETA %s", finished,
-                  remaining0, passed, failed, errors, running.size(), Duration(elapsed).c_str(),
-                  finished > 0 ? Duration(eta).c_str() : "?");
-    return std::string(buf);
+  // Trials of a bisection are sequential, so the ETA is per finished trial at the achieved parallelism.
+  auto print_status = [&](bool force) {
+    progress.Status(CampaignStatusLine({finished, remaining0, passed, failed, errors, running.size(),
+                                        /*total_is_estimate=*/true, "pass", "fail"},
+                                       NowS() - t0),
+                    force);
   };
-  auto print_status = [&](bool force) { progress.Status(status_line(), force); };
   auto print_event = [&](const std::string& text) { progress.Event(text); };
 
   while (true) {
@@ -299,10 +290,7 @@ int main(int argc, char** argv) {
       forwarded = true;
       print_event(std::string(kProg) +
                   ": interrupted: stopping the running trials (not recorded; --resume continues)");
-      for (auto& j : running) {
-        ::kill(j.pid, SIGTERM);
-        j.term_sent = true;
-      }
+      for (auto& j : running) j.child.Terminate();
     }
     // Launch the next trial of every idle task, while slots are free.
     for (std::size_t ti = 0;
@@ -316,8 +304,9 @@ int main(int argc, char** argv) {
         continue;
       }
       Job j;
-      j.domain = AcquireDomain(domain_first, domain_last, lock_dir, &j.domain_fd);
-      if (j.domain < 0) {
+      int domain_fd = -1;
+      const int domain = AcquireDomain(domain_first, domain_last, lock_dir, &domain_fd);
+      if (domain < 0) {
         if (!domain_wait_reported)
           print_event(std::string(kProg) + ": no free DDS domain in " + domains_text + " (locks " + lock_dir +
                       "/locomanip-dds-domain-*.lock held by others); waiting");
@@ -329,27 +318,25 @@ int main(int argc, char** argv) {
       j.value = next->value;
       j.run_dir_rel = s.name + "/" + task.controller + "/" + next->id +
                       (std::isfinite(next->value) ? "_v" + G(next->value) : "");
-      j.run_dir_abs = out_abs + "/" + j.run_dir_rel;
-      fs::remove_all(j.run_dir_abs, ec);
-      fs::create_directories(j.run_dir_abs, ec);
+      const std::string run_dir_abs = out_abs + "/" + j.run_dir_rel;
+      ResetDirectory(run_dir_abs);  // before the trial's scenario file is written there
       std::string scenario = s.scenario;
       if (s.bisect) {
         // The trial's scenario: the suite's with the parameter set (the simulator validates it like any
         // other).
-        scenario = j.run_dir_abs + "/scenario.yaml";
+        scenario = run_dir_abs + "/scenario.yaml";
         try {
           std::ofstream(scenario) << "# " << s.scenario << " with " << s.bisect->parameter << " = "
                                   << G(j.value) << " (locomanip bench robustness, suite " << s.name << ")\n"
                                   << ScenarioWithParameter(ReadFile(s.scenario), s.bisect->path, j.value);
         } catch (const std::exception& e) {
           print_event(std::string(kProg) + ": " + s.name + ": cannot write the trial scenario: " + e.what());
-          ::close(j.domain_fd);
+          ::close(domain_fd);
           task.done = task.errored = true;
           continue;
         }
       }
-      j.stack = stack_prefix + std::to_string(launches++);
-      CleanupStack(j.stack);
+      const std::string stack = stack_prefix + std::to_string(launches++);
       std::ostringstream d;
       d.precision(12);
       d << s.duration_s;
@@ -360,24 +347,16 @@ int main(int argc, char** argv) {
                                     "--var",        "gait=" + s.gait,
                                     "--duration",   d.str(),
                                     "--controller", task.controller,
-                                    "--out",        j.run_dir_abs,
-                                    "--stack",      j.stack,
-                                    "--var",        "dds_domain=" + std::to_string(j.domain)};
-      {
-        std::string cmd;
-        for (const auto& a : args) cmd += (cmd.empty() ? "" : " ") + a;
-        std::ofstream(j.run_dir_abs + "/command.txt") << cmd << "\n";
-      }
-      j.start_s = NowS();
-      j.pid = Launch(args, j.run_dir_abs + "/run.log");
-      if (j.pid < 0) {
-        ::close(j.domain_fd);
+                                    "--out",        run_dir_abs,
+                                    "--stack",      stack,
+                                    "--var",        "dds_domain=" + std::to_string(domain)};
+      if (!j.child.Start(args, run_dir_abs, stack, domain, domain_fd)) {
         print_event(std::string(kProg) + ": fork failed: " + std::strerror(errno));
         interrupted = true;
         break;
       }
       task.running = true;
-      running.push_back(j);
+      running.push_back(std::move(j));
     }
     if (running.empty()) {
       bool idle = true;
@@ -390,41 +369,28 @@ int main(int argc, char** argv) {
       Task& task = tasks[j.task];
       const Suite& s = suites[task.suite];
       const double timeout = trial_timeout > 0 ? trial_timeout : 60 * s.duration_s + 300;
-      int status = 0;
-      const pid_t r = ::waitpid(j.pid, &status, WNOHANG);
-      if (r == 0) {
-        const double age = NowS() - j.start_s;
-        if (!j.term_sent && age > timeout) {
-          ::kill(j.pid, SIGTERM);
-          j.term_sent = true;
-        } else if (j.term_sent && !j.kill_sent && age > timeout + 60) {
-          ::kill(-j.pid, SIGKILL);
-          j.kill_sent = true;
-        }
+      int rc = -1;
+      if (!j.child.Poll(timeout, &rc)) {
         ++i;
         continue;
       }
-      if (r < 0 && errno == EINTR) continue;
-      const int rc = r < 0 ? -1 : (WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status));
-      if (j.kill_sent) ::kill(-j.pid, SIGKILL);
-      CleanupStack(j.stack);
-      ::close(j.domain_fd);
-      const double wall = NowS() - j.start_s;
+      const double wall = j.child.wall_s();
+      const std::string& run_dir_abs = j.child.run_dir_abs();
       task.running = false;
       ++finished;
       std::string error;
       std::optional<Trial> t;
       if (interrupted) {
         error = "interrupted";
-      } else if (j.term_sent) {
+      } else if (j.child.timed_out()) {
         error = "killed after the trial timeout of " + Duration(timeout) + " (wall)";
       } else {
         // The criteria see one flat object: the simulator's keys (sim_summary.json) and `locomanip run`'s own
         // top-level keys (summary.json; read leniently and separately, because its merged copy of the
         // simulator's keys currently lands inside its unclosed "processes" object).
         std::string perr;
-        const auto run = ParseFlatJson(ReadFile(j.run_dir_abs + "/summary.json"), &perr, /*lenient=*/true);
-        const auto sim = ParseFlatJson(ReadFile(j.run_dir_abs + "/sim_summary.json"), &perr);
+        const auto run = ParseFlatJson(ReadFile(run_dir_abs + "/summary.json"), &perr, /*lenient=*/true);
+        const auto sim = ParseFlatJson(ReadFile(run_dir_abs + "/sim_summary.json"), &perr);
         FlatJson merged = sim ? *sim : FlatJson{};
         if (run)
           for (const auto& [k, v] : *run) merged[k] = v;
@@ -465,7 +431,7 @@ int main(int argc, char** argv) {
           task.error = error;
         }
         print_event(head + ": ERROR (not a result; --resume runs it again): " + error + " (see " +
-                    j.run_dir_abs + "/run.log, stack.log)");
+                    run_dir_abs + "/run.log, stack.log)");
       }
       running.erase(running.begin() + static_cast<std::ptrdiff_t>(i));
       print_status(true);

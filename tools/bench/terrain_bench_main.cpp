@@ -140,12 +140,8 @@ void PrintHuman(const CampaignSpec& spec, const std::vector<Episode>& episodes, 
 
 struct Job {
   int64_t seed = 0;
-  std::string controller;
-  int domain = -1, domain_fd = -1;
-  pid_t pid = -1;
-  double start_s = 0;
-  bool term_sent = false, kill_sent = false;
-  std::string run_dir_abs, run_dir_rel, stack;
+  std::string controller, run_dir_rel;
+  ChildRun child;
 };
 
 std::vector<std::string> ControllerRunArgs(const std::string& controller) {
@@ -322,20 +318,12 @@ int RunMain(int argc, char** argv) {
   std::vector<Job> running;
   std::size_t next = 0, finished = 0, ok = 0, failed = 0, errors = 0;
   bool interrupted = false, forwarded = false, domain_wait_reported = false;
-  auto status_line = [&]() {
-    const double elapsed = NowS() - t0;
-    const std::size_t remaining = total - finished;
-    // Each finished episode took `elapsed / finished` of this campaign's wall time with `jobs` in parallel.
-    const double eta =
-        finished > 0 ? elapsed / static_cast<double>(finished) * static_cast<double>(remaining) : NAN;
-    char buf[256];
-    std::snprintf(buf, sizeof(buf),
-                  "[%zu/%zu] %zu ok, %zu failed, %zu errors | %zu running | %s elapsed, ETA %s", finished,
-                  total, ok, failed, errors, running.size(), Duration(elapsed).c_str(),
-                  finished > 0 ? Duration(eta).c_str() : "?");
-    return std::string(buf);
+  auto print_status = [&](bool force) {
+    progress.Status(
+        CampaignStatusLine({finished, total, ok, failed, errors, running.size(), false, "ok", "failed"},
+                           NowS() - t0),
+        force);
   };
-  auto print_status = [&](bool force) { progress.Status(status_line(), force); };
   auto print_event = [&](const std::string& text) { progress.Event(text); };
 
   while (true) {
@@ -345,18 +333,15 @@ int RunMain(int argc, char** argv) {
       print_event(std::string(kProg) +
                   ": interrupted: stopping the running episodes (they are not recorded; a "
                   "second invocation resumes)");
-      for (auto& j : running) {
-        ::kill(j.pid, SIGTERM);
-        j.term_sent = true;
-        j.start_s = NowS() - episode_timeout;  // escalate to SIGKILL after the grace period below
-      }
+      for (auto& j : running) j.child.Terminate();
     }
     // Launch into free slots.
     while (!interrupted && running.size() < static_cast<std::size_t>(jobs) && next < todo.size()) {
       Job j;
+      int domain = -1, domain_fd = -1;
       if (has_domain_var) {
-        j.domain = AcquireDomain(domain_base, kMaxDdsDomain + 1, lock_dir, &j.domain_fd);
-        if (j.domain < 0) {
+        domain = AcquireDomain(domain_base, kMaxDdsDomain + 1, lock_dir, &domain_fd);
+        if (domain < 0) {
           if (!domain_wait_reported)
             print_event(std::string(kProg) + ": no free DDS domain in [" + std::to_string(domain_base) +
                         ", " + std::to_string(kMaxDdsDomain) + "] (locks " + lock_dir +
@@ -371,83 +356,59 @@ int RunMain(int argc, char** argv) {
       char name[32];
       std::snprintf(name, sizeof(name), "seed_%06lld", static_cast<long long>(j.seed));
       j.run_dir_rel = "runs/" + j.controller + "/" + name;
-      j.run_dir_abs = out_abs + "/" + j.run_dir_rel;
-      fs::remove_all(j.run_dir_abs, ec);
-      fs::create_directories(j.run_dir_abs, ec);
-      j.stack =
+      const std::string run_dir_abs = out_abs + "/" + j.run_dir_rel;
+      ResetDirectory(run_dir_abs);
+      const std::string stack =
           stack_prefix + std::to_string(j.seed) + (controllers.size() > 1 ? j.controller.substr(0, 1) : "");
-      CleanupStack(j.stack);
       std::vector<std::string> args{locomanip_path,   "run",
                                     "--config",       config_path,
                                     "--scenario",     scenario_path,
                                     "--seed",         std::to_string(j.seed),
-                                    "--out",          j.run_dir_abs,
-                                    "--stack",        j.stack,
-                                    "--summary-json", j.run_dir_abs + "/run_summary.json"};
+                                    "--out",          run_dir_abs,
+                                    "--stack",        stack,
+                                    "--summary-json", run_dir_abs + "/run_summary.json"};
       std::ostringstream d;
       d.precision(12);
       d << duration;
       args.insert(args.end(), {"--duration", d.str()});
       for (const auto& a : ControllerRunArgs(j.controller)) args.push_back(a);
-      if (has_domain_var) args.insert(args.end(), {"--var", "dds_domain=" + std::to_string(j.domain)});
+      if (has_domain_var) args.insert(args.end(), {"--var", "dds_domain=" + std::to_string(domain)});
       if (!teleop_path.empty()) args.insert(args.end(), {"--var", "teleop=" + teleop_path});
-      {
-        std::string cmd;
-        for (const auto& a : args) cmd += (cmd.empty() ? "" : " ") + a;
-        std::ofstream(j.run_dir_abs + "/command.txt") << cmd << "\n";
-      }
-      j.start_s = NowS();
-      j.pid = Launch(args, j.run_dir_abs + "/run.log");
-      if (j.pid < 0) {
-        if (j.domain_fd >= 0) ::close(j.domain_fd);
+      if (!j.child.Start(args, run_dir_abs, stack, domain, domain_fd)) {
         print_event(std::string(kProg) + ": fork failed: " + std::strerror(errno));
         interrupted = true;
         break;
       }
-      running.push_back(j);
+      running.push_back(std::move(j));
     }
     if (running.empty() && (next >= todo.size() || interrupted)) break;
 
     // Reap finished episodes; enforce the wall limit.
     for (std::size_t i = 0; i < running.size();) {
       Job& j = running[i];
-      int status = 0;
-      const pid_t r = ::waitpid(j.pid, &status, WNOHANG);
-      if (r == 0) {
-        const double age = NowS() - j.start_s;
-        if (!j.term_sent && age > episode_timeout) {
-          ::kill(j.pid, SIGTERM);
-          j.term_sent = true;
-        } else if (j.term_sent && !j.kill_sent && age > episode_timeout + 60) {
-          ::kill(-j.pid, SIGKILL);  // the episode's whole process group
-          j.kill_sent = true;
-        }
+      int rc = -1;
+      if (!j.child.Poll(episode_timeout, &rc)) {
         ++i;
         continue;
       }
-      if (r < 0 && errno == EINTR) continue;
-      const int rc = r < 0 ? -1 : (WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status));
-      if (j.kill_sent) ::kill(-j.pid, SIGKILL);
-      CleanupStack(j.stack);
-      if (j.domain_fd >= 0) ::close(j.domain_fd);  // the domain is free again
-      const double wall = NowS() - j.start_s;
+      const double wall = j.child.wall_s();
+      const std::string& run_dir_abs = j.child.run_dir_abs();
       ++finished;
       std::string error;
       std::optional<Episode> e;
       if (interrupted) {
         error = "interrupted";
-      } else if (j.term_sent) {
+      } else if (j.child.timed_out()) {
         error = "killed after the episode timeout of " + Duration(episode_timeout) + " (wall)";
       } else {
         std::string perr;
-        const auto sim = ParseFlatJson(ReadFile(j.run_dir_abs + "/sim_summary.json"), &perr);
-        const auto run =
-            ParseFlatJson(ReadFile(j.run_dir_abs + "/run_summary.json"), &perr, /*lenient=*/true);
+        const auto sim = ParseFlatJson(ReadFile(run_dir_abs + "/sim_summary.json"), &perr);
+        const auto run = ParseFlatJson(ReadFile(run_dir_abs + "/run_summary.json"), &perr, /*lenient=*/true);
         std::string serr;
-        const auto series = ReadSeries(j.run_dir_abs + "/series.csv", &serr);
+        const auto series = ReadSeries(run_dir_abs + "/series.csv", &serr);
         if (!sim) {
           error = "no simulator summary (locomanip run exited " + std::to_string(rc) + "; see " +
-                  j.run_dir_abs + "/run.log and stack.log)";
+                  run_dir_abs + "/run.log and stack.log)";
         } else {
           e = ClassifyEpisode(j.seed, j.controller, spec, *sim, run ? *run : FlatJson{},
                               series ? &*series : nullptr, &error);

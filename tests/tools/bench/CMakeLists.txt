@@ -1,6 +1,10 @@
 # Tests of tools/bench's terrain campaign (locomanip-bench-terrain): the process-free pieces in
 # terrain_bench_unit_test; the smoke campaign on the real stack (2 seeds x 6 s on the lockstep clock, about 1-2 min)
 # in terrain_bench_smoke_test, which exists only where the whole stack is built. DDS domains from 140 on (locomanip-bench-terrain locks each one it uses).
+if(TARGET locomanip_bench_campaign)
+  # The child-process handling both campaign programs share (campaign_process.hpp), on sh / sleep children.
+  locomanip_add_gtest(campaign_process_test SOURCES campaign_process_test.cpp LIBS locomanip_bench_campaign)
+endif()
 if(NOT TARGET locomanip_bench_terrain)
   return()
 endif()
