@@ -71,3 +71,4 @@ riccati:                        # the Riccati interior-point solver (mpc/README.
   warm_start: true
   max_constraint_violation: 1.0e-3
   deadline_ms: 0                # 0: no time cap inside the solver
+  simplified_newton_below: 0    # > 0: KKT error below which a fast-converging iterate reuses the last factorisation (chord step; riccati_solver.hpp); 0: off

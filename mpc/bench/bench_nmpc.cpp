@@ -13,7 +13,8 @@
 //                 "constraint_violation_p50", "constraint_violation_max", "invalid", "late", "max_iterations",
 //                 "statuses": {…}, "bins_percent": {…}}, …],
 //    "ratio_p50": ipopt p50 / riccati p50, "closed_loop_ok", "drive", "max_tilt_rad", "max_height_error_m", "seed",
-//    "riccati_factorizations_mean", "riccati_backtracks_mean", "riccati_householder_stages",
+//    "riccati_factorizations_mean", "riccati_simplified_steps_mean", "riccati_backtracks_mean",
+//    "riccati_householder_stages", "riccati_simplified_newton_below",
 //    "horizons": [{"N", "decision_variables", "solves", "p50_ms", "p99_ms", "max_ms", "iterations_mean",
 //                  "invalid", "closed_loop_ok"}, …]}
 //
@@ -23,7 +24,8 @@
 //
 //   locomanip-bench-nmpc [--json] [--seed N] [--duration S] [--velocity V] [--max-iter N] [--config FILE]
 //                        [--no-arm-motion] [--no-payload] [--drive ipopt|riccati] [--no-ipopt]
-//                        [--horizons 8,16,32] [--horizon-duration S] [--trace FILE]
+//                        [--horizons 8,16,32] [--horizon-duration S] [--trace FILE] [--simplified-newton E]
+// --simplified-newton E overrides riccati.simplified_newton_below of the config (0: off; riccati_solver.hpp).
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
@@ -51,7 +53,7 @@ double Percentile(std::vector<double> v, double q) {
   std::fprintf(stderr,
                "usage: %s [--json] [--seed N] [--duration S] [--velocity V] [--max-iter N] [--config FILE]\n"
                "          [--no-arm-motion] [--no-payload] [--drive ipopt|riccati] [--no-ipopt]\n"
-               "          [--horizons 8,16,32] [--horizon-duration S] [--trace FILE]\n",
+               "          [--horizons 8,16,32] [--horizon-duration S] [--trace FILE] [--simplified-newton E]\n",
                self);
   std::exit(2);
 }
@@ -134,6 +136,7 @@ int main(int argc, char** argv) {
   uint32_t seed = 1;
   double duration = 10.0, velocity = 0.5, horizon_duration = 3.0;
   int max_iter = -1;
+  double simplified_newton = -1.0;  // < 0: the config's
   std::string config_path = DefaultNmpcConfigPath(), drive, horizons_arg = "8,16,32", trace_path;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -154,6 +157,7 @@ int main(int argc, char** argv) {
     else if (a == "--horizons") horizons_arg = next();
     else if (a == "--horizon-duration") horizon_duration = std::atof(next());
     else if (a == "--trace") trace_path = next();
+    else if (a == "--simplified-newton") simplified_newton = std::atof(next());
     else Usage(argv[0]);
   }
   if (!drive.empty() && drive != "ipopt" && drive != "riccati") Usage(argv[0]);
@@ -177,6 +181,7 @@ int main(int argc, char** argv) {
     cfg.ipopt.max_iterations = max_iter;
     cfg.riccati.max_iterations = max_iter;
   }
+  if (simplified_newton >= 0.0) cfg.riccati.simplified_newton_below = simplified_newton;
   if (!drive.empty()) cfg.solver = drive == "riccati" ? NmpcSolverType::kRiccati : NmpcSolverType::kIpopt;
   ClosedLoopScenario s;
   s.duration = duration;
@@ -201,7 +206,7 @@ int main(int argc, char** argv) {
   const int total = static_cast<int>(duration * 60.0 + 0.5);
   double max_tilt = 0.0, max_height_error = 0.0;
   int n = 0;
-  double factorizations = 0.0, backtracks = 0.0, householder = 0.0;
+  double factorizations = 0.0, simplified = 0.0, backtracks = 0.0, householder = 0.0;
   FILE* trace = trace_path.empty() ? nullptr : std::fopen(trace_path.c_str(), "w");
   if (trace != nullptr) {
     std::fprintf(trace, "solve,time_s,contact_changes,ipopt_ms,ipopt_iterations,riccati_ms,riccati_iterations,"
@@ -219,6 +224,7 @@ int main(int argc, char** argv) {
     const SolveInfo& b = riccati.Solve(have_r ? &rw : nullptr, rc);
     sr.Add(b);
     factorizations += riccati.last_stats().riccati_factorizations;
+    simplified += riccati.last_stats().simplified_newton_steps;
     backtracks += riccati.last_stats().line_search_backtracks;
     householder += riccati.last_stats().householder_stages;
     if (trace != nullptr) {
@@ -248,6 +254,7 @@ int main(int argc, char** argv) {
   std::fprintf(stderr, "\n");
   if (trace != nullptr) std::fclose(trace);
   factorizations /= std::max(1, n);
+  simplified /= std::max(1, n);
   backtracks /= std::max(1, n);
   const double ratio = run_ipopt && sr.p(0.5) > 0 ? si.p(0.5) / sr.p(0.5) : 0.0;
 
@@ -285,9 +292,10 @@ int main(int argc, char** argv) {
     PrintJsonSeries(sr, dv, nc, cfg.riccati.max_iterations);
     std::printf("], \"ratio_p50\": %.2f, \"closed_loop_ok\": %s, \"drive\": \"%s\", \"max_tilt_rad\": %.4f, "
                 "\"max_height_error_m\": %.4f, \"seed\": %u, \"riccati_factorizations_mean\": %.2f, "
-                "\"riccati_backtracks_mean\": %.2f, \"riccati_householder_stages\": %.0f, \"horizons\": [",
+                "\"riccati_simplified_steps_mean\": %.2f, \"riccati_backtracks_mean\": %.2f, "
+                "\"riccati_householder_stages\": %.0f, \"riccati_simplified_newton_below\": %g, \"horizons\": [",
                 ratio, ok ? "true" : "false", ToString(cfg.solver), max_tilt, max_height_error, seed,
-                factorizations, backtracks, householder);
+                factorizations, simplified, backtracks, householder, cfg.riccati.simplified_newton_below);
     for (std::size_t i = 0; i < hr.size(); ++i) {
       const HorizonResult& r = hr[i];
       std::printf("%s{\"N\": %d, \"decision_variables\": %d, \"solves\": %d, \"p50_ms\": %.4f, \"p99_ms\": %.4f, "
@@ -306,9 +314,10 @@ int main(int argc, char** argv) {
   std::printf("every cycle both solvers solve the same problem, each warm-started from its own shifted solution\n");
   if (run_ipopt) PrintTextSeries(si);
   PrintTextSeries(sr);
-  std::printf("    Riccati factorisations per solve %.2f (more than iterations: inertia corrections), line-search "
-              "backtracks per solve %.2f, stages on the Householder basis (D_λ ill conditioned) %.0f in total\n",
-              factorizations, backtracks, householder);
+  std::printf("    Riccati factorisations per solve %.2f (more than iterations: inertia corrections), simplified "
+              "Newton steps per solve %.2f (simplified_newton_below %g), line-search backtracks per solve %.2f, "
+              "stages on the Householder basis (D_λ ill conditioned) %.0f in total\n",
+              factorizations, simplified, cfg.riccati.simplified_newton_below, backtracks, householder);
   if (run_ipopt) std::printf("\n  ratio of medians ipopt / riccati: %.1f\n", ratio);
   std::printf("  closed loop: %s, max |roll|,|pitch| %.4f rad, max |height error| %.4f m\n", ok ? "ok" : "FAILED",
               max_tilt, max_height_error);

@@ -94,6 +94,7 @@ void ReadRiccati(const ConfigNode& s, RiccatiSettings& o) {
   o.warm_start = s.GetBool("warm_start", o.warm_start);
   o.max_constraint_violation = s.GetDouble("max_constraint_violation", o.max_constraint_violation, 1e-14, 1e3);
   o.deadline_ms = s.GetDouble("deadline_ms", o.deadline_ms, 0.0, 1e6);
+  o.simplified_newton_below = s.GetDouble("simplified_newton_below", o.simplified_newton_below, 0.0, 1.0);
   s.CheckNoUnknownKeys();
 }
 

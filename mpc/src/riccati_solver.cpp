@@ -46,6 +46,7 @@ struct RiccatiNmpcSolver::Impl {
   std::vector<uint8_t>
       recentre;  // per variable: warm start repaired (RepairContactSwitches), multipliers centred
   std::vector<StageJacobian> J;
+  std::vector<StageJacobian> J_factored;  // the stage Jacobians in the current factorisation (simplified steps)
   std::vector<StageHessian> W;
   StateVector W_N;
   StageRows rows_tmp;
@@ -72,8 +73,10 @@ struct RiccatiNmpcSolver::Impl {
     rineq.assign(nc, 0);
     recentre.assign(nv, 0);
     J.resize(N);
+    J_factored.resize(N);
     W.resize(N);
     for (auto& j : J) j.setZero();
+    for (auto& j : J_factored) j.setZero();
     for (auto& w : W) w.setZero();
     W_N.setZero();
     rows_tmp.setZero();
@@ -297,12 +300,22 @@ struct RiccatiNmpcSolver::Impl {
     return g;
   }
 
-  void BuildVectors(double mu) noexcept {
+  // simplified: the factorisation is of an earlier iterate (J_factored); the step is then the simplified Newton
+  // step K(z_f) Δ = −F(z), whose stationarity rows need ∇f + J(z)ᵀλ + J_fᵀ(λ⁺ − λ): the solve yields λ⁺ against
+  // J_f, so (J − J_f)ᵀλ (equality rows; the friction rows are linear) is added to the gradient.
+  void BuildVectors(double mu, bool simplified) noexcept {
     for (int k = 0; k < N; ++k) {
       RiccatiStage& q = rec.stage(k);
       const int xo = d.x_offset(k), uo = d.u_offset(k), ro = d.row_offset(k);
       for (int i = 0; i < kNx; ++i) q.q(i) = BarrierGradient(xo + i, mu);
       for (int i = 0; i < kNu; ++i) q.r(i) = BarrierGradient(uo + i, mu);
+      if (simplified) {
+        StageVector jt_lambda;
+        jt_lambda.noalias() = (J[k].topRows<kEqRows>() - J_factored[k].topRows<kEqRows>()).transpose() *
+                              lam.segment<kEqRows>(ro);
+        q.q += jt_lambda.head<kNx>();
+        q.r += jt_lambda.tail<kNu>();
+      }
       Eigen::Matrix<double, kNumFrictionRows, 1> v;
       for (int r = 0; r < kNumFrictionRows; ++r) {
         const int row = ro + kEqRows + r;
@@ -568,6 +581,8 @@ const SolveInfo& RiccatiNmpcSolver::Solve(const Solution* warm, Solution& out) n
   const StateVector dx0 = StateVector::Zero();
   m.f = m.P.EvalObjective(m.z.data());  // Initialize evaluated c at the initial z
   bool have_values = true;  // f, c of the current z are known (from Initialize or the line search)
+  bool factorization_valid = false, last_simplified = false;  // simplified Newton steps: see below
+  double last_alpha = 0.0, last_kkt_error = 0.0;
   for (;;) {
     const auto te = Clock::now();
     m.EvaluateAll(have_values);
@@ -593,50 +608,65 @@ const SolveInfo& RiccatiNmpcSolver::Solve(const Solution* warm, Solution& out) n
         break;
       }
     }
-    // Lagrangian Hessian blocks at the current iterate (c_I is linear: λ_I does not enter).
-    const auto th = Clock::now();
-    for (int k = 0; k < m.N; ++k) {
-      m.rows_tmp = m.lam.segment<kRowsPerStage>(m.d.row_offset(k));
-      m.P.EvalStageHessian(k, m.z.data(), 1.0, m.rows_tmp, m.W[k]);
-    }
-    m.W_N = m.P.TerminalHessianDiagonal(1.0);
-    eval_ms += Ms(Clock::now() - th);
-    ++eval_calls;
-    // Inertia correction (Ipopt's rule: δ = 0 first, then from the last successful value).
-    double delta = 0.0;
-    bool factored = false;
-    bool rank_deficient = false;
-    for (int attempt = 0; attempt < 40; ++attempt) {
-      m.BuildMatrices(delta);
-      ++m.stats.riccati_factorizations;
-      const RiccatiRecursion::Result r = m.rec.Factorize(/*first_state_fixed=*/true);  // x_0 = x̂: Δx_0 = 0
-      m.stats.householder_stages += m.rec.householder_stages();
-      if (r == RiccatiRecursion::Result::kOk) {
-        factored = true;
+    // Simplified Newton step (settings.simplified_newton_below, riccati_solver.hpp): keep the factorisation of
+    // the last iterate when it is converging fast, i.e. the last step was a full one, the barrier parameter is
+    // at its floor (the slack/bound terms Σ of the factorisation are near their final values: with μ still
+    // falling they change by large factors and the step is poor, measured), E is already small, the last
+    // simplified step (if it was one) cut E tenfold, and this is not the last iteration allowed (that one
+    // gets the exact step).
+    const bool simplified = m.set.simplified_newton_below > 0.0 && factorization_valid && last_alpha == 1.0 &&
+                            mu <= mu_min && m.stats.kkt_error < m.set.simplified_newton_below &&
+                            (!last_simplified || m.stats.kkt_error < 0.1 * last_kkt_error) &&
+                            iter + 1 < m.set.max_iterations;
+    last_simplified = simplified;
+    last_kkt_error = m.stats.kkt_error;
+    double delta = m.stats.regularization;  // of the factorisation in use
+    if (simplified) {
+      ++m.stats.simplified_newton_steps;
+    } else {
+      // Lagrangian Hessian blocks at the current iterate (c_I is linear: λ_I does not enter).
+      const auto th = Clock::now();
+      for (int k = 0; k < m.N; ++k) {
+        m.rows_tmp = m.lam.segment<kRowsPerStage>(m.d.row_offset(k));
+        m.P.EvalStageHessian(k, m.z.data(), 1.0, m.rows_tmp, m.W[k]);
+      }
+      m.W_N = m.P.TerminalHessianDiagonal(1.0);
+      eval_ms += Ms(Clock::now() - th);
+      ++eval_calls;
+      // Inertia correction (Ipopt's rule: δ = 0 first, then from the last successful value).
+      delta = 0.0;
+      bool factored = false;
+      for (int attempt = 0; attempt < 40; ++attempt) {
+        m.BuildMatrices(delta);
+        ++m.stats.riccati_factorizations;
+        const RiccatiRecursion::Result r = m.rec.Factorize(/*first_state_fixed=*/true);  // x_0 = x̂: Δx_0 = 0
+        m.stats.householder_stages += m.rec.householder_stages();
+        if (r == RiccatiRecursion::Result::kOk) {
+          factored = true;
+          break;
+        }
+        if (r == RiccatiRecursion::Result::kRankDeficient) break;
+        if (delta == 0.0) {
+          delta = m.delta_last == 0.0 ? 1e-4 : std::max(1e-20, m.delta_last / 3.0);
+        } else {
+          delta *= m.delta_last == 0.0 ? 100.0 : 8.0;
+        }
+        if (delta > 1e40) break;
+      }
+      if (!factored) {
+        status = SolveStatus::kNumericalFailure;
         break;
       }
-      if (r == RiccatiRecursion::Result::kRankDeficient) {
-        rank_deficient = true;
-        break;
-      }
-      if (delta == 0.0) {
-        delta = m.delta_last == 0.0 ? 1e-4 : std::max(1e-20, m.delta_last / 3.0);
-      } else {
-        delta *= m.delta_last == 0.0 ? 100.0 : 8.0;
-      }
-      if (delta > 1e40) break;
+      if (delta > 0.0) m.delta_last = delta;
+      m.stats.regularization = delta;
+      if (m.set.simplified_newton_below > 0.0)
+        for (int k = 0; k < m.N; ++k) m.J_factored[k].topRows<kEqRows>() = m.J[k].topRows<kEqRows>();
+      factorization_valid = true;
     }
-    if (!factored) {
-      status = SolveStatus::kNumericalFailure;
-      (void)rank_deficient;
-      break;
-    }
-    if (delta > 0.0) m.delta_last = delta;
-    m.stats.regularization = delta;
     // Barrier parameter: Mehrotra probing (affine step with μ = 0, same factorisation).
     const double mu_avg = m.AverageComplementarity();
     if (m.n_compl > 0) {
-      m.BuildVectors(0.0);
+      m.BuildVectors(0.0, simplified);
       m.rec.Solve(dx0);
       m.CollectStep(0.0);
       double ap = 1.0, ad = 1.0;
@@ -648,7 +678,7 @@ const SolveInfo& RiccatiNmpcSolver::Solve(const Solution* warm, Solution& out) n
       mu = 0.0;
     }
     m.stats.mu = mu;
-    m.BuildVectors(mu);
+    m.BuildVectors(mu, simplified);
     m.rec.Solve(dx0);
     m.CollectStep(mu);
     if (!m.dz.allFinite() || !m.lam_plus.allFinite() || !m.dlam.allFinite() || !m.dzL.allFinite() ||
@@ -709,6 +739,7 @@ const SolveInfo& RiccatiNmpcSolver::Solve(const Solution* warm, Solution& out) n
       status = SolveStatus::kNumericalFailure;
       break;
     }
+    last_alpha = alpha;
     // Update (the trial point's f and c become the iterate's).
     m.z.swap(m.zt);
     m.s.swap(m.st);

@@ -163,6 +163,55 @@ TEST(RiccatiNmpcSolver, SolveDoesNotAllocate) {
   EXPECT_EQ(allocations, 0u);
 }
 
+// Simplified Newton steps (riccati.simplified_newton_below): the same converged solutions as exact Newton steps
+// on every problem of the sequence, with fewer factorisations, and still no allocation.
+TEST(RiccatiNmpcSolver, SimplifiedNewtonStepsReachTheSameSolutionsWithFewerFactorisations) {
+  NmpcConfig cfg;
+  cfg.solver = NmpcSolverType::kRiccati;
+  ClosedLoop loop(test::Robot(), cfg);
+  NmpcProblem& p = loop.problem();
+  RiccatiSettings with = cfg.riccati;
+  with.simplified_newton_below = 1e-4;
+  RiccatiSettings without = cfg.riccati;
+  without.simplified_newton_below = 0.0;
+  RiccatiNmpcSolver exact(p, without), simplified(p, with);
+  const Dims d = p.dims();
+  Solution ea(d), ew(d), sa(d), sw(d);
+  bool have_e = false, have_s = false;
+  int problems = 0, both_converged = 0, same = 0, steps = 0, fact_exact = 0, fact_simplified = 0;
+  std::size_t allocations = 0;
+  double worst_rel = 0.0;
+  ASSERT_TRUE(loop.Run(Scenario(2.0), [&](const ClosedLoopSample&) {
+    ++problems;
+    const SolveInfo ie = exact.Solve(have_e ? &ew : nullptr, ea);
+    SolveInfo is;
+    {
+      locomanip::test::AllocationGuard guard;
+      is = simplified.Solve(have_s ? &sw : nullptr, sa);
+      allocations += guard.allocations();
+    }
+    fact_exact += exact.last_stats().riccati_factorizations;
+    fact_simplified += simplified.last_stats().riccati_factorizations;
+    steps += simplified.last_stats().simplified_newton_steps;
+    if (ie.status == SolveStatus::kConverged && is.status == SolveStatus::kConverged) {
+      ++both_converged;
+      const double rel = (sa.z - ea.z).norm() / ea.z.norm();
+      worst_rel = std::max(worst_rel, rel);
+      same += rel <= 1e-6;
+    }
+    if (ie.valid) { ShiftSolution(ea, ew); have_e = true; }
+    if (is.valid) { ShiftSolution(sa, sw); have_s = true; }
+  }));
+  std::printf("%d problems: both converged %d, same solution %d (worst rel %.2e); factorisations %d exact, %d "
+              "with %d simplified steps\n", problems, both_converged, same, worst_rel, fact_exact, fact_simplified, steps);
+  EXPECT_GE(problems, 100);
+  EXPECT_EQ(both_converged, problems);
+  EXPECT_EQ(same, problems);
+  EXPECT_GT(steps, problems / 2) << "the simplified step should be taken on most warm-started solves";
+  EXPECT_LT(fact_simplified, fact_exact);
+  EXPECT_EQ(allocations, 0u);
+}
+
 TEST(RiccatiNmpcSolver, ConvergesFromTheColdStartOnEveryProblemOfAShortSequence) {
   NmpcConfig cfg;
   cfg.solver = NmpcSolverType::kRiccati;
@@ -191,6 +240,17 @@ TEST(RiccatiNmpcSolver, SolverIsSelectableInTheConfigWithCheckedValues) {
   EXPECT_EQ(file.riccati.constraint_tolerance, def.riccati.constraint_tolerance);
   EXPECT_EQ(ParseNmpcConfig("solver: riccati\n", "s.yaml").solver, NmpcSolverType::kRiccati);
   EXPECT_EQ(ParseNmpcConfig("solver: ipopt\n", "s.yaml").solver, NmpcSolverType::kIpopt);
+  EXPECT_EQ(file.riccati.simplified_newton_below, def.riccati.simplified_newton_below);
+  EXPECT_EQ(ParseNmpcConfig("riccati:\n  simplified_newton_below: 1.0e-4\n", "s.yaml").riccati.simplified_newton_below,
+            1e-4);
+  try {
+    ParseNmpcConfig("riccati:\n  simplified_newton_below: -1\n", "neg.yaml");
+    FAIL() << "negative simplified_newton_below accepted";
+  } catch (const config::ConfigError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("neg.yaml:2"), std::string::npos) << what;
+    EXPECT_NE(what.find("riccati.simplified_newton_below"), std::string::npos) << what;
+  }
   try {
     ParseNmpcConfig("horizon: 8\nsolver: hpipm\n", "bad.yaml");
     FAIL() << "unknown solver accepted";

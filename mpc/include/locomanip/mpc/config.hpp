@@ -77,6 +77,9 @@ struct RiccatiSettings {
   bool warm_start = true;
   double max_constraint_violation = 1e-3;  // validity bound, as IpoptSettings
   double deadline_ms = 0.0;                // > 0: stop before exceeding it (predicted from the iteration cost)
+  // > 0: an iterate whose KKT error E is below this (and that converges fast: riccati_solver.hpp) takes a
+  // simplified Newton step on the previous factorisation instead of a new Hessian and factorisation. 0: off.
+  double simplified_newton_below = 0.0;
 };
 
 enum class NmpcSolverType { kIpopt, kRiccati };
