@@ -64,6 +64,9 @@ std::optional<Trial> JudgeTrial(const Suite& suite, const std::string& controlle
          {"is hung", "heartbeat stopped", "has no data", "startup timeout", "could not be started"})
       if (t.fault_reason.find(wall_clock) != std::string::npos)
         return fail("wall-clock fault, not a controller result (machine overloaded?): " + t.fault_reason);
+  // A process the supervisor restarted by the same wall-clock hang check, without a fault: no result either.
+  if (const std::string restarted = RestartedProcesses(summary); !restarted.empty())
+    return fail("restarted by the supervisor, not a controller result (machine overloaded?): " + restarted);
   const double ran = Number(summary, "ran_s", t.sim_time_s);
   if (!t.fell && !t.faulted && std::isfinite(ran) && ran + 1e-3 < suite.duration_s)
     return fail("the run stopped at t = " + G(ran, "%.2f") + " s of " + G(suite.duration_s, "%.2f") +

@@ -283,6 +283,29 @@ std::string NumberText(const FlatJson& j, const std::string& key) {
   return it->second.text;
 }
 
+std::string RestartedProcesses(const FlatJson& run) {
+  const auto it = run.find("processes");
+  if (it == run.end() || it->second.kind != JsonScalar::Kind::kComposite) return "";
+  // {"sim":{"restarts":0,…},"nmpc":{"restarts":3,"state":"failed",…},…}: each process is a nested object, so
+  // its name is the key before the '{' that precedes its "restarts".
+  const std::string& raw = it->second.text;
+  std::string out;
+  for (std::size_t at = raw.find("\"restarts\""); at != std::string::npos; at = raw.find("\"restarts\"", at + 1)) {
+    std::size_t v = raw.find(':', at);
+    if (v == std::string::npos) break;
+    const long n = std::strtol(raw.c_str() + v + 1, nullptr, 10);
+    if (n <= 0) continue;
+    const std::size_t open = raw.rfind('{', at);
+    const std::size_t name_end = open == std::string::npos ? std::string::npos : raw.rfind('"', open);
+    const std::size_t name_start = name_end == std::string::npos || name_end == 0 ? std::string::npos
+                                                                                 : raw.rfind('"', name_end - 1);
+    const std::string name =
+        name_start == std::string::npos ? "?" : raw.substr(name_start + 1, name_end - name_start - 1);
+    out += (out.empty() ? "" : ", ") + name + " " + std::to_string(n) + "x";
+  }
+  return out;
+}
+
 // ---- one episode --------------------------------------------------------------------------------------------------
 
 std::optional<Series> ReadSeries(const std::string& path, std::string* error) {
@@ -417,6 +440,11 @@ std::optional<Episode> ClassifyEpisode(int64_t seed, const std::string& controll
                                    "could not be started"})
       if (e.fault_reason.find(wall_clock) != std::string::npos)
         return fail("wall-clock fault, not a controller result (machine overloaded?): " + e.fault_reason);
+  // The same holds for a process the supervisor killed and restarted (or gave up on) without a stack fault: the
+  // non-critical NMPC whose Ipopt solve was starved for its 2–3 s hang timeout on an overloaded machine (measured:
+  // kino-centroidal seed 112, 3 restarts, NMPC "failed" after 127 of 1800 cycles, recorded as a result before).
+  if (const std::string restarted = RestartedProcesses(run); !restarted.empty())
+    return fail("restarted by the supervisor, not a controller result (machine overloaded?): " + restarted);
   if (!fell && !e.faulted && std::isfinite(ran_s) && ran_s + 1e-3 < spec.duration_s)
     return fail("the run stopped at t = " + Fmt("%.2f", ran_s) + " s of " + Fmt("%.2f", spec.duration_s) +
                 " s without a fault");

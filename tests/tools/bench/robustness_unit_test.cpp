@@ -10,7 +10,8 @@
 //   - criteria compare booleans, numbers and strings by kind, ranges inclusively, and a missing key fails;
 //   - the bisection's sequence of values is a pure function of the results: it brackets a threshold to the
 //     resolution in BisectionTrialCount trials, stops at once when low fails, and says when nothing failed;
-//   - a run that is not a valid trial (set-up error, wall-clock fault, cut short) is an error, not a result;
+//   - a run that is not a valid trial (set-up error, wall-clock fault, a supervisor restart, cut short) is an
+//     error, not a result;
 //   a trial
 //     line round-trips; the summary and the report carry the bracket and the first failure.
 #include <gtest/gtest.h>
@@ -313,6 +314,13 @@ TEST(RobustnessResults, InvalidRunsAreErrorsAndTrialsJudgeEveryCriterion) {
   wall["fault_reason"] = Scalar("\"sim is hung: heartbeat stopped for 3911.7 ms\"");
   EXPECT_FALSE(JudgeTrial(s, "decomposition", "b00", 0, wall, &error));
   EXPECT_NE(error.find("wall-clock fault"), std::string::npos);
+  std::string perr;
+  FlatJson restarted = Summary();
+  restarted["processes"] =
+      (*ParseFlatJson(R"({"p": {"sim": {"restarts": 0}, "nmpc": {"restarts": 2, "state": "running"}}})", &perr))["p"];
+  EXPECT_FALSE(JudgeTrial(s, "decomposition", "b00", 0, restarted, &error));
+  EXPECT_NE(error.find("restarted by the supervisor, not a controller result"), std::string::npos) << error;
+  EXPECT_NE(error.find("nmpc 2x"), std::string::npos) << error;
   FlatJson cut = Summary();
   cut["ran_s"] = Scalar("4.5");
   EXPECT_FALSE(JudgeTrial(s, "decomposition", "b00", 0, cut, &error));

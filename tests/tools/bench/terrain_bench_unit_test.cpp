@@ -146,6 +146,23 @@ TEST(TerrainBenchEpisode, SuccessShortFallAndFault) {
       &error);
   EXPECT_FALSE(ClassifyEpisode(7, "decomposition", kSpec, Sim(R"(0.0, "fell": false})"), run_nodata, &path, &error));
   EXPECT_NE(error.find("wall-clock fault"), std::string::npos) << error;
+  // A process restarted by the supervisor without a fault (the NMPC's wall-clock hang timeout on a loaded
+  // machine): an error, naming it; restarts of 0 are not.
+  auto run_restarted = *ParseFlatJson(
+      R"({"faulted": false, "ran_s": 30, "processes": {"sim": {"restarts": 0, "state": "running"}, )"
+      R"("nmpc": {"restarts": 3, "state": "failed", "cycles": 127}, "controller": {"restarts": 0}}})",
+      &error);
+  EXPECT_EQ(RestartedProcesses(run_restarted), "nmpc 3x");
+  EXPECT_FALSE(ClassifyEpisode(7, "kinocentroidal", kSpec, Sim(R"(10.03, "fell": false})"), run_restarted, &path,
+                               &error));
+  EXPECT_NE(error.find("restarted by the supervisor"), std::string::npos) << error;
+  EXPECT_NE(error.find("nmpc 3x"), std::string::npos) << error;
+  auto run_no_restart = *ParseFlatJson(
+      R"({"faulted": false, "ran_s": 30, "processes": {"sim": {"restarts": 0}, "nmpc": {"restarts": 0}}})", &error);
+  EXPECT_EQ(RestartedProcesses(run_no_restart), "");
+  EXPECT_TRUE(ClassifyEpisode(7, "kinocentroidal", kSpec, Sim(R"(12.0, "fell": false})"), run_no_restart, &path,
+                              &error))
+      << error;
   auto run_cut = *ParseFlatJson(R"({"faulted": false, "ran_s": 14.2})", &error);
   EXPECT_FALSE(ClassifyEpisode(8, "decomposition", kSpec, Sim(R"(4.0, "fell": false})"), run_cut, &path, &error));
   EXPECT_NE(error.find("stopped at t = 14.20 s"), std::string::npos) << error;
