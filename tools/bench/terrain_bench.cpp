@@ -284,24 +284,17 @@ std::string NumberText(const FlatJson& j, const std::string& key) {
 }
 
 std::string RestartedProcesses(const FlatJson& run) {
+  // {"sim":{"restarts":0,…},"nmpc":{"restarts":3,"state":"failed",…},…}: one nested object per process.
   const auto it = run.find("processes");
   if (it == run.end() || it->second.kind != JsonScalar::Kind::kComposite) return "";
-  // {"sim":{"restarts":0,…},"nmpc":{"restarts":3,"state":"failed",…},…}: each process is a nested object, so
-  // its name is the key before the '{' that precedes its "restarts".
-  const std::string& raw = it->second.text;
-  std::string out;
-  for (std::size_t at = raw.find("\"restarts\""); at != std::string::npos; at = raw.find("\"restarts\"", at + 1)) {
-    std::size_t v = raw.find(':', at);
-    if (v == std::string::npos) break;
-    const long n = std::strtol(raw.c_str() + v + 1, nullptr, 10);
-    if (n <= 0) continue;
-    const std::size_t open = raw.rfind('{', at);
-    const std::size_t name_end = open == std::string::npos ? std::string::npos : raw.rfind('"', open);
-    const std::size_t name_start = name_end == std::string::npos || name_end == 0 ? std::string::npos
-                                                                                 : raw.rfind('"', name_end - 1);
-    const std::string name =
-        name_start == std::string::npos ? "?" : raw.substr(name_start + 1, name_end - name_start - 1);
-    out += (out.empty() ? "" : ", ") + name + " " + std::to_string(n) + "x";
+  std::string error, out;
+  const auto processes = ParseFlatJson(it->second.text, &error);
+  if (!processes) return "";
+  for (const auto& [name, value] : *processes) {
+    if (value.kind != JsonScalar::Kind::kComposite) continue;
+    const auto process = ParseFlatJson(value.text, &error);
+    const double restarts = process ? Number(*process, "restarts", 0.0) : 0.0;
+    if (restarts > 0) out += (out.empty() ? "" : ", ") + name + " " + Fmt("%.0f", restarts) + "x";
   }
   return out;
 }

@@ -41,8 +41,8 @@ struct JsonScalar {
 };
 using FlatJson = std::map<std::string, JsonScalar>;
 
-// The processes `locomanip run`'s summary reports restarted by the supervisor ("nmpc 3x, sim 1x"; "" if none): the
-// raw "processes" object of run_summary.json, each process with its "restarts" count.
+// The processes `locomanip run`'s summary reports restarted by the supervisor ("nmpc 3x, sim 1x", in name order;
+// "" if none), read from the "processes" object of run_summary.json (each process with its "restarts" count).
 std::string RestartedProcesses(const FlatJson& run);
 
 // The top-level members of one JSON object. Nested objects and arrays are kept as raw text (kComposite). With
