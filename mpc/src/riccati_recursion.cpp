@@ -30,6 +30,7 @@ RiccatiRecursion::RiccatiRecursion(int N)
     w.K.setZero();
     w.k.setZero();
     w.M.setZero();
+    w.Tl.setZero();
     w.Linv.setZero();
     w.LinvT.setZero();
     w.Y.setZero();
@@ -70,6 +71,51 @@ inline void LowerTriangularInverse(const Eigen::Matrix<double, n, n>& L,
   }
 }
 
+// V = Li G for a lower-triangular Li (zeros above the diagonal), by blocks of 4 rows: row block i needs only
+// the first 4(i + 1) columns of Li (10 of the 16 4 × 4 blocks for n = 16), each a fixed-size product.
+template <int n, int m, int i = 0>
+inline void LowerTriangularTimes(const Eigen::Matrix<double, n, n>& Li, const Eigen::Matrix<double, n, m>& G,
+                                 Eigen::Matrix<double, n, m>& V) noexcept {
+  static_assert(n % 4 == 0);
+  if constexpr (i < n / 4) {
+    V.template middleRows<4>(4 * i).noalias() =
+        Li.template block<4, 4 * (i + 1)>(4 * i, 0).lazyProduct(G.template topRows<4 * (i + 1)>());
+    LowerTriangularTimes<n, m, i + 1>(Li, G, V);
+  }
+}
+
+// K = U V for an upper-triangular U (zeros below the diagonal): row block i needs the last n − 4i columns.
+template <int n, int m, int i = 0>
+inline void UpperTriangularTimes(const Eigen::Matrix<double, n, n>& U, const Eigen::Matrix<double, n, m>& V,
+                                 Eigen::Matrix<double, n, m>& K) noexcept {
+  static_assert(n % 4 == 0);
+  if constexpr (i < n / 4) {
+    K.template middleRows<4>(4 * i).noalias() =
+        U.template block<4, n - 4 * i>(4 * i, 4 * i).lazyProduct(V.template bottomRows<n - 4 * i>());
+    UpperTriangularTimes<n, m, i + 1>(U, V, K);
+  }
+}
+
+// P −= VᵀV on and below the diagonal blocks only (blocks of 8 columns: 640 of the 1024 entries of the
+// symmetric product); the caller mirrors the lower triangle.
+template <int n, int m, int j = 0>
+inline void SubtractGramLowerBlocks(const Eigen::Matrix<double, n, m>& VT,
+                                    const Eigen::Matrix<double, m, n>& V, Eigen::Matrix<double, n, n>& P) noexcept {
+  static_assert(n % 8 == 0);
+  if constexpr (j < n / 8) {
+    P.template block<n - 8 * j, 8>(8 * j, 8 * j).noalias() -=
+        VT.template bottomRows<n - 8 * j>().lazyProduct(V.template middleCols<8>(8 * j));
+    SubtractGramLowerBlocks<n, m, j + 1>(VT, V, P);
+  }
+}
+
+// P's strictly upper triangle := its lower triangle (transposed).
+template <int n>
+inline void MirrorLowerTriangle(Eigen::Matrix<double, n, n>& P) noexcept {
+  for (int c = 1; c < n; ++c)
+    for (int r = 0; r < c; ++r) P(r, c) = P(c, r);
+}
+
 }  // namespace
 
 void RiccatiRecursion::StageQuadratic(int k, bool skip_x, StateMatrix& Qxx) noexcept {
@@ -90,9 +136,10 @@ void RiccatiRecursion::StageQuadratic(int k, bool skip_x, StateMatrix& Qxx) noex
   T1_ = PA_.transpose();                             // EᵀP'
   SparseColumnCombine(T1_, e_i_, e_v_, e_ptr_, X_);  // EᵀP'E
   Qxx = s.Q + Pn + PA_ + T1_ + X_;                   // Q + AᵀP'A
-  Mt_ = Pn + T1_;                                    // AᵀP'
-  SparseColumnCombine(Mt_, b_i_, b_v_, b_ptr_, G_);  // AᵀP'B
-  w.Qux = s.S + G_.transpose();
+  // BᵀP'A = BᵀP' + BᵀP'E: the second term from (P'B)ᵀ already at hand, over E's nonzeros (119 × 22
+  // multiply-adds instead of 169 × 32 for AᵀP' times B).
+  SparseColumnCombine(PBt_, e_i_, e_v_, e_ptr_, BtPE_);  // BᵀP'E
+  w.Qux = s.S + PBt_ + BtPE_;
 }
 
 void RiccatiRecursion::SetStructure(const StateMask& A_offdiagonal, const StateInputMask& B) noexcept {
@@ -171,6 +218,7 @@ RiccatiRecursion::Result RiccatiRecursion::Factorize(bool first_state_fixed) noe
   Eigen::Matrix<double, kNh, kNw> HllM;
   Eigen::Matrix<double, kNw, kNh> MT;
   StateMatrix Ysym;
+  Eigen::Matrix<double, kNh, kNh> Dli;
   for (int k = N_ - 1; k >= 0; --k) {
     const RiccatiStage& s = stages_[k];
     Work& w = work_[k];
@@ -180,7 +228,12 @@ RiccatiRecursion::Result RiccatiRecursion::Factorize(bool first_state_fixed) noe
     w.lu.compute(s.D.rightCols<kNh>());
     w.pivot = w.lu.rcond() >= kPivotMinRcond;
     if (w.pivot) {
-      w.M.noalias() = -w.lu.solve(s.D.leftCols<kNw>());
+      // D_λ⁻¹ formed once (6 × 6): the products with D_w and C are then fixed-size, where the LU's solves with
+      // 16 and 32 right-hand sides went through Eigen's generic blocked triangular kernel. Accuracy: D_λ is
+      // well conditioned here (rcond ≥ kPivotMinRcond picks the Householder basis otherwise); the dense-KKT
+      // tests bound the step's deviation.
+      Dli = w.lu.inverse();
+      w.M.noalias() = -Dli.lazyProduct(s.D.leftCols<kNw>());
       MT = w.M.transpose();  // materialised: a product with a column-major left factor vectorises
       // Ĥ = Q̄uu_ww + Q̄uu_wλ M + Mᵀ Q̄uu_λw + Mᵀ Q̄uu_λλ M.
       HrlM.noalias() = w.Quu.topRightCorner<kNw, kNh>().lazyProduct(w.M);
@@ -195,26 +248,28 @@ RiccatiRecursion::Result RiccatiRecursion::Factorize(bool first_state_fixed) noe
       LowerTriangularInverse<kNw>(w.llt.matrixLLT(), w.Linv);  // matrixLLT: L in the lower triangle
       w.LinvT = w.Linv.transpose();
       if (skip_x) continue;
-      Tl.noalias() = -w.lu.solve(s.C);
+      Tl.noalias() = -Dli.lazyProduct(s.C);
       // Q̄ux + Q̄uu T (T = [0; T_λ]) and G = Zᵀ(Q̄ux + Q̄uu T).
       Qt = w.Qux;
       Qt.noalias() += w.Quu.rightCols<kNh>().lazyProduct(Tl);
       G = Qt.topRows<kNw>();
       G.noalias() += MT.lazyProduct(Qt.bottomRows<kNh>());
-      V.noalias() = w.Linv.lazyProduct(G);    // L⁻¹G
-      Kw.noalias() = w.LinvT.lazyProduct(V);  // Ĥ⁻¹G
+      LowerTriangularTimes(w.Linv, G, V);    // L⁻¹G
+      UpperTriangularTimes(w.LinvT, V, Kw);  // Ĥ⁻¹G = L⁻ᵀ L⁻¹ G
       w.K.topRows<kNw>() = -Kw;               // K = T + Z K_w = [K_w; T_λ + M K_w]
       w.K.bottomRows<kNh>() = Tl;
       w.K.bottomRows<kNh>().noalias() -= w.M.lazyProduct(Kw);
+      w.Tl = Tl;  // for p in Solve
       // TᵀQ̄ux + Q̄uxᵀT + TᵀQ̄uuT = Ysym + Ysymᵀ with Ysym = T_λᵀ (Q̄ux,λ + ½ Q̄uu,λλ T_λ) = T_λᵀ ½(Q̄ux,λ + Qt_λ).
       Qt.bottomRows<kNh>() += w.Qux.bottomRows<kNh>();
       TlT = 0.5 * Tl.transpose();
       Ysym.noalias() = TlT.lazyProduct(Qt.bottomRows<kNh>());
-      // P = Q̄xx + Ysym + Ysymᵀ − VᵀV (VᵀV = GᵀĤ⁻¹G).
+      // P = Q̄xx + Ysym + Ysymᵀ − VᵀV (VᵀV = GᵀĤ⁻¹G), formed on and below the diagonal, then mirrored (P is
+      // symmetric: the upper triangle is the lower one's rounding-level twin).
       VT = V.transpose();
       w.P = Qxx + Ysym + Ysym.transpose();
-      w.P.noalias() -= VT.lazyProduct(V);
-      w.P = 0.5 * (w.P + w.P.transpose()).eval();
+      SubtractGramLowerBlocks(VT, V, w.P);
+      MirrorLowerTriangle(w.P);
       continue;
     }
     // (b) Householder basis of the null space of D.
@@ -298,13 +353,21 @@ void RiccatiRecursion::Solve(const StateVector& dx0) noexcept {
       w.k.noalias() -= w.Z * kw;
     }
     if (skip_x) continue;  // p_0 is never used
-    // p = q̄x + Q̄uxᵀk + KᵀQ̄uu k + Kᵀq̄u = q̄x + Q̄uxᵀk + Kᵀ(Q̄uu k + q̄u).
-    InputVector h = w.qu;
-    h.noalias() += w.Quu.lazyProduct(w.k);
+    // p = q̄x + Q̄uxᵀk + KᵀQ̄uu k + Kᵀq̄u = q̄x + Q̄uxᵀk + Kᵀh, h = Q̄uu k + q̄u.
     w.p = s.q;
     w.p.noalias() += s.A.transpose().lazyProduct(v);
     w.p.noalias() += w.Qux.transpose().lazyProduct(w.k);
-    w.p.noalias() += w.K.transpose().lazyProduct(h);
+    if (w.pivot) {
+      // K = T + Z K_w and Zᵀh = Zᵀ(q̄u + Q̄uu t) + Ĥ k_w = 0 (the definition of k_w), so Kᵀh = Tᵀh = T_λᵀ h_λ:
+      // only h's nh pivot rows are needed (6 × 32 and 6 × 22 products instead of 22 × 32 and 22 × 22).
+      EqVector hl = w.qu.tail<kNh>();
+      hl.noalias() += w.Quu.bottomRows<kNh>().lazyProduct(w.k);
+      w.p.noalias() += w.Tl.transpose().lazyProduct(hl);
+    } else {
+      InputVector h = w.qu;
+      h.noalias() += w.Quu.lazyProduct(w.k);
+      w.p.noalias() += w.K.transpose().lazyProduct(h);
+    }
   }
   dx_[0] = first_state_fixed_ ? StateVector::Zero() : dx0;
   for (int k = 0; k < N_; ++k) {
@@ -318,16 +381,19 @@ void RiccatiRecursion::Solve(const StateVector& dx0) noexcept {
     dx_[k + 1].noalias() += s.B.lazyProduct(du_[k]);
     pi_[k] = -work_[k + 1].p;
     pi_[k].noalias() -= work_[k + 1].P.lazyProduct(dx_[k + 1]);
-    InputVector rho = w.qu;
-    if (!skip_x) rho.noalias() += w.Qux.lazyProduct(dx_[k]);
-    rho.noalias() += w.Quu.lazyProduct(du_[k]);
     if (w.pivot) {
-      // D_λᵀ η = −ρ_λ with P D_λ = L U: D_λᵀ = Uᵀ Lᵀ P, so Uᵀ y = −ρ_λ, Lᵀ z = y, η = Pᵀ z.
-      EqVector y = -rho.tail<kNh>();
+      // D_λᵀ η = −ρ_λ with P D_λ = L U: D_λᵀ = Uᵀ Lᵀ P, so Uᵀ y = −ρ_λ, Lᵀ z = y, η = Pᵀ z. Only ρ's nh
+      // pivot rows are formed.
+      EqVector y = -w.qu.tail<kNh>();
+      if (!skip_x) y.noalias() -= w.Qux.bottomRows<kNh>().lazyProduct(dx_[k]);
+      y.noalias() -= w.Quu.bottomRows<kNh>().lazyProduct(du_[k]);
       w.lu.matrixLU().triangularView<Eigen::Upper>().transpose().solveInPlace(y);
       w.lu.matrixLU().triangularView<Eigen::UnitLower>().transpose().solveInPlace(y);
       eta_[k] = w.lu.permutationP().transpose() * y;
     } else {
+      InputVector rho = w.qu;
+      if (!skip_x) rho.noalias() += w.Qux.lazyProduct(dx_[k]);
+      rho.noalias() += w.Quu.lazyProduct(du_[k]);
       EqVector yr;
       yr.noalias() = -w.Y.transpose() * rho;
       eta_[k] = w.RD.triangularView<Eigen::Upper>().solve(yr);

@@ -3,7 +3,6 @@
 #include "generated/srb_core_generated.hpp"
 #include "locomanip/model/spatial.hpp"
 
-#include <array>
 
 namespace locomanip::mpc {
 
@@ -19,16 +18,6 @@ using AD12 = Eigen::AutoDiffScalar<Eigen::Matrix<double, 12, 1>>;
 using AD2 = Eigen::AutoDiffScalar<Eigen::Matrix<AD12, 6, 1>>;
 
 inline Mat3 Skew(const Vec3& a) noexcept { return model::Skew<double>(a); }
-
-void CoreJacobianAD(const Core& w, const SrbConstants& c, Core& o, CoreJacobian& J) noexcept {
-  Eigen::Matrix<AD12, 12, 1> w_ad;
-  for (int i = 0; i < 12; ++i) w_ad(i) = AD12(w(i), 12, i);
-  const Eigen::Matrix<AD12, 12, 1> o_ad = SrbCore<AD12>(w_ad, c);
-  for (int r = 0; r < 12; ++r) {
-    o(r) = o_ad(r).value();
-    J.row(r) = o_ad(r).derivatives().transpose();
-  }
-}
 
 }  // namespace
 
@@ -62,6 +51,27 @@ void SrbCoreLagrangianDerivatives(const CoreVector& w, const SrbConstants& c, co
   for (int i = 0; i < 6; ++i)
     for (int j = 0; j < 12; ++j) H(i, j) = rows[12 * i + j];
   H.block<6, 6>(6, 0) = H.block<6, 6>(0, 6).transpose();
+}
+
+void SrbCoreJacobianAutodiff(const CoreVector& w, const SrbConstants& c, CoreVector& o,
+                             CoreMatrix& J) noexcept {
+  Eigen::Matrix<AD12, 12, 1> w_ad;
+  for (int i = 0; i < 12; ++i) w_ad(i) = AD12(w(i), 12, i);
+  const Eigen::Matrix<AD12, 12, 1> o_ad = SrbCore<AD12>(w_ad, c);
+  for (int r = 0; r < 12; ++r) {
+    o(r) = o_ad(r).value();
+    J.row(r) = o_ad(r).derivatives().transpose();
+  }
+}
+
+void SrbCoreJacobian(const CoreVector& w, const SrbConstants& c, CoreVector& o, CoreMatrix& J) noexcept {
+  const Mat3& I = c.inertia_B;
+  const Mat3& Ii = c.inertia_B_inv;
+  const double Iv[6] = {I(0, 0), I(0, 1), I(0, 2), I(1, 1), I(1, 2), I(2, 2)};
+  const double Jv[6] = {Ii(0, 0), Ii(0, 1), Ii(0, 2), Ii(1, 1), Ii(1, 2), Ii(2, 2)};
+  Eigen::Matrix<double, 12, 12, Eigen::RowMajor> rows;
+  generated::SrbCoreJacobian(w.data(), Iv, Jv, c.d_B.data(), c.alpha, c.beta, o.data(), rows.data());
+  J = rows;
 }
 
 namespace {
@@ -148,9 +158,9 @@ void StageModel::EvalJacobian(const StateVector& x, const InputVector& u, const 
   Core w, o;
   CoreInput(x, u, feet, w);
   CoreJacobian Jo;
-  CoreJacobianAD(w, c_, o, Jo);
+  SrbCoreJacobian(w, c_, o, Jo);
   // Do = ∂o/∂(x, u) = Jo · ∂w/∂(x, u).
-  Eigen::Matrix<double, 12, kNz> Do = Eigen::Matrix<double, 12, kNz>::Zero();
+  Eigen::Matrix<double, 12, kNz>& Do = Do_;
   const Vec3 p = x.segment<3>(xi::kP);
   Do.middleCols<3>(xi::kTheta) = Jo.middleCols<3>(0);
   Do.middleCols<3>(xi::kOmega) = Jo.middleCols<3>(3);
@@ -172,7 +182,7 @@ void StageModel::EvalJacobian(const StateVector& x, const InputVector& u, const 
   Mat3 dew;
   EwTransposeTimes(q.segment<3>(3), u.segment<3>(ui::kTauInt), ew, dew);
   dG.block<3, 3>(3, 3) += dew;  // ∂(G + Jᵀλ)/∂q
-  Eigen::Matrix<double, 10, kNz> Dq = Eigen::Matrix<double, 10, kNz>::Zero();
+  Eigen::Matrix<double, 10, kNz>& Dq = Dq_;
   Dq.middleCols<10>(xi::kArm) = -Di * dG;
   Dq.middleCols<4>(U + ui::kTau) = Di.middleCols<4>(6);
   Dq.middleCols<3>(U + ui::kFint) = -Di.middleCols<3>(0);
@@ -185,7 +195,11 @@ void StageModel::EvalJacobian(const StateVector& x, const InputVector& u, const 
 
   const double Ts = c_.Ts, a2 = 2.0 * c_.alpha, b2 = c_.beta * c_.beta, im = 1.0 / c_.mass;
   const Mat3 I3 = Mat3::Identity();
-  J.setZero();
+  // Rows 6–11 and 22–37 are assigned whole below; only the sparse rows are cleared (32 of 54: the full clear
+  // was the largest single cost of the stage Jacobian, measured with perf).
+  J.topRows<6>().setZero();
+  J.middleRows<10>(12).setZero();
+  J.bottomRows<kNumFrictionRows>().setZero();
   // p rows
   J.block<3, 3>(0, xi::kP) = -I3;
   J.block<3, 3>(0, xi::kV) = -Ts * I3;
@@ -240,26 +254,32 @@ void StageModel::EvalHessian(const StateVector& x, const InputVector& u, const S
   mu_o << -Ts * nu.segment<3>(6), -Ts * nu.segment<3>(9), nu.segment<3>(32), nu.segment<3>(35);
   CoreJacobian Hc;
   SrbCoreLagrangianDerivatives(w, c_, mu_o, g, Hc);
-  // Chain through w = (θ, ω, τ_c(p, f, τ_int), f_int): H += Wᵀ Hc W with W = ∂w/∂(x, u), restricted to the 27
-  // columns W touches: (θ, ω, p, f_FR..f_RL, τ_int, f_int).
-  constexpr int kA = 27;
-  static constexpr std::array<int, 9> kBlockCol = {xi::kTheta, xi::kOmega, xi::kP, U + 0, U + 3, U + 6, U + 9,
-                                                   U + ui::kTauInt, U + ui::kFint};
-  Eigen::Matrix<double, 12, kA> W = Eigen::Matrix<double, 12, kA>::Zero();
+  // Chain through w = (θ, ω, τ_c, f_int): H += Wᵀ Hc W with W = ∂w/∂(x, u). The core is affine in r = (τ_c,
+  // f_int), so Hc = [H_aa H_ar; H_arᵀ 0] with a = (θ, ω) (contiguous in x). θ, ω, f_int are coordinates
+  // themselves; τ_c = Σ_ℓ (r_ℓ − p) × f_ℓ + τ_int is linear in f_ℓ and τ_int, and p enters through
+  // ∂τ_c/∂p = Σ_ℓ Skew(f_ℓ) (its curvature in (p, f_ℓ) is added below). Written out by blocks: ≈ 1 k
+  // multiply-adds, where the dense 27-column product went through Eigen's general matrix kernel.
+  static_assert(xi::kOmega == xi::kTheta + 3);
+  constexpr int kA = xi::kTheta;  // (θ, ω) rows and columns
+  H.block<6, 6>(kA, kA) += Hc.topLeftCorner<6, 6>();
+  const Eigen::Matrix<double, 6, 3> H_a_tau = Hc.block<6, 3>(0, 6), H_a_fint = Hc.block<6, 3>(0, 9);
+  H.block<6, 3>(kA, U + ui::kFint) += H_a_fint;
+  H.block<3, 6>(U + ui::kFint, kA) += H_a_fint.transpose();
+  const auto add_tau_column = [&](int col, const Mat3& dtau_dcol) {  // one 3-column block of ∂τ_c/∂(x, u)
+    Eigen::Matrix<double, 6, 3> h;
+    h.noalias() = H_a_tau * dtau_dcol;
+    H.block<6, 3>(kA, col) += h;
+    H.block<3, 6>(col, kA) += h.transpose();
+  };
   const Vec3 p = x.segment<3>(xi::kP);
-  W.block<3, 3>(0, 0).setIdentity();
-  W.block<3, 3>(3, 3).setIdentity();
   Mat3 Sf = Mat3::Zero();
   for (int l = 0; l < kNumFeet; ++l) {
     Sf += Skew(u.segment<3>(3 * l));
-    W.block<3, 3>(6, 9 + 3 * l) = Skew(feet[l] - p);
+    add_tau_column(U + 3 * l, Skew(feet[l] - p));
   }
-  W.block<3, 3>(6, 6) = Sf;
-  W.block<3, 3>(6, 21).setIdentity();
-  W.block<3, 3>(9, 24).setIdentity();
-  const Eigen::Matrix<double, kA, kA> HA = W.transpose() * (Hc * W);
-  for (int bi = 0; bi < 9; ++bi)
-    for (int bj = 0; bj < 9; ++bj) H.block<3, 3>(kBlockCol[bi], kBlockCol[bj]) += HA.block<3, 3>(3 * bi, 3 * bj);
+  add_tau_column(xi::kP, Sf);
+  H.block<6, 3>(kA, U + ui::kTauInt) += H_a_tau;
+  H.block<3, 6>(U + ui::kTauInt, kA) += H_a_tau.transpose();
   // + (∂L/∂τ_c) · ∇²τ_c: τ_c = Σ (r_ℓ − p) × f_ℓ is bilinear, ∂²(gᵀτ_c)/∂p∂f_ℓ = −Skew(g) (rows f_ℓ, columns p).
   const Mat3 Sg = Skew(g.segment<3>(6));
   for (int l = 0; l < kNumFeet; ++l) {

@@ -227,3 +227,30 @@ TEST(NmpcSrbCore, GeneratedDerivativesEqualAutodiffOfTheTemplatedCore) {
 
 }  // namespace
 }  // namespace locomanip::mpc
+
+namespace locomanip::mpc {
+namespace {
+
+// The generated value and Jacobian of the core (the stage Jacobian's route) against first-order forward mode
+// on the templated core, over the same sampled inputs as the Lagrangian derivatives above.
+TEST(NmpcSrbCore, GeneratedJacobianEqualsAutodiffOfTheTemplatedCore) {
+  const SrbConstants c = MakeSrbConstants(test::Robot(), 1.0 / 60.0, 30.0, 30.0);
+  std::mt19937 rng(23);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  for (int trial = 0; trial < 50; ++trial) {
+    CoreVector w, o1, o2;
+    for (int i = 0; i < 12; ++i) w(i) = U(rng);
+    w.segment<3>(6) *= 20.0;
+    w.segment<3>(9) *= 40.0;
+    CoreMatrix J1, J2;
+    SrbCoreJacobian(w, c, o1, J1);
+    SrbCoreJacobianAutodiff(w, c, o2, J2);
+    EXPECT_LE((o1 - o2).cwiseAbs().maxCoeff(), 1e-10 * (1.0 + o2.cwiseAbs().maxCoeff())) << "trial " << trial;
+    EXPECT_LE((J1 - J2).cwiseAbs().maxCoeff(), 1e-10 * (1.0 + J2.cwiseAbs().maxCoeff()))
+        << "trial " << trial << "\n"
+        << J1 - J2;
+  }
+}
+
+}  // namespace
+}  // namespace locomanip::mpc

@@ -79,6 +79,8 @@ struct RiccatiSettings {
   double deadline_ms = 0.0;                // > 0: stop before exceeding it (predicted from the iteration cost)
   // > 0: an iterate whose KKT error E is below this (and that converges fast: riccati_solver.hpp) takes a
   // simplified Newton step on the previous factorisation instead of a new Hessian and factorisation. 0: off.
+  // Off by default: at 1e-4 the exit KKT error of some converged solves is ~30× Ipopt's (mpc/README.md,
+  // "Simplified Newton steps"), which the solver-comparison test does not allow.
   double simplified_newton_below = 0.0;
 };
 

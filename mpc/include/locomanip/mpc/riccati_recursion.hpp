@@ -27,7 +27,7 @@
 //   regularises).  G = Zᵀ(Q̄ux + Q̄uu T),  w = K_w Δx + k_w,  K_w = −Ĥ⁻¹ G,  k_w = −Ĥ⁻¹ Zᵀ(q̄u + Q̄uu t)
 //   Δu = K Δx + k,  K = T + Z K_w,  k = t + Z k_w
 //   P = Q̄xx + TᵀQ̄ux + Q̄uxᵀT + TᵀQ̄uuT − Vᵀ V,  V = L⁻¹ G   (= Q̄xx + KᵀQ̄ux + Q̄uxᵀK + KᵀQ̄uuK, exact
-//   substitution) p = q̄x + Q̄uxᵀk + Kᵀ(Q̄uu k + q̄u)
+//   substitution) p = q̄x + Q̄uxᵀk + Kᵀ(Q̄uu k + q̄u)  (= q̄x + Q̄uxᵀk + Tᵀ(Q̄uu k + q̄u): Zᵀ(Q̄uu k + q̄u) = 0)
 // Forward pass: Δx_0 = d_0, Δu_k = K_kΔx_k + k_k, Δx_{k+1} = A_kΔx_k + B_kΔu_k + b_k;
 //   π_k = −(P_{k+1}Δx_{k+1} + p_{k+1}) (stationarity in x_{k+1}),
 //   ρ_k = Q̄uxΔx_k + Q̄uuΔu_k + q̄u, stationarity in u_k: ρ_k + Dᵀη_k = 0 (Zᵀρ_k = 0 by construction), so
@@ -41,10 +41,13 @@
 // corrector). Factorize(/*first_state_fixed=*/true) skips what only Δx_0 ≠ 0 needs (P_0, K_0 and stage 0's
 // Q̄xx, Q̄ux): the NMPC's x_0 is fixed, its step is Δx_0 = 0; Solve must then be called with d_0 = 0.
 //
-// Cost per stage (counted, not measured): AᵀP'A, BᵀP'A, BᵀP'B as sparse-column sums over the nonzeros of A −
-// 1 and B (union over the stages; the NMPC: 119 of 1024 and 169 of 704), then the pivot-block projection: ≈
-// 60 k multiply-adds per stage against ≈ 95 k with the Householder basis (dense 22 × 16 Z, 22 × 32 T).
-// Measured on the NMPC's data (mpc/README.md): Factorize 0.77× the time of the Householder-only recursion.
+// Cost per stage (counted, not measured): AᵀP'A, BᵀP'B and BᵀP'A = BᵀP' + (BᵀP')E as sparse-column sums over
+// the nonzeros of A − 1 and B (union over the stages; the NMPC: 119 of 1024 and 169 of 704), then the
+// pivot-block projection with D_λ⁻¹ formed once, L⁻¹G and L⁻ᵀ(L⁻¹G) over the triangles only and VᵀV on and
+// below the diagonal blocks: ≈ 50 k multiply-adds per stage against ≈ 95 k with the Householder basis (dense
+// 22 × 16 Z, 22 × 32 T). Measured on the NMPC's data (mpc/README.md): Factorize 0.77× the time of the
+// Householder-only recursion before the triangular and symmetric products, which took 18 % of its
+// instructions off again (callgrind, session 7).
 //
 // RT class: the constructor allocates (N stages); Factorize and Solve are noexcept and allocation-free.
 #pragma once
@@ -144,6 +147,7 @@ class RiccatiRecursion {
     PivotLu lu;
     Eigen::Matrix<double, kNh, kNw> M;
     Eigen::Matrix<double, kNw, kNw> Linv, LinvT;
+    Eigen::Matrix<double, kNh, kNx> Tl;  // T_λ = −D_λ⁻¹ C (Solve's p uses Kᵀh = T_λᵀ h_λ)
     // (b): Householder basis.
     Eigen::Matrix<double, kNu, kNh> Y;
     Eigen::Matrix<double, kNu, kNw> Z;
@@ -168,9 +172,9 @@ class RiccatiRecursion {
   std::vector<EqVector> eta_;
   // Scratch. The nonzeros of A − 1 and B are kept column by column (compressed sparse columns: row index and
   // value lists, column c's entries at [ptr[c], ptr[c+1]) ).
-  StateMatrix PA_, T1_, X_, Mt_;
-  StateInputMatrix PB_, G_;
-  Eigen::Matrix<double, kNu, kNx> PBt_;
+  StateMatrix PA_, T1_, X_;
+  StateInputMatrix PB_;
+  InputStateMatrix PBt_, BtPE_;
   std::array<uint8_t, kNx * kNx> e_i_{};
   std::array<double, kNx * kNx> e_v_{};
   std::array<uint16_t, kNx + 1> e_ptr_{};

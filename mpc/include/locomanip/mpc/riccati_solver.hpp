@@ -29,13 +29,14 @@
 // ν ≥ (Dφ_b + ½ max(pᵀW̃p, 0)) / ((1 − ρ)‖c‖₁) (Nocedal & Wright, 18.36), so the step is a descent direction from any
 // start (cold start included). Bound multipliers are kept within [μ/(κ d), κ μ/d], κ = 1e10 (Ipopt).
 //
-// Simplified Newton steps (settings.simplified_newton_below = E_s > 0; off at 0): near the solution the next step
-// may reuse the factorisation K(z_f) of an earlier iterate z_f instead of a new Hessian and Riccati factorisation
-// (the chord method): K(z_f) Δ = −F(z), with the equality-row gradient corrected by (J(z) − J(z_f))ᵀλ so that the
-// residual is the exact one; the error after it is O(‖K(z) − K(z_f)‖ · ‖Δ‖) instead of O(‖Δ‖²). Taken when
-// E < E_s, the last step was full (α = 1), μ is at μ_min (the factorisation's barrier terms Σ are near final),
-// the previous simplified step (if any) cut E tenfold, and it is not the last iteration the cap allows.
-// Measured (bench nmpc, 20 s closed loop): 2.97 → 2.02 factorisations per solve at 2.97 → 2.98 iterations.
+// Simplified Newton steps (settings.simplified_newton_below = E_s > 0; off at 0, the default): near the solution
+// the next step may reuse the factorisation K(z_f) of an earlier iterate z_f instead of a new Hessian and Riccati
+// factorisation (the chord method): K(z_f) Δ = −F(z), with the equality-row gradient corrected by
+// (J(z) − J(z_f))ᵀλ so that the residual is the exact one; the error after it is O(‖K(z) − K(z_f)‖ · ‖Δ‖)
+// instead of O(‖Δ‖²). Taken when E < E_s, the last step was full (α = 1), μ is at μ_min (the factorisation's
+// barrier terms Σ are near final), the previous simplified step (if any) cut E tenfold, and it is not the last
+// iteration the cap allows. Measured (bench nmpc, 20 s closed loop): 2.97 → 2.02 factorisations per solve at
+// 2.97 → 2.98 iterations; the price is a less accurate exit (mpc/README.md), hence off by default.
 //
 // Convergence (Ipopt's definition, so that the same tolerance means the same): E = max(‖∇L‖∞ / s_d, ‖c‖∞,
 // ‖complementarity‖∞ / s_c) ≤ tol with ‖c‖∞ ≤ constraint_tolerance, ‖∇L‖∞ ≤ 1, complementarity ≤ 1e-4; s_d, s_c as

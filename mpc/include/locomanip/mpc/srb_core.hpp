@@ -108,4 +108,10 @@ void SrbCoreLagrangianDerivatives(const CoreVector& w, const SrbConstants& c, co
 void SrbCoreLagrangianDerivativesAutodiff(const CoreVector& w, const SrbConstants& c, const CoreVector& mu,
                                           CoreVector& g, CoreMatrix& H) noexcept;
 
+// o = SrbCore(w) and its Jacobian J = ∂o/∂w, by the same two routes: SrbCoreJacobian (SymPy-generated, the
+// default: the stage Jacobian's largest cost was this first-order forward mode) and SrbCoreJacobianAutodiff.
+void SrbCoreJacobian(const CoreVector& w, const SrbConstants& c, CoreVector& o, CoreMatrix& J) noexcept;
+void SrbCoreJacobianAutodiff(const CoreVector& w, const SrbConstants& c, CoreVector& o,
+                             CoreMatrix& J) noexcept;
+
 }  // namespace locomanip::mpc

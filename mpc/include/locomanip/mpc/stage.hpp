@@ -72,6 +72,10 @@ class StageModel {
   void CoreInput(const StateVector& x, const InputVector& u, const FootPositions& feet, Core& w) const noexcept;
   SrbConstants c_;
   ArmGravity gravity_;
+  // EvalJacobian's ∂o/∂(x, u) and ∂q̈/∂(x, u). Zero at construction; every call assigns the same column blocks,
+  // so the other columns stay zero without clearing 22 × 54 entries per call.
+  Eigen::Matrix<double, 12, kNz> Do_ = Eigen::Matrix<double, 12, kNz>::Zero();
+  Eigen::Matrix<double, 10, kNz> Dq_ = Eigen::Matrix<double, 10, kNz>::Zero();
 };
 
 }  // namespace locomanip::mpc
