@@ -8,7 +8,7 @@
 namespace locomanip::mpc {
 
 namespace {
-// Below this reciprocal condition estimate of D_λ the stage uses the orthogonal (Householder) basis: the
+// Below this reciprocal condition number (1-norm) of D_λ the stage uses the orthogonal (Householder) basis: the
 // pivot basis Z = [1; −D_λ⁻¹D_w] is exact for any invertible D_λ, but its rounding grows with cond(D_λ).
 constexpr double kPivotMinRcond = 1e-10;
 }  // namespace
@@ -226,13 +226,16 @@ RiccatiRecursion::Result RiccatiRecursion::Factorize(bool first_state_fixed) noe
     StageQuadratic(k, skip_x, Qxx);
     // (a) the pivot block D_λ = the last nh columns of D.
     w.lu.compute(s.D.rightCols<kNh>());
-    w.pivot = w.lu.rcond() >= kPivotMinRcond;
+    // D_λ⁻¹ formed once (6 × 6): the products with D_w and C are then fixed-size, where the LU's solves with 16
+    // and 32 right-hand sides went through Eigen's generic blocked triangular kernel. It also gives the
+    // reciprocal condition number in the 1-norm exactly (Eigen's rcond() estimate cost more than the inverse);
+    // a singular D_λ makes it non-finite or 0, which fails the test. Accuracy: D_λ is well conditioned on the
+    // pivot path (rcond ≥ kPivotMinRcond, else the Householder basis); the dense-KKT tests bound the deviation.
+    Dli = w.lu.inverse();
+    const double rcond = 1.0 / (s.D.rightCols<kNh>().cwiseAbs().colwise().sum().maxCoeff() *
+                                Dli.cwiseAbs().colwise().sum().maxCoeff());
+    w.pivot = rcond >= kPivotMinRcond;  // false for NaN
     if (w.pivot) {
-      // D_λ⁻¹ formed once (6 × 6): the products with D_w and C are then fixed-size, where the LU's solves with
-      // 16 and 32 right-hand sides went through Eigen's generic blocked triangular kernel. Accuracy: D_λ is
-      // well conditioned here (rcond ≥ kPivotMinRcond picks the Householder basis otherwise); the dense-KKT
-      // tests bound the step's deviation.
-      Dli = w.lu.inverse();
       w.M.noalias() = -Dli.lazyProduct(s.D.leftCols<kNw>());
       MT = w.M.transpose();  // materialised: a product with a column-major left factor vectorises
       // Ĥ = Q̄uu_ww + Q̄uu_wλ M + Mᵀ Q̄uu_λw + Mᵀ Q̄uu_λλ M.

@@ -24,6 +24,11 @@ constexpr double kSmax = 100.0;                                // Ipopt's s_max
 constexpr double kArmijo = 1e-4;
 constexpr double kRho = 0.1;
 constexpr int kMaxBacktracks = 30;
+constexpr int kFr = kNumFrictionRowsPerFoot;  // 4
+// Each foot's friction rows are linear in its own force only (stage.cpp): J_I is block diagonal, 4 × 3 per foot.
+inline auto FootFrictionBlock(const StageJacobian& J, int l) noexcept {
+  return J.block<kFr, 3>(kEqRows + kFr * l, kNx + ui::kF + 3 * l);
+}
 
 inline bool Finite(double v) {
   return std::isfinite(v);
@@ -183,7 +188,11 @@ struct RiccatiNmpcSolver::Impl {
     rd = grad;
     for (int k = 0; k < N; ++k) {
       const int o = d.row_offset(k);
-      rd.segment<kNz>(d.x_offset(k)).noalias() += J[k].transpose() * lam.segment<kRowsPerStage>(o);
+      // Equality rows dense; the friction rows by their 4 × 3 foot blocks.
+      rd.segment<kNz>(d.x_offset(k)).noalias() += J[k].topRows<kEqRows>().transpose() * lam.segment<kEqRows>(o);
+      for (int l = 0; l < kNumFeet; ++l)
+        rd.segment<3>(d.x_offset(k) + kNx + ui::kF + 3 * l).noalias() +=
+            FootFrictionBlock(J[k], l).transpose().lazyProduct(lam.segment<kFr>(o + kEqRows + kFr * l));
       rd.segment<kNx>(d.x_offset(k + 1)) += lam.segment<kNx>(o);
     }
     for (int i = 0; i < nv; ++i)
@@ -259,14 +268,17 @@ struct RiccatiNmpcSolver::Impl {
         if (vkind[uo + i] & kUpper) diag += zU(uo + i) / (up(uo + i) - z(uo + i));
         q.R(i, i) += diag;
       }
-      // Friction rows (linear, in the force columns only): J_IᵀΣ_IJ_I.
-      Eigen::Matrix<double, kNumFrictionRows, 12> G = J[k].block<kNumFrictionRows, 12>(kEqRows, kNx + ui::kF);
-      for (int r = 0; r < kNumFrictionRows; ++r) {
-        const int row = ro + kEqRows + r;
-        const double sig = rineq[row] ? lam(row) / s(row) : 0.0;
-        G.row(r) *= std::sqrt(sig);
+      // Friction rows: J_IᵀΣ_IJ_I, block diagonal (one 3 × 3 block per foot; a dense 16 × 12 product went
+      // through Eigen's general matrix kernel).
+      for (int l = 0; l < kNumFeet; ++l) {
+        Eigen::Matrix<double, kFr, 3> G = FootFrictionBlock(J[k], l);
+        for (int r = 0; r < kFr; ++r) {
+          const int row = ro + kEqRows + kFr * l + r;
+          const double sig = rineq[row] ? lam(row) / s(row) : 0.0;
+          G.row(r) *= std::sqrt(sig);
+        }
+        q.R.block<3, 3>(3 * l, 3 * l).noalias() += G.transpose().lazyProduct(G);
       }
-      q.R.topLeftCorner<12, 12>().noalias() += G.transpose() * G;
       q.A = -J[k].block<kNx, kNx>(0, 0);
       q.B = -J[k].block<kNx, kNu>(0, kNx);
       q.C = J[k].block<kNh, kNx>(kNumDynamicsRows, 0);
@@ -326,7 +338,9 @@ struct RiccatiNmpcSolver::Impl {
         const double rI = c(row) + s(row) - rup(row);
         v(r) = mu / s(row) + lam(row) / s(row) * rI;
       }
-      q.r.head<12>().noalias() += J[k].block<kNumFrictionRows, 12>(kEqRows, kNx + ui::kF).transpose() * v;
+      for (int l = 0; l < kNumFeet; ++l)
+        q.r.segment<3>(3 * l).noalias() +=
+            FootFrictionBlock(J[k], l).transpose().lazyProduct(v.segment<kFr>(kFr * l));
       for (int i = 0; i < kNu; ++i)
         if (vkind[uo + i] & kFixed) q.r(i) = 0.0;
       q.b = -c.segment<kNx>(ro);
@@ -345,8 +359,10 @@ struct RiccatiNmpcSolver::Impl {
       const int ro = d.row_offset(k);
       lam_plus.segment<kNx>(ro) = rec.pi(k);
       lam_plus.segment<kNh>(ro + kNumDynamicsRows) = rec.eta(k);
-      const Eigen::Matrix<double, kNumFrictionRows, 1> JIdz =
-          J[k].block<kNumFrictionRows, 12>(kEqRows, kNx + ui::kF) * rec.du(k).head<12>();
+      Eigen::Matrix<double, kNumFrictionRows, 1> JIdz;
+      for (int l = 0; l < kNumFeet; ++l)
+        JIdz.segment<kFr>(kFr * l).noalias() =
+            FootFrictionBlock(J[k], l).lazyProduct(rec.du(k).segment<3>(3 * l));
       for (int r = 0; r < kNumFrictionRows; ++r) {
         const int row = ro + kEqRows + r;
         if (!rineq[row]) {

@@ -18,7 +18,7 @@
 //   (nh × nu, full row rank required). Two exact choices of (T, t, Z), picked per stage:
 //   (a) pivot block (the default): D = [D_w D_λ] with D_λ the LAST nh input columns (the NMPC's λ_int: the
 //       holonomic rows are solved for the interaction wrench); when D_λ is well conditioned (LU, reciprocal
-//       condition estimate ≥ 1e-10)
+//       1-norm condition number ≥ 1e-10)
 //         M = −D_λ⁻¹ D_w (nh × nw),  Z = [1; M],  T = [0; T_λ], T_λ = −D_λ⁻¹ C,  t = [0; −D_λ⁻¹ e]
 //       so the products with Z and T touch only the nh pivot rows (nw·nw·nh instead of nw·nu·nu work);
 //   (b) otherwise (D_λ singular or ill conditioned, D may still have full rank): Householder QR
