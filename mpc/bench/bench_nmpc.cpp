@@ -314,10 +314,13 @@ int main(int argc, char** argv) {
   std::printf("every cycle both solvers solve the same problem, each warm-started from its own shifted solution\n");
   if (run_ipopt) PrintTextSeries(si);
   PrintTextSeries(sr);
-  std::printf("    Riccati factorisations per solve %.2f (more than iterations: inertia corrections), simplified "
+  // One factorisation per exact iteration; beyond that, inertia corrections (re-factorisations with δ > 0).
+  const double inertia_corrections = factorizations - (sr.it_mean() - simplified);
+  std::printf("    Riccati factorisations per solve %.2f (inertia corrections %.2f), simplified "
               "Newton steps per solve %.2f (simplified_newton_below %g), line-search backtracks per solve %.2f, "
               "stages on the Householder basis (D_λ ill conditioned) %.0f in total\n",
-              factorizations, simplified, cfg.riccati.simplified_newton_below, backtracks, householder);
+              factorizations, std::max(0.0, inertia_corrections), simplified, cfg.riccati.simplified_newton_below,
+              backtracks, householder);
   if (run_ipopt) std::printf("\n  ratio of medians ipopt / riccati: %.1f\n", ratio);
   std::printf("  closed loop: %s, max |roll|,|pitch| %.4f rad, max |height error| %.4f m\n", ok ? "ok" : "FAILED",
               max_tilt, max_height_error);
