@@ -56,17 +56,9 @@ std::optional<Trial> JudgeTrial(const Suite& suite, const std::string& controlle
   t.sim_time_s = Number(summary, "sim_time_s");
   t.wall_time_s = Number(summary, "wall_time_s");
   t.final_state_hash = Text(summary, "final_state_hash");
-  // The supervisor's wall-clock checks (heartbeat, no data after the grace, start-up) fire on an overloaded
-  // machine even in a lockstep run: not a controller result (as the terrain bench, terrain_bench.cpp
-  // ClassifyEpisode).
-  if (t.faulted)
-    for (const char* wall_clock :
-         {"is hung", "heartbeat stopped", "has no data", "startup timeout", "could not be started"})
-      if (t.fault_reason.find(wall_clock) != std::string::npos)
-        return fail("wall-clock fault, not a controller result (machine overloaded?): " + t.fault_reason);
-  // A process the supervisor restarted by the same wall-clock hang check, without a fault: no result either.
-  if (const std::string restarted = RestartedProcesses(summary); !restarted.empty())
-    return fail("restarted by the supervisor, not a controller result (machine overloaded?): " + restarted);
+  // Wall-clock faults and supervisor restarts on an overloaded machine: no result (terrain_bench.hpp).
+  if (const std::string why = NotAControllerResult(t.faulted, t.fault_reason, summary); !why.empty())
+    return fail(why);
   const double ran = Number(summary, "ran_s", t.sim_time_s);
   if (!t.fell && !t.faulted && std::isfinite(ran) && ran + 1e-3 < suite.duration_s)
     return fail("the run stopped at t = " + G(ran, "%.2f") + " s of " + G(suite.duration_s, "%.2f") +

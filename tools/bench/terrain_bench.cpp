@@ -283,6 +283,25 @@ std::string NumberText(const FlatJson& j, const std::string& key) {
   return it->second.text;
 }
 
+std::string NotAControllerResult(bool faulted, const std::string& fault_reason, const FlatJson& run) {
+  // Some of the supervisor's checks run on the wall clock even in a lockstep run (daemon/supervisor/supervisor.cpp:
+  // heartbeat hang_timeout_s, a key channel with no data after rate_grace_s, the startup timeout): on an overloaded
+  // machine they fire on a process that is merely slow, which says nothing about the controller. A real deadlock
+  // reproduces on the lockstep clock and stays an error, visible as a missing seed. Crashes, stale channels
+  // (simulated age) and rates (simulated time) stay failures ("fault").
+  if (faulted)
+    for (const char* wall_clock :
+         {"is hung", "heartbeat stopped", "has no data", "startup timeout", "could not be started"})
+      if (fault_reason.find(wall_clock) != std::string::npos)
+        return "wall-clock fault, not a controller result (machine overloaded?): " + fault_reason;
+  // The same holds for a process the supervisor killed and restarted (or gave up on) without a stack fault: the
+  // non-critical NMPC whose Ipopt solve was starved for its 2–3 s hang timeout on an overloaded machine (measured:
+  // kino-centroidal seed 112, 3 restarts, NMPC "failed" after 127 of 1800 cycles, recorded as a result before).
+  if (const std::string restarted = RestartedProcesses(run); !restarted.empty())
+    return "restarted by the supervisor, not a controller result (machine overloaded?): " + restarted;
+  return "";
+}
+
 std::string RestartedProcesses(const FlatJson& run) {
   // {"sim":{"restarts":0,…},"nmpc":{"restarts":3,"state":"failed",…},…}: one nested object per process.
   const auto it = run.find("processes");
@@ -423,21 +442,8 @@ std::optional<Episode> ClassifyEpisode(int64_t seed, const std::string& controll
   const double tilt_bound = Number(sim, "fall_roll_pitch_rad", 0.8);
   const double height_bound = Number(sim, "fall_height_m", 0.12);
 
-  // Some of the supervisor's checks run on the wall clock even in a lockstep run (daemon/supervisor/supervisor.cpp:
-  // heartbeat hang_timeout_s, a key channel with no data after rate_grace_s, the startup timeout): on an overloaded
-  // machine they fire on a process that is merely slow, which says nothing about the controller. Such an episode is
-  // an error (run again on resume); a real deadlock reproduces on the lockstep clock and stays an error, visible as
-  // a missing seed. Crashes, stale channels (simulated age) and rates (simulated time) stay failures ("fault").
-  if (e.faulted)
-    for (const char* wall_clock : {"is hung", "heartbeat stopped", "has no data", "startup timeout",
-                                   "could not be started"})
-      if (e.fault_reason.find(wall_clock) != std::string::npos)
-        return fail("wall-clock fault, not a controller result (machine overloaded?): " + e.fault_reason);
-  // The same holds for a process the supervisor killed and restarted (or gave up on) without a stack fault: the
-  // non-critical NMPC whose Ipopt solve was starved for its 2–3 s hang timeout on an overloaded machine (measured:
-  // kino-centroidal seed 112, 3 restarts, NMPC "failed" after 127 of 1800 cycles, recorded as a result before).
-  if (const std::string restarted = RestartedProcesses(run); !restarted.empty())
-    return fail("restarted by the supervisor, not a controller result (machine overloaded?): " + restarted);
+  if (const std::string why = NotAControllerResult(e.faulted, e.fault_reason, run); !why.empty())
+    return fail(why);
   if (!fell && !e.faulted && std::isfinite(ran_s) && ran_s + 1e-3 < spec.duration_s)
     return fail("the run stopped at t = " + Fmt("%.2f", ran_s) + " s of " + Fmt("%.2f", spec.duration_s) +
                 " s without a fault");

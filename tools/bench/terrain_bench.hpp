@@ -45,6 +45,11 @@ using FlatJson = std::map<std::string, JsonScalar>;
 // "" if none), read from the "processes" object of run_summary.json (each process with its "restarts" count).
 std::string RestartedProcesses(const FlatJson& run);
 
+// Why a finished run says nothing about the controller ("" when it does): a fault of one of the supervisor's
+// wall-clock checks, or a process the supervisor restarted (both fire on an overloaded machine even in a lockstep
+// run). Both benches report such a run as an error, to be run again on resume. `run`: run_summary.json.
+std::string NotAControllerResult(bool faulted, const std::string& fault_reason, const FlatJson& run);
+
 // The top-level members of one JSON object. Nested objects and arrays are kept as raw text (kComposite). With
 // `lenient`, an object cut short at the end of the text yields the members read so far (the run summary of some
 // versions lacks its closing brace). Returns nullopt with *error set on malformed text.

@@ -163,6 +163,13 @@ TEST(TerrainBenchEpisode, SuccessShortFallAndFault) {
   EXPECT_TRUE(ClassifyEpisode(7, "kinocentroidal", kSpec, Sim(R"(12.0, "fell": false})"), run_no_restart, &path,
                               &error))
       << error;
+  // The rule itself, shared with the robustness bench's JudgeTrial: a crash is a result, a wall-clock fault or a
+  // restart is not, and the reason names which.
+  EXPECT_EQ(NotAControllerResult(true, "nmpc: hang", run_fault), "");
+  EXPECT_EQ(NotAControllerResult(false, "", run_no_restart), "");
+  EXPECT_NE(NotAControllerResult(true, "sim is hung: heartbeat stopped for 3911.7 ms", run_hung).find("wall-clock"),
+            std::string::npos);
+  EXPECT_NE(NotAControllerResult(false, "", run_restarted).find("restarted by the supervisor"), std::string::npos);
   auto run_cut = *ParseFlatJson(R"({"faulted": false, "ran_s": 14.2})", &error);
   EXPECT_FALSE(ClassifyEpisode(8, "decomposition", kSpec, Sim(R"(4.0, "fell": false})"), run_cut, &path, &error));
   EXPECT_NE(error.find("stopped at t = 14.20 s"), std::string::npos) << error;
