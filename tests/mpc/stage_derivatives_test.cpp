@@ -204,18 +204,25 @@ TEST(NmpcStageDerivatives, EvaluationDoesNotAllocate) {
 namespace locomanip::mpc {
 namespace {
 
+// A core input (θ, ω, τ_c, f_int) with angles and rates in [−1, 1] and the couple and force at the scale of the
+// robot's (×20 N·m, ×40 N).
+CoreVector SampleCoreInput(std::mt19937& rng) {
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  CoreVector w;
+  for (int i = 0; i < 12; ++i) w(i) = U(rng);
+  w.segment<3>(6) *= 20.0;
+  w.segment<3>(9) *= 40.0;
+  return w;
+}
+
 TEST(NmpcSrbCore, GeneratedDerivativesEqualAutodiffOfTheTemplatedCore) {
   const SrbConstants c = MakeSrbConstants(test::Robot(), 1.0 / 60.0, 30.0, 30.0);
   std::mt19937 rng(17);
   std::uniform_real_distribution<double> U(-1.0, 1.0);
   for (int trial = 0; trial < 50; ++trial) {
-    CoreVector w, mu, g1, g2;
-    for (int i = 0; i < 12; ++i) {
-      w(i) = U(rng);
-      mu(i) = U(rng);
-    }
-    w.segment<3>(6) *= 20.0;
-    w.segment<3>(9) *= 40.0;
+    const CoreVector w = SampleCoreInput(rng);
+    CoreVector mu, g1, g2;
+    for (int i = 0; i < 12; ++i) mu(i) = U(rng);
     CoreMatrix H1, H2;
     SrbCoreLagrangianDerivatives(w, c, mu, g1, H1);
     SrbCoreLagrangianDerivativesAutodiff(w, c, mu, g2, H2);
@@ -232,16 +239,13 @@ namespace locomanip::mpc {
 namespace {
 
 // The generated value and Jacobian of the core (the stage Jacobian's route) against first-order forward mode
-// on the templated core, over the same sampled inputs as the Lagrangian derivatives above.
+// on the templated core, over inputs sampled as for the Lagrangian derivatives above.
 TEST(NmpcSrbCore, GeneratedJacobianEqualsAutodiffOfTheTemplatedCore) {
   const SrbConstants c = MakeSrbConstants(test::Robot(), 1.0 / 60.0, 30.0, 30.0);
   std::mt19937 rng(23);
-  std::uniform_real_distribution<double> U(-1.0, 1.0);
   for (int trial = 0; trial < 50; ++trial) {
-    CoreVector w, o1, o2;
-    for (int i = 0; i < 12; ++i) w(i) = U(rng);
-    w.segment<3>(6) *= 20.0;
-    w.segment<3>(9) *= 40.0;
+    const CoreVector w = SampleCoreInput(rng);
+    CoreVector o1, o2;
     CoreMatrix J1, J2;
     SrbCoreJacobian(w, c, o1, J1);
     SrbCoreJacobianAutodiff(w, c, o2, J2);
