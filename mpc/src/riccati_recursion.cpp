@@ -56,19 +56,33 @@ inline void SparseColumnCombine(const In& in, const std::array<uint8_t, NR>& row
   }
 }
 
-// L⁻¹ of a lower-triangular L (column by column forward substitution; 16×16: ≈ 700 multiply-adds).
+// Ĥ = L Lᵀ, then L⁻ᵀ and L⁻¹, for a fixed n, every step an AXPY of whole n-columns (fixed size, vectorised):
+// Eigen's LLT with a scalar triangular inverse took ≈ 2.3 µs per 16 × 16 stage (timed, session 7), a third of
+// it for the inverse's dependent scalar chains. Right-looking Cholesky: column k of the working copy A is
+// masked to its rows ≥ k (the rows above hold partial updates that belong to the upper triangle), scaled, and
+// subtracted from the later columns. Returns false when a pivot is not positive and finite (Ĥ is then not
+// positive definite). L⁻¹ by rows (stored as the columns of L⁻ᵀ): row k = (e_kᵀ − Σ_{i<k} L_ki row i) / L_kk.
 template <int n>
-inline void LowerTriangularInverse(const Eigen::Matrix<double, n, n>& L,
-                                   Eigen::Matrix<double, n, n>& Li) noexcept {
-  Li.setZero();
-  for (int j = 0; j < n; ++j) {
-    Li(j, j) = 1.0 / L(j, j);
-    for (int i = j + 1; i < n; ++i) {
-      double acc = 0.0;
-      for (int k = j; k < i; ++k) acc -= L(i, k) * Li(k, j);
-      Li(i, j) = acc / L(i, i);
-    }
+inline bool CholeskyAndInverse(Eigen::Matrix<double, n, n> A, Eigen::Matrix<double, n, n>& L,
+                               Eigen::Matrix<double, n, n>& Linv, Eigen::Matrix<double, n, n>& LinvT) noexcept {
+  using Column = Eigen::Matrix<double, n, 1>;
+  for (int k = 0; k < n; ++k) {
+    Column c = A.col(k);
+    for (int r = 0; r < k; ++r) c(r) = 0.0;
+    const double d2 = c(k);
+    if (!(d2 > 0.0) || !std::isfinite(d2)) return false;
+    c /= std::sqrt(d2);
+    L.col(k) = c;
+    c(k) = 0.0;
+    for (int j = k + 1; j < n; ++j) A.col(j).noalias() -= c(j) * c;
   }
+  LinvT.setIdentity();
+  for (int k = 0; k < n; ++k) {
+    LinvT.col(k) /= L(k, k);
+    for (int i = k + 1; i < n; ++i) LinvT.col(i).noalias() -= L(i, k) * LinvT.col(k);
+  }
+  Linv = LinvT.transpose();
+  return true;
 }
 
 // V = Li G for a lower-triangular Li (zeros above the diagonal), by blocks of 4 rows: row block i needs only
@@ -79,7 +93,7 @@ inline void LowerTriangularTimes(const Eigen::Matrix<double, n, n>& Li, const Ei
   static_assert(n % 4 == 0);
   if constexpr (i < n / 4) {
     V.template middleRows<4>(4 * i).noalias() =
-        Li.template block<4, 4 * (i + 1)>(4 * i, 0).lazyProduct(G.template topRows<4 * (i + 1)>());
+        Li.template block<4, 4 * (i + 1)>(4 * i, 0) * G.template topRows<4 * (i + 1)>();
     LowerTriangularTimes<n, m, i + 1>(Li, G, V);
   }
 }
@@ -91,7 +105,7 @@ inline void UpperTriangularTimes(const Eigen::Matrix<double, n, n>& U, const Eig
   static_assert(n % 4 == 0);
   if constexpr (i < n / 4) {
     K.template middleRows<4>(4 * i).noalias() =
-        U.template block<4, n - 4 * i>(4 * i, 4 * i).lazyProduct(V.template bottomRows<n - 4 * i>());
+        U.template block<4, n - 4 * i>(4 * i, 4 * i) * V.template bottomRows<n - 4 * i>();
     UpperTriangularTimes<n, m, i + 1>(U, V, K);
   }
 }
@@ -104,7 +118,7 @@ inline void SubtractGramLowerBlocks(const Eigen::Matrix<double, n, m>& VT,
   static_assert(n % 8 == 0);
   if constexpr (j < n / 8) {
     P.template block<n - 8 * j, 8>(8 * j, 8 * j).noalias() -=
-        VT.template bottomRows<n - 8 * j>().lazyProduct(V.template middleCols<8>(8 * j));
+        VT.template bottomRows<n - 8 * j>() * V.template middleCols<8>(8 * j);
     SubtractGramLowerBlocks<n, m, j + 1>(VT, V, P);
   }
 }
@@ -214,7 +228,7 @@ RiccatiRecursion::Result RiccatiRecursion::Factorize(bool first_state_fixed) noe
   InputStateMatrix Qt;
   Eigen::Matrix<double, kNw, kNx> G, V, Kw;
   Eigen::Matrix<double, kNx, kNw> VT;
-  Eigen::Matrix<double, kNw, kNw> Hr, HrlM;
+  Eigen::Matrix<double, kNw, kNw> Hr, HrlM, HrL;
   Eigen::Matrix<double, kNh, kNw> HllM;
   Eigen::Matrix<double, kNw, kNh> MT;
   StateMatrix Ysym;
@@ -236,37 +250,34 @@ RiccatiRecursion::Result RiccatiRecursion::Factorize(bool first_state_fixed) noe
                                 Dli.cwiseAbs().colwise().sum().maxCoeff());
     w.pivot = rcond >= kPivotMinRcond;  // false for NaN
     if (w.pivot) {
-      w.M.noalias() = -Dli.lazyProduct(s.D.leftCols<kNw>());
+      w.M.noalias() = -(Dli * s.D.leftCols<kNw>());
       MT = w.M.transpose();  // materialised: a product with a column-major left factor vectorises
       // Ĥ = Q̄uu_ww + Q̄uu_wλ M + Mᵀ Q̄uu_λw + Mᵀ Q̄uu_λλ M.
-      HrlM.noalias() = w.Quu.topRightCorner<kNw, kNh>().lazyProduct(w.M);
-      HllM.noalias() = w.Quu.bottomRightCorner<kNh, kNh>().lazyProduct(w.M);
+      HrlM.noalias() = w.Quu.topRightCorner<kNw, kNh>() * w.M;
+      HllM.noalias() = w.Quu.bottomRightCorner<kNh, kNh>() * w.M;
       Hr = w.Quu.topLeftCorner<kNw, kNw>() + HrlM + HrlM.transpose();
-      Hr.noalias() += MT.lazyProduct(HllM);
-      w.llt.compute(Hr);
-      if (w.llt.info() != Eigen::Success) {
+      Hr.noalias() += MT * HllM;
+      if (!CholeskyAndInverse<kNw>(Hr, HrL, w.Linv, w.LinvT)) {
         failed_stage_ = k;
         return Result::kNotPositiveDefinite;
       }
-      LowerTriangularInverse<kNw>(w.llt.matrixLLT(), w.Linv);  // matrixLLT: L in the lower triangle
-      w.LinvT = w.Linv.transpose();
       if (skip_x) continue;
-      Tl.noalias() = -Dli.lazyProduct(s.C);
+      Tl.noalias() = -(Dli * s.C);
       // Q̄ux + Q̄uu T (T = [0; T_λ]) and G = Zᵀ(Q̄ux + Q̄uu T).
       Qt = w.Qux;
-      Qt.noalias() += w.Quu.rightCols<kNh>().lazyProduct(Tl);
+      Qt.noalias() += w.Quu.rightCols<kNh>() * Tl;
       G = Qt.topRows<kNw>();
-      G.noalias() += MT.lazyProduct(Qt.bottomRows<kNh>());
+      G.noalias() += MT * Qt.bottomRows<kNh>();
       LowerTriangularTimes(w.Linv, G, V);    // L⁻¹G
       UpperTriangularTimes(w.LinvT, V, Kw);  // Ĥ⁻¹G = L⁻ᵀ L⁻¹ G
       w.K.topRows<kNw>() = -Kw;               // K = T + Z K_w = [K_w; T_λ + M K_w]
       w.K.bottomRows<kNh>() = Tl;
-      w.K.bottomRows<kNh>().noalias() -= w.M.lazyProduct(Kw);
+      w.K.bottomRows<kNh>().noalias() -= w.M * Kw;
       w.Tl = Tl;  // for p in Solve
       // TᵀQ̄ux + Q̄uxᵀT + TᵀQ̄uuT = Ysym + Ysymᵀ with Ysym = T_λᵀ (Q̄ux,λ + ½ Q̄uu,λλ T_λ) = T_λᵀ ½(Q̄ux,λ + Qt_λ).
       Qt.bottomRows<kNh>() += w.Qux.bottomRows<kNh>();
       TlT = 0.5 * Tl.transpose();
-      Ysym.noalias() = TlT.lazyProduct(Qt.bottomRows<kNh>());
+      Ysym.noalias() = TlT * Qt.bottomRows<kNh>();
       // P = Q̄xx + Ysym + Ysymᵀ − VᵀV (VᵀV = GᵀĤ⁻¹G), formed on and below the diagonal, then mirrored (P is
       // symmetric: the upper triangle is the lower one's rounding-level twin).
       VT = V.transpose();
@@ -328,17 +339,17 @@ void RiccatiRecursion::Solve(const StateVector& dx0) noexcept {
     const Work& n = work_[k + 1];
     const bool skip_x = first_state_fixed_ && k == 0;
     StateVector v = n.p;
-    v.noalias() += n.P.lazyProduct(s.b);  // P'b + p'
+    v.noalias() += n.P * s.b;  // P'b + p'
     w.qu = s.r;
-    w.qu.noalias() += s.B.transpose().lazyProduct(v);
+    w.qu.noalias() += s.B.transpose() * v;
     if (w.pivot) {
       // t = [0; t_λ], t_λ = −D_λ⁻¹ e;  k_w = −Ĥ⁻¹ Zᵀ(q̄u + Q̄uu t);  k = [k_w; t_λ + M k_w].
       const EqVector tl = -w.lu.solve(s.e);
       InputVector g = w.qu;
-      g.noalias() += w.Quu.rightCols<kNh>().lazyProduct(tl);
+      g.noalias() += w.Quu.rightCols<kNh>() * tl;
       Eigen::Matrix<double, kNw, 1> gw = g.head<kNw>();
-      gw.noalias() += w.M.transpose().lazyProduct(g.tail<kNh>());
-      const Eigen::Matrix<double, kNw, 1> kw = w.LinvT.lazyProduct(w.Linv.lazyProduct(gw).eval());
+      gw.noalias() += w.M.transpose() * g.tail<kNh>();
+      const Eigen::Matrix<double, kNw, 1> kw = w.LinvT * (w.Linv * gw).eval();
       w.k.head<kNw>() = -kw;
       w.k.tail<kNh>() = tl;
       w.k.tail<kNh>().noalias() -= w.M * kw;
@@ -358,18 +369,18 @@ void RiccatiRecursion::Solve(const StateVector& dx0) noexcept {
     if (skip_x) continue;  // p_0 is never used
     // p = q̄x + Q̄uxᵀk + KᵀQ̄uu k + Kᵀq̄u = q̄x + Q̄uxᵀk + Kᵀh, h = Q̄uu k + q̄u.
     w.p = s.q;
-    w.p.noalias() += s.A.transpose().lazyProduct(v);
-    w.p.noalias() += w.Qux.transpose().lazyProduct(w.k);
+    w.p.noalias() += s.A.transpose() * v;
+    w.p.noalias() += w.Qux.transpose() * w.k;
     if (w.pivot) {
       // K = T + Z K_w and Zᵀh = Zᵀ(q̄u + Q̄uu t) + Ĥ k_w = 0 (the definition of k_w), so Kᵀh = Tᵀh = T_λᵀ h_λ:
       // only h's nh pivot rows are needed (6 × 32 and 6 × 22 products instead of 22 × 32 and 22 × 22).
       EqVector hl = w.qu.tail<kNh>();
-      hl.noalias() += w.Quu.bottomRows<kNh>().lazyProduct(w.k);
-      w.p.noalias() += w.Tl.transpose().lazyProduct(hl);
+      hl.noalias() += w.Quu.bottomRows<kNh>() * w.k;
+      w.p.noalias() += w.Tl.transpose() * hl;
     } else {
       InputVector h = w.qu;
-      h.noalias() += w.Quu.lazyProduct(w.k);
-      w.p.noalias() += w.K.transpose().lazyProduct(h);
+      h.noalias() += w.Quu * w.k;
+      w.p.noalias() += w.K.transpose() * h;
     }
   }
   dx_[0] = first_state_fixed_ ? StateVector::Zero() : dx0;
@@ -378,25 +389,25 @@ void RiccatiRecursion::Solve(const StateVector& dx0) noexcept {
     const Work& w = work_[k];
     const bool skip_x = first_state_fixed_ && k == 0;  // Δx_0 = 0: K_0 and Q̄ux,0 are not formed
     du_[k] = w.k;
-    if (!skip_x) du_[k].noalias() += w.K.lazyProduct(dx_[k]);
+    if (!skip_x) du_[k].noalias() += w.K * dx_[k];
     dx_[k + 1] = s.b;
-    if (!skip_x) dx_[k + 1].noalias() += s.A.lazyProduct(dx_[k]);
-    dx_[k + 1].noalias() += s.B.lazyProduct(du_[k]);
+    if (!skip_x) dx_[k + 1].noalias() += s.A * dx_[k];
+    dx_[k + 1].noalias() += s.B * du_[k];
     pi_[k] = -work_[k + 1].p;
-    pi_[k].noalias() -= work_[k + 1].P.lazyProduct(dx_[k + 1]);
+    pi_[k].noalias() -= work_[k + 1].P * dx_[k + 1];
     if (w.pivot) {
       // D_λᵀ η = −ρ_λ with P D_λ = L U: D_λᵀ = Uᵀ Lᵀ P, so Uᵀ y = −ρ_λ, Lᵀ z = y, η = Pᵀ z. Only ρ's nh
       // pivot rows are formed.
       EqVector y = -w.qu.tail<kNh>();
-      if (!skip_x) y.noalias() -= w.Qux.bottomRows<kNh>().lazyProduct(dx_[k]);
-      y.noalias() -= w.Quu.bottomRows<kNh>().lazyProduct(du_[k]);
+      if (!skip_x) y.noalias() -= w.Qux.bottomRows<kNh>() * dx_[k];
+      y.noalias() -= w.Quu.bottomRows<kNh>() * du_[k];
       w.lu.matrixLU().triangularView<Eigen::Upper>().transpose().solveInPlace(y);
       w.lu.matrixLU().triangularView<Eigen::UnitLower>().transpose().solveInPlace(y);
       eta_[k] = w.lu.permutationP().transpose() * y;
     } else {
       InputVector rho = w.qu;
-      if (!skip_x) rho.noalias() += w.Qux.lazyProduct(dx_[k]);
-      rho.noalias() += w.Quu.lazyProduct(du_[k]);
+      if (!skip_x) rho.noalias() += w.Qux * dx_[k];
+      rho.noalias() += w.Quu * du_[k];
       EqVector yr;
       yr.noalias() = -w.Y.transpose() * rho;
       eta_[k] = w.RD.triangularView<Eigen::Upper>().solve(yr);

@@ -47,7 +47,10 @@
 // below the diagonal blocks: ≈ 50 k multiply-adds per stage against ≈ 95 k with the Householder basis (dense
 // 22 × 16 Z, 22 × 32 T). Measured on the NMPC's data (mpc/README.md): Factorize 0.77× the time of the
 // Householder-only recursion before the triangular and symmetric products, which took 18 % of its
-// instructions off again (callgrind, session 7).
+// instructions off again (callgrind, session 7). The products go through Eigen's GEMM/GEMV kernels (operator*),
+// not the coefficient-wise lazyProduct: 1.3–2.6× faster at these sizes on the build VM (a one-off
+// micro-benchmark of the eight shapes, session 7; mpc/README.md), and allocation-free for fixed sizes (tested).
+// Ĥ's Cholesky factor and L⁻¹ come from a fixed-size column-AXPY routine instead of Eigen's LLT.
 //
 // RT class: the constructor allocates (N stages); Factorize and Solve are noexcept and allocation-free.
 #pragma once
