@@ -14,7 +14,8 @@
 //                 "statuses": {…}, "bins_percent": {…}}, …],
 //    "ratio_p50": ipopt p50 / riccati p50, "closed_loop_ok", "drive", "max_tilt_rad", "max_height_error_m", "seed",
 //    "riccati_factorizations_mean", "riccati_simplified_steps_mean", "riccati_backtracks_mean",
-//    "riccati_householder_stages", "riccati_simplified_newton_below",
+//    "riccati_householder_stages", "riccati_simplified_newton_below", "riccati_phase_ms_mean" {setup, evaluation,
+//    kkt_error, hessian, build_matrices, factorize, probe, corrector, line_search, finish},
 //    "horizons": [{"N", "decision_variables", "solves", "p50_ms", "p99_ms", "max_ms", "iterations_mean",
 //                  "invalid", "closed_loop_ok"}, …]}
 //
@@ -27,6 +28,7 @@
 //                        [--horizons 8,16,32] [--horizon-duration S] [--trace FILE] [--simplified-newton E]
 // --simplified-newton E overrides riccati.simplified_newton_below of the config (0: off; riccati_solver.hpp).
 #include <algorithm>
+#include <array>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -207,6 +209,11 @@ int main(int argc, char** argv) {
   double max_tilt = 0.0, max_height_error = 0.0;
   int n = 0;
   double factorizations = 0.0, simplified = 0.0, backtracks = 0.0, householder = 0.0;
+  using Phase = RiccatiNmpcSolver::Stats::Phase;
+  std::array<double, Phase::kNumPhases> phase_ms{};  // summed over the solves, then the mean
+  constexpr std::array<const char*, Phase::kNumPhases> kPhaseNames = {
+      "setup", "evaluation", "kkt_error", "hessian", "build_matrices", "factorize", "probe", "corrector",
+      "line_search", "finish"};
   FILE* trace = trace_path.empty() ? nullptr : std::fopen(trace_path.c_str(), "w");
   if (trace != nullptr) {
     std::fprintf(trace, "solve,time_s,contact_changes,ipopt_ms,ipopt_iterations,riccati_ms,riccati_iterations,"
@@ -227,6 +234,7 @@ int main(int argc, char** argv) {
     simplified += riccati.last_stats().simplified_newton_steps;
     backtracks += riccati.last_stats().line_search_backtracks;
     householder += riccati.last_stats().householder_stages;
+    for (int i = 0; i < Phase::kNumPhases; ++i) phase_ms[i] += riccati.last_stats().phase_ms[i];
     if (trace != nullptr) {
       // Contact switches inside the horizon (k → k + 1) and against the previous cycle's shifted schedule.
       int changes = 0;
@@ -256,6 +264,11 @@ int main(int argc, char** argv) {
   factorizations /= std::max(1, n);
   simplified /= std::max(1, n);
   backtracks /= std::max(1, n);
+  double phase_total = 0.0;
+  for (double& v : phase_ms) {
+    v /= std::max(1, n);
+    phase_total += v;
+  }
   const double ratio = run_ipopt && sr.p(0.5) > 0 ? si.p(0.5) / sr.p(0.5) : 0.0;
 
   // ---- the Riccati solver alone at several horizons ----
@@ -293,9 +306,13 @@ int main(int argc, char** argv) {
     std::printf("], \"ratio_p50\": %.2f, \"closed_loop_ok\": %s, \"drive\": \"%s\", \"max_tilt_rad\": %.4f, "
                 "\"max_height_error_m\": %.4f, \"seed\": %u, \"riccati_factorizations_mean\": %.2f, "
                 "\"riccati_simplified_steps_mean\": %.2f, \"riccati_backtracks_mean\": %.2f, "
-                "\"riccati_householder_stages\": %.0f, \"riccati_simplified_newton_below\": %g, \"horizons\": [",
+                "\"riccati_householder_stages\": %.0f, \"riccati_simplified_newton_below\": %g, ",
                 ratio, ok ? "true" : "false", ToString(cfg.solver), max_tilt, max_height_error, seed,
                 factorizations, simplified, backtracks, householder, cfg.riccati.simplified_newton_below);
+    std::printf("\"riccati_phase_ms_mean\": {");
+    for (int i = 0; i < Phase::kNumPhases; ++i)
+      std::printf("%s\"%s\": %.4f", i > 0 ? ", " : "", kPhaseNames[i], phase_ms[i]);
+    std::printf("}, \"horizons\": [");
     for (std::size_t i = 0; i < hr.size(); ++i) {
       const HorizonResult& r = hr[i];
       std::printf("%s{\"N\": %d, \"decision_variables\": %d, \"solves\": %d, \"p50_ms\": %.4f, \"p99_ms\": %.4f, "
@@ -321,6 +338,11 @@ int main(int argc, char** argv) {
               "stages on the Householder basis (D_λ ill conditioned) %.0f in total\n",
               factorizations, std::max(0.0, inertia_corrections), simplified, cfg.riccati.simplified_newton_below,
               backtracks, householder);
+  std::printf("    Riccati time by phase, mean per solve:");
+  for (int i = 0; i < Phase::kNumPhases; ++i)
+    std::printf("%s %s %.3f ms (%.0f %%)", i > 0 ? "," : "", kPhaseNames[i], phase_ms[i],
+                phase_total > 0.0 ? 100.0 * phase_ms[i] / phase_total : 0.0);
+  std::printf("\n");
   if (run_ipopt) std::printf("\n  ratio of medians ipopt / riccati: %.1f\n", ratio);
   std::printf("  closed loop: %s, max |roll|,|pitch| %.4f rad, max |height error| %.4f m\n", ok ? "ok" : "FAILED",
               max_tilt, max_height_error);

@@ -596,6 +596,14 @@ const SolveInfo& RiccatiNmpcSolver::Solve(const Solution* warm, Solution& out) n
   double mu = mu_cap;
   const StateVector dx0 = StateVector::Zero();
   m.f = m.P.EvalObjective(m.z.data());  // Initialize evaluated c at the initial z
+  using Phase = Stats::Phase;
+  auto t_mark = t0;
+  const auto mark = [&](Phase p) noexcept {  // time since the last mark goes to phase p
+    const auto t = Clock::now();
+    m.stats.phase_ms[p] += Ms(t - t_mark);
+    t_mark = t;
+  };
+  mark(Phase::kSetup);
   bool have_values = true;  // f, c of the current z are known (from Initialize or the line search)
   bool factorization_valid = false, last_simplified = false;  // simplified Newton steps: see below
   double last_alpha = 0.0, last_kkt_error = 0.0;
@@ -604,11 +612,13 @@ const SolveInfo& RiccatiNmpcSolver::Solve(const Solution* warm, Solution& out) n
     m.EvaluateAll(have_values);
     eval_ms += Ms(Clock::now() - te);
     ++eval_calls;
+    mark(Phase::kEvaluation);
     if (!Finite(m.f) || !m.grad.allFinite() || !m.c.allFinite()) {
       status = SolveStatus::kNonFinite;
       break;
     }
     m.KktError();
+    mark(Phase::kKktError);
     if (m.Converged()) {
       status = SolveStatus::kConverged;
       break;
@@ -649,13 +659,16 @@ const SolveInfo& RiccatiNmpcSolver::Solve(const Solution* warm, Solution& out) n
       m.W_N = m.P.TerminalHessianDiagonal(1.0);
       eval_ms += Ms(Clock::now() - th);
       ++eval_calls;
+      mark(Phase::kHessian);
       // Inertia correction (Ipopt's rule: δ = 0 first, then from the last successful value).
       delta = 0.0;
       bool factored = false;
       for (int attempt = 0; attempt < 40; ++attempt) {
         m.BuildMatrices(delta);
+        mark(Phase::kBuildMatrices);
         ++m.stats.riccati_factorizations;
         const RiccatiRecursion::Result r = m.rec.Factorize(/*first_state_fixed=*/true);  // x_0 = x̂: Δx_0 = 0
+        mark(Phase::kFactorize);
         m.stats.householder_stages += m.rec.householder_stages();
         if (r == RiccatiRecursion::Result::kOk) {
           factored = true;
@@ -694,9 +707,11 @@ const SolveInfo& RiccatiNmpcSolver::Solve(const Solution* warm, Solution& out) n
       mu = 0.0;
     }
     m.stats.mu = mu;
+    mark(Phase::kProbe);
     m.BuildVectors(mu, simplified);
     m.rec.Solve(dx0);
     m.CollectStep(mu);
+    mark(Phase::kCorrector);
     if (!m.dz.allFinite() || !m.lam_plus.allFinite() || !m.dlam.allFinite() || !m.dzL.allFinite() ||
         !m.dzU.allFinite()) {
       status = SolveStatus::kNumericalFailure;
@@ -781,6 +796,7 @@ const SolveInfo& RiccatiNmpcSolver::Solve(const Solution* warm, Solution& out) n
       }
     }
     ++iter;
+    mark(Phase::kLineSearch);
   }
   m.WriteOut(out);
   info.iterations = iter;
@@ -803,6 +819,7 @@ const SolveInfo& RiccatiNmpcSolver::Solve(const Solution* warm, Solution& out) n
     RecordViolation(std::max({r.dynamics, r.holonomic, r.friction, r.bounds, 0.0}), r.phi,
                     m.set.max_constraint_violation, info);
   }
+  mark(Phase::kFinish);
   info.solve_ms = Ms(Clock::now() - t0);
   FinishSolveInfo(m.set.deadline_ms, info);
   return info;

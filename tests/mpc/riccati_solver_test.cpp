@@ -163,6 +163,39 @@ TEST(RiccatiNmpcSolver, SolveDoesNotAllocate) {
   EXPECT_EQ(allocations, 0u);
 }
 
+// The time-by-phase breakdown accounts for the solve: the phases are the consecutive intervals between marks
+// from the start of Solve to just before solve_ms is taken, so they are non-negative, sum to at most solve_ms,
+// and a solve that factorised spent time in Factorize and BuildMatrices.
+TEST(RiccatiNmpcSolver, PhaseTimesPartitionTheSolveTime) {
+  NmpcConfig cfg;
+  cfg.solver = NmpcSolverType::kRiccati;
+  ClosedLoop loop(test::Robot(), cfg);
+  NmpcProblem& p = loop.problem();
+  RiccatiNmpcSolver solver(p, cfg.riccati);
+  Solution a(p.dims()), b(p.dims());
+  bool have = false;
+  int n = 0;
+  ASSERT_TRUE(loop.Run(Scenario(0.3), [&](const ClosedLoopSample&) {
+    const SolveInfo& info = solver.Solve(have ? &b : nullptr, a);
+    const RiccatiNmpcSolver::Stats& st = solver.last_stats();
+    double sum = 0.0;
+    for (double v : st.phase_ms) {
+      EXPECT_GE(v, 0.0);
+      sum += v;
+    }
+    EXPECT_LE(sum, info.solve_ms + 1e-9);
+    EXPECT_GT(sum, 0.0);
+    if (st.riccati_factorizations > 0) {
+      EXPECT_GT(st.phase_ms[RiccatiNmpcSolver::Stats::kFactorize], 0.0);
+      EXPECT_GT(st.phase_ms[RiccatiNmpcSolver::Stats::kBuildMatrices], 0.0);
+    }
+    ShiftSolution(a, b);
+    have = true;
+    ++n;
+  }));
+  EXPECT_GT(n, 10);
+}
+
 // Simplified Newton steps (riccati.simplified_newton_below): the same converged solutions as exact Newton steps
 // on every problem of the sequence, with fewer factorisations, and still no allocation.
 TEST(RiccatiNmpcSolver, SimplifiedNewtonStepsReachTheSameSolutionsWithFewerFactorisations) {

@@ -50,6 +50,7 @@
 // RT class: the constructor allocates everything; Solve is noexcept and allocation-free (tested). Not thread-safe.
 #pragma once
 
+#include <array>
 #include <memory>
 
 #include "locomanip/mpc/problem.hpp"
@@ -86,6 +87,14 @@ class RiccatiNmpcSolver {
     int riccati_factorizations = 0;
     int simplified_newton_steps = 0;   // iterations on an earlier factorisation (simplified_newton_below)
     int householder_stages = 0;        // stages (over all factorisations) whose D_λ needed the orthogonal basis
+    // Wall time of the last solve by phase, ms (steady_clock marks between the phases, a few tens of ns each):
+    // where a solve's time goes; `locomanip-bench-nmpc` prints the means. kLineSearch includes the fraction to
+    // the boundary, the merit function and the update of the iterate.
+    enum Phase : uint8_t {
+      kSetup, kEvaluation, kKktError, kHessian, kBuildMatrices, kFactorize, kProbe, kCorrector, kLineSearch,
+      kFinish, kNumPhases
+    };
+    std::array<double, kNumPhases> phase_ms{};
   };
   const Stats& last_stats() const noexcept;
 
