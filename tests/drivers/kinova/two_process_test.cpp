@@ -192,7 +192,9 @@ TEST(KinovaTwoProcess,
   // Exchange: one command per joint per cycle, all of them delivered, in sequence.
   // (A hiccup longer than the actuators' 200 ms watchdog makes the master re-enter a joint: its handshake frames
   // are commands too.)
-  if (c.actuator_dropouts == 0) EXPECT_EQ(run_commands, 4u * (kCycles - 1));
+  if (c.actuator_dropouts == 0) {
+    EXPECT_EQ(run_commands, 4u * (kCycles - 1));
+  }
   EXPECT_GE(run_commands, 4u * (kCycles - 1));
   EXPECT_EQ(emu.at("commands_received"), static_cast<double>(c.commands_sent));
   EXPECT_EQ(emu.at("seq_gaps"), 0.0);

@@ -146,8 +146,10 @@ TEST(RobustnessBench, SmokeSuitesSchemaResumeAndDeterminism) {
   for (const auto& [id, t] : trials) {
     EXPECT_TRUE(fs::exists(a + "/" + t.run_dir + "/summary.json")) << id;
     EXPECT_TRUE(fs::exists(a + "/" + t.run_dir + "/series.csv")) << id;
-    if (!t.pass) EXPECT_FALSE(t.failed_reason.empty()) << id;
-    if (!t.pass) EXPECT_EQ(t.failed_key, "fell") << id;
+    if (!t.pass) {  // braces: gtest's EXPECT_* expand to an if/else (-Wdangling-else)
+      EXPECT_FALSE(t.failed_reason.empty()) << id;
+      EXPECT_EQ(t.failed_key, "fell") << id;
+    }
   }
   // The trial's scenario is the suite's with the parameter set.
   EXPECT_NE(ReadAll(a + "/" + first.run_dir + "/scenario.yaml").find("2000"), std::string::npos);
@@ -174,7 +176,9 @@ TEST(RobustnessBench, SmokeSuitesSchemaResumeAndDeterminism) {
   ASSERT_EQ(trials_b.size(), trials.size());
   for (const auto& [id, t] : trials) {
     const Trial& u = trials_b.at(id);
-    if (t.bisect) EXPECT_EQ(u.value, t.value) << id;  // a plain run has no value (NaN)
+    if (t.bisect) {
+      EXPECT_EQ(u.value, t.value) << id;  // a plain run has no value (NaN)
+    }
     EXPECT_EQ(u.pass, t.pass) << id;
     EXPECT_EQ(u.final_state_hash, t.final_state_hash) << id;
     EXPECT_EQ(u.distance_m, t.distance_m) << id;

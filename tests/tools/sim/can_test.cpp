@@ -69,7 +69,9 @@ TEST(SimCan, HandshakeCompletesTorqueTurnsJoint1AndSilenceTripsSafeHold) {
   EXPECT_GT(turned, 0.03);  // 3 N·m on ≈ 4 kg·m² of armature: about 0.14 rad in 0.6 s if nothing else resists
   // Still in torque mode, unless a scheduling hiccup longer than the actuators' 200 ms watchdog (wall clock, a
   // loaded VM) made a joint drop out, after which the master re-enters it: also correct, and counted.
-  if (master.counters().actuator_dropouts == 0) EXPECT_EQ(master.phase(), MasterPhase::kRunning);
+  if (master.counters().actuator_dropouts == 0) {
+    EXPECT_EQ(master.phase(), MasterPhase::kRunning);
+  }
 
   // Silence: 400 ms without a single frame. Then one exchange shows the actuators' own state.
   now += 400'000'000;

@@ -155,8 +155,12 @@ TEST(SimEvaluationRun, LockstepRunRecordsCommandsPlansAndTheSeries) {
     const std::size_t arm1 = static_cast<std::size_t>(csv.column("arm_q_1"));
     EXPECT_TRUE(std::isfinite(r[arm1])) << r[arm1];
     EXPECT_TRUE(std::isnan(r[static_cast<std::size_t>(csv.column("cart_x"))]));
-    if (nonzero) EXPECT_EQ(r[arm_ref1], 3.8);
-    if (r[static_cast<std::size_t>(fresh)] == 0.0) EXPECT_TRUE(std::isnan(r[arm_ref1])) << "no target without a reference";
+    if (nonzero) {
+      EXPECT_EQ(r[arm_ref1], 3.8);
+    }
+    if (r[static_cast<std::size_t>(fresh)] == 0.0) {
+      EXPECT_TRUE(std::isnan(r[arm_ref1])) << "no target without a reference";
+    }
     if (nonzero) {
       EXPECT_EQ(r[static_cast<std::size_t>(fresh)], 1.0) << "a command is only taken from a fresh reference";
       EXPECT_EQ(r[static_cast<std::size_t>(cvx)], 0.5);
