@@ -223,7 +223,6 @@ RiccatiRecursion::Result RiccatiRecursion::Factorize(bool first_state_fixed) noe
   first_state_fixed_ = first_state_fixed;
   work_[N_].P = terminal_.Q;
   StateMatrix Qxx;
-  Eigen::Matrix<double, kNh, kNx> Tl;
   Eigen::Matrix<double, kNx, kNh> TlT;
   InputStateMatrix Qt;
   Eigen::Matrix<double, kNw, kNx> G, V, Kw;
@@ -262,6 +261,7 @@ RiccatiRecursion::Result RiccatiRecursion::Factorize(bool first_state_fixed) noe
         return Result::kNotPositiveDefinite;
       }
       if (skip_x) continue;
+      Eigen::Matrix<double, kNh, kNx>& Tl = w.Tl;  // T_λ, kept for p in Solve
       Tl.noalias() = -(Dli * s.C);
       // Q̄ux + Q̄uu T (T = [0; T_λ]) and G = Zᵀ(Q̄ux + Q̄uu T).
       Qt = w.Qux;
@@ -273,7 +273,6 @@ RiccatiRecursion::Result RiccatiRecursion::Factorize(bool first_state_fixed) noe
       w.K.topRows<kNw>() = -Kw;               // K = T + Z K_w = [K_w; T_λ + M K_w]
       w.K.bottomRows<kNh>() = Tl;
       w.K.bottomRows<kNh>().noalias() -= w.M * Kw;
-      w.Tl = Tl;  // for p in Solve
       // TᵀQ̄ux + Q̄uxᵀT + TᵀQ̄uuT = Ysym + Ysymᵀ with Ysym = T_λᵀ (Q̄ux,λ + ½ Q̄uu,λλ T_λ) = T_λᵀ ½(Q̄ux,λ + Qt_λ).
       Qt.bottomRows<kNh>() += w.Qux.bottomRows<kNh>();
       TlT = 0.5 * Tl.transpose();

@@ -3,6 +3,7 @@
 #include "generated/srb_core_generated.hpp"
 #include "locomanip/model/spatial.hpp"
 
+#include <array>
 
 namespace locomanip::mpc {
 
@@ -18,6 +19,11 @@ using AD12 = Eigen::AutoDiffScalar<Eigen::Matrix<double, 12, 1>>;
 using AD2 = Eigen::AutoDiffScalar<Eigen::Matrix<AD12, 6, 1>>;
 
 inline Mat3 Skew(const Vec3& a) noexcept { return model::Skew<double>(a); }
+
+// A symmetric 3 × 3 matrix as the generated code takes it: (xx, xy, xz, yy, yz, zz).
+inline std::array<double, 6> SymmetricEntries(const Mat3& m) noexcept {
+  return {m(0, 0), m(0, 1), m(0, 2), m(1, 1), m(1, 2), m(2, 2)};
+}
 
 }  // namespace
 
@@ -41,12 +47,10 @@ void SrbCoreLagrangianDerivativesAutodiff(const CoreVector& w, const SrbConstant
 
 void SrbCoreLagrangianDerivatives(const CoreVector& w, const SrbConstants& c, const CoreVector& mu, CoreVector& g,
                                   CoreMatrix& H) noexcept {
-  const Mat3& I = c.inertia_B;
-  const Mat3& J = c.inertia_B_inv;
-  const double Iv[6] = {I(0, 0), I(0, 1), I(0, 2), I(1, 1), I(1, 2), I(2, 2)};
-  const double Jv[6] = {J(0, 0), J(0, 1), J(0, 2), J(1, 1), J(1, 2), J(2, 2)};
+  const std::array<double, 6> Iv = SymmetricEntries(c.inertia_B), Jv = SymmetricEntries(c.inertia_B_inv);
   double rows[72];
-  generated::SrbCoreLagrangianDerivatives(w.data(), mu.data(), Iv, Jv, c.d_B.data(), c.alpha, c.beta, g.data(), rows);
+  generated::SrbCoreLagrangianDerivatives(w.data(), mu.data(), Iv.data(), Jv.data(), c.d_B.data(), c.alpha, c.beta,
+                                          g.data(), rows);
   H.setZero();
   for (int i = 0; i < 6; ++i)
     for (int j = 0; j < 12; ++j) H(i, j) = rows[12 * i + j];
@@ -65,12 +69,9 @@ void SrbCoreJacobianAutodiff(const CoreVector& w, const SrbConstants& c, CoreVec
 }
 
 void SrbCoreJacobian(const CoreVector& w, const SrbConstants& c, CoreVector& o, CoreMatrix& J) noexcept {
-  const Mat3& I = c.inertia_B;
-  const Mat3& Ii = c.inertia_B_inv;
-  const double Iv[6] = {I(0, 0), I(0, 1), I(0, 2), I(1, 1), I(1, 2), I(2, 2)};
-  const double Jv[6] = {Ii(0, 0), Ii(0, 1), Ii(0, 2), Ii(1, 1), Ii(1, 2), Ii(2, 2)};
+  const std::array<double, 6> Iv = SymmetricEntries(c.inertia_B), Jv = SymmetricEntries(c.inertia_B_inv);
   Eigen::Matrix<double, 12, 12, Eigen::RowMajor> rows;
-  generated::SrbCoreJacobian(w.data(), Iv, Jv, c.d_B.data(), c.alpha, c.beta, o.data(), rows.data());
+  generated::SrbCoreJacobian(w.data(), Iv.data(), Jv.data(), c.d_B.data(), c.alpha, c.beta, o.data(), rows.data());
   J = rows;
 }
 
