@@ -217,7 +217,8 @@ int main(int argc, char** argv) {
   FILE* trace = trace_path.empty() ? nullptr : std::fopen(trace_path.c_str(), "w");
   if (trace != nullptr) {
     std::fprintf(trace, "solve,time_s,contact_changes,ipopt_ms,ipopt_iterations,riccati_ms,riccati_iterations,"
-                        "factorizations,backtracks,regularization,mu,status\n");
+                        "factorizations,backtracks,regularization,mu,kkt_error,dual_infeasibility,primal_infeasibility,"
+                        "complementarity,status,kkt_error_0,kkt_error_1,kkt_error_2,kkt_error_3,dual_2,primal_2,compl_2\n");
   }
   const bool ok = loop.Run(s, [&](const ClosedLoopSample& x) {
     if (run_ipopt) {
@@ -241,10 +242,24 @@ int main(int argc, char** argv) {
       for (int k = 0; k + 1 < d.N; ++k)
         for (int l = 0; l < kNumFeet; ++l) changes += problem.stage(k).contact[l] != problem.stage(k + 1).contact[l];
       const RiccatiNmpcSolver::Stats& st = riccati.last_stats();
-      std::fprintf(trace, "%d,%.4f,%d,%.4f,%d,%.4f,%d,%d,%d,%.3e,%.3e,%s\n", n, x.time, changes,
-                   run_ipopt ? si.ms.back() : 0.0, run_ipopt ? static_cast<int>(si.iters.back()) : 0, b.solve_ms,
-                   b.iterations, st.riccati_factorizations, st.line_search_backtracks, st.regularization, st.mu,
+      std::fprintf(trace, "%d,%.4f,%d,%.4f,%d,%.4f,%d,%d,%d,%.3e,%.3e,%.3e,%.3e,%.3e,%.3e,%s", n, x.time,
+                   changes, run_ipopt ? si.ms.back() : 0.0, run_ipopt ? static_cast<int>(si.iters.back()) : 0,
+                   b.solve_ms, b.iterations, st.riccati_factorizations, st.line_search_backtracks, st.regularization,
+                   st.mu, st.kkt_error, st.dual_infeasibility, st.primal_infeasibility, st.complementarity,
                    ToString(b.status));
+      // E at the first iterates (blank past the last), and the parts of E at iterate 2.
+      for (int i = 0; i < 4; ++i) {
+        if (i < st.history_size)
+          std::fprintf(trace, ",%.3e", st.history[i].kkt_error);
+        else
+          std::fprintf(trace, ",");
+      }
+      if (st.history_size > 2)
+        std::fprintf(trace, ",%.3e,%.3e,%.3e", st.history[2].dual_infeasibility, st.history[2].primal_infeasibility,
+                     st.history[2].complementarity);
+      else
+        std::fprintf(trace, ",,,");
+      std::fprintf(trace, "\n");
     }
     if (b.valid) {
       ShiftSolution(rc, rw);

@@ -238,6 +238,8 @@ struct RiccatiNmpcSolver::Impl {
     stats.complementarity = compl_;
     stats.primal_infeasibility = linf;
     stats.kkt_error = std::max({dual / sd, linf, compl_ / sc});
+    if (stats.history_size < Stats::kHistory)
+      stats.history[stats.history_size++] = {stats.kkt_error, dual, linf, compl_};
     return stats.kkt_error;
   }
 

@@ -132,9 +132,9 @@ TEST(NmpcArmGravity, PotentialGradientEqualsModelRneaGravityAndItsAutodiffJacobi
   }
 }
 
-// Compute(q, G, dG) remembers its recent results (the solvers evaluate a point's constraints, then its
-// Jacobian): a repeated q returns the bits a fresh object computes, across more distinct points than the
-// cache holds, and the second-derivative overload (which bypasses the cache) does not disturb it.
+// Compute remembers its recent results (the solvers evaluate a point's constraints, then its Jacobian and
+// Hessian): a repeated q returns the bits a fresh object computes, for G, ∂G/∂q and the second derivative
+// (formed from the remembered kinematics), across more distinct points than the cache holds.
 TEST(NmpcArmGravity, RememberedResultsEqualFreshComputationsBitForBit) {
   ArmGravity cached(Robot().arm);
   std::mt19937 rng(11);
@@ -147,7 +147,14 @@ TEST(NmpcArmGravity, RememberedResultsEqualFreshComputationsBitForBit) {
     const int i = n < 100 ? n : pick(rng);  // first every point once, then repeats near and far back
     ArmVector G, G_ref, rho = points[(i + 1) % 100];
     ArmMatrix dG, dG_ref, H;
-    if (n % 7 == 0) cached.Compute(points[i], rho, G, dG, H);
+    if (n % 7 == 0) {
+      cached.Compute(points[i], rho, G, dG, H);
+      ArmGravity fresh(Robot().arm);
+      ArmMatrix H_ref;
+      fresh.Compute(points[i], rho, G_ref, dG_ref, H_ref);
+      ASSERT_TRUE(G == G_ref && dG == dG_ref && H == H_ref)
+          << "second derivative, point " << i << " at call " << n;
+    }
     cached.Compute(points[i], G, dG);
     ArmGravity fresh(Robot().arm);
     fresh.Compute(points[i], G_ref, dG_ref);

@@ -135,7 +135,9 @@ struct BaseStateEstimate {
   Eigen::Vector3d v_WT_W = Eigen::Vector3d::Zero();
   Eigen::Vector3d w_WT_W = Eigen::Vector3d::Zero();
   Eigen::Vector3d w_WT_T = Eigen::Vector3d::Zero();
-  std::array<Eigen::Vector3d, 4> p_WFoot_W{};  // foot sphere centres, FR FL RR RL
+  // Foot sphere centres, FR FL RR RL (zeroed explicitly: value-initialising an Eigen type does not zero it).
+  std::array<Eigen::Vector3d, 4> p_WFoot_W = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(),
+                                              Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
   std::array<double, 4> contact_trust{};       // weight fused this step (schedule × kinematic guess)
   std::array<bool, 4> contact{};               // contact_trust ≥ 0.5
   double ground_height = 0.0;                  // the ground reference h used this step (mean over stance)

@@ -68,7 +68,8 @@ struct GaitSample {
   Eigen::Vector3d v_WT_W = Eigen::Vector3d::Zero();
   Eigen::Matrix3d R_WT = Eigen::Matrix3d::Identity();
   Eigen::Vector3d w_WT_T = Eigen::Vector3d::Zero();
-  std::array<Eigen::Vector3d, 4> p_WFoot_W{};
+  std::array<Eigen::Vector3d, 4> p_WFoot_W = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(),
+                                              Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
   std::array<double, 12> q{};
 };
 

@@ -32,8 +32,9 @@ class ArmGravity {
   explicit ArmGravity(const model::Model<double, 4>& arm_model);
 
   // G(q) and ∂G/∂q (row i = ∂G_i/∂q). Remembers its last kCacheSize results: the solvers evaluate the
-  // constraints at a trial point and then the Jacobian at the same point once it is accepted, stage by stage,
-  // so the Jacobian's gravity is found here instead of recomputed (an exact, bitwise-equal reuse).
+  // constraints at a trial point and then the Jacobian and the Hessian at the same point once it is
+  // accepted, stage by stage, so the Jacobian's gravity and the Hessian's kinematics are found here instead
+  // of recomputed (an exact, bitwise-equal reuse).
   void Compute(const ArmVector& q, ArmVector& G, ArmMatrix& dG_dq) noexcept;
   // Also ∇²(ρᵀ G(q)) (10×10, symmetric; zero in the p_b rows/columns and the yaw row/column).
   void Compute(const ArmVector& q, const ArmVector& rho, ArmVector& G, ArmMatrix& dG_dq,
@@ -43,27 +44,38 @@ class ArmGravity {
   const model::Model<double, 4>& model() const noexcept { return model_; }
 
  private:
-  void Kinematics(const ArmVector& q) noexcept;
-  void ComputeImpl(const ArmVector& q, const ArmVector* rho, ArmVector& G, ArmMatrix& dG,
-                   ArmMatrix& hess) noexcept;
-  model::Model<double, 4> model_;
-  model::Data<double, 4> data_;
-  double total_mass_ = 0.0;
-  double g_ = 9.81;
-  // Per evaluation: h and its joint derivatives (indices 0..3 = q_s), u and its angle derivatives.
-  Vec3 h_ = Vec3::Zero();
-  std::array<Vec3, 4> dh_{};
-  std::array<std::array<Vec3, 4>, 4> d2h_{};
-  std::array<Vec3, 4> axis_{};    // a_j (base axes)
-  std::array<Vec3, 4> moment_{};  // w_j
-  // The last results of Compute(q, G, dG), a ring (next_ is the slot written next).
-  static constexpr int kCacheSize = 64;
+  // The forward-kinematics quantities everything else is formed from (base axes): h, the joint axes a_j and
+  // the subtree first moments w_j.
+  struct Kinematic {
+    Vec3 h = Vec3::Zero();
+    std::array<Vec3, 4> axis{};
+    std::array<Vec3, 4> moment{};
+  };
   struct CacheEntry {
     ArmVector q;
     ArmVector G;
     ArmMatrix dG;
+    Kinematic kin;
     bool valid = false;
   };
+  void Kinematics(const ArmVector& q) noexcept;  // kin_
+  void JointDerivatives() noexcept;              // dh_, d2h_ from kin_
+  void Angles(const ArmVector& q) noexcept;      // U_
+  void GravityAndJacobian(ArmVector& G, ArmMatrix& dG) const noexcept;
+  void SecondDerivative(const ArmVector& rho, ArmMatrix& hess) const noexcept;
+  const CacheEntry* Find(const ArmVector& q) const noexcept;
+  void Remember(const ArmVector& q, const ArmVector& G, const ArmMatrix& dG) noexcept;
+  model::Model<double, 4> model_;
+  model::Data<double, 4> data_;
+  double total_mass_ = 0.0;
+  double g_ = 9.81;
+  // Per evaluation: the kinematics, the joint derivatives of h (indices 0..3 = q_s), u's angle derivatives.
+  Kinematic kin_;
+  std::array<Vec3, 4> dh_{};
+  std::array<std::array<Vec3, 4>, 4> d2h_{};
+  std::array<std::array<Vec3, 4>, 4> U_{};  // U_[nr][np], nr + np ≤ 3
+  // The last results (G, ∂G/∂q and the kinematics they came from), a ring (next_ is the slot written next).
+  static constexpr int kCacheSize = 64;
   std::array<CacheEntry, kCacheSize> cache_{};
   int next_ = 0;
 };

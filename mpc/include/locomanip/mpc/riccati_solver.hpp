@@ -95,6 +95,14 @@ class RiccatiNmpcSolver {
       kFinish, kNumPhases
     };
     std::array<double, kNumPhases> phase_ms{};
+    // The convergence measures at each iterate (index 0: the initial point) for the first kHistory iterates:
+    // how fast a solve converges, not only where it ended (bench nmpc --trace).
+    struct IterateRecord {
+      double kkt_error, dual_infeasibility, primal_infeasibility, complementarity;
+    };
+    static constexpr int kHistory = 12;
+    std::array<IterateRecord, kHistory> history{};
+    int history_size = 0;
   };
   const Stats& last_stats() const noexcept;
 
