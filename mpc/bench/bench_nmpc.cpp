@@ -14,10 +14,15 @@
 //                 "statuses": {…}, "bins_percent": {…}}, …],
 //    "ratio_p50": ipopt p50 / riccati p50, "closed_loop_ok", "drive", "max_tilt_rad", "max_height_error_m", "seed",
 //    "riccati_factorizations_mean", "riccati_simplified_steps_mean", "riccati_backtracks_mean",
-//    "riccati_householder_stages", "riccati_simplified_newton_below", "riccati_phase_ms_mean" {setup, evaluation,
+//    "riccati_householder_stages", "riccati_simplified_newton_below", "riccati_probes_skipped_mean",
+//    "riccati_phase_ms_mean" {setup, evaluation,
 //    kkt_error, hessian, build_matrices, factorize, probe, corrector, line_search, finish},
 //    "horizons": [{"N", "decision_variables", "solves", "p50_ms", "p99_ms", "max_ms", "iterations_mean",
-//                  "invalid", "closed_loop_ok"}, …]}
+//                  "invalid", "closed_loop_ok"}, …],
+//    "recursion": {"repeats", "factorize_us_p50", "factorize_us_p99", "solve_us_p50", "solve_us_p99"}}
+// The recursion alone: the Newton system of the mid-run solve (the Riccati solver's last one of that cycle),
+// factorised and solved --recursion-repeats times in a row (default 2000; 0 = skip): the kernel's own cost,
+// without the rest of the interior-point iteration and with warm caches.
 //
 // --trace FILE writes one CSV line per cycle (solve index, time, contact switches inside the horizon, each solver's
 // time and iterations, the Riccati solver's factorisations, backtracks, last δ and μ, status): what found the
@@ -26,9 +31,11 @@
 //   locomanip-bench-nmpc [--json] [--seed N] [--duration S] [--velocity V] [--max-iter N] [--config FILE]
 //                        [--no-arm-motion] [--no-payload] [--drive ipopt|riccati] [--no-ipopt]
 //                        [--horizons 8,16,32] [--horizon-duration S] [--trace FILE] [--simplified-newton E]
+//                        [--recursion-repeats K]
 // --simplified-newton E overrides riccati.simplified_newton_below of the config (0: off; riccati_solver.hpp).
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -55,7 +62,8 @@ double Percentile(std::vector<double> v, double q) {
   std::fprintf(stderr,
                "usage: %s [--json] [--seed N] [--duration S] [--velocity V] [--max-iter N] [--config FILE]\n"
                "          [--no-arm-motion] [--no-payload] [--drive ipopt|riccati] [--no-ipopt]\n"
-               "          [--horizons 8,16,32] [--horizon-duration S] [--trace FILE] [--simplified-newton E]\n",
+               "          [--horizons 8,16,32] [--horizon-duration S] [--trace FILE] [--simplified-newton E]\n"
+               "          [--recursion-repeats K]\n",
                self);
   std::exit(2);
 }
@@ -139,6 +147,7 @@ int main(int argc, char** argv) {
   double duration = 10.0, velocity = 0.5, horizon_duration = 3.0;
   int max_iter = -1;
   double simplified_newton = -1.0;  // < 0: the config's
+  int recursion_repeats = 2000;
   std::string config_path = DefaultNmpcConfigPath(), drive, horizons_arg = "8,16,32", trace_path;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -160,6 +169,7 @@ int main(int argc, char** argv) {
     else if (a == "--horizon-duration") horizon_duration = std::atof(next());
     else if (a == "--trace") trace_path = next();
     else if (a == "--simplified-newton") simplified_newton = std::atof(next());
+    else if (a == "--recursion-repeats") recursion_repeats = std::atoi(next());
     else Usage(argv[0]);
   }
   if (!drive.empty() && drive != "ipopt" && drive != "riccati") Usage(argv[0]);
@@ -202,13 +212,14 @@ int main(int argc, char** argv) {
   RiccatiNmpcSolver riccati(problem, cfg.riccati);
   Solution ic(d), iw(d), rc(d), rw(d);
   bool have_i = false, have_r = false;
+  RiccatiRecursion snapshot(d.N);
   Series si, sr;
   si.name = "ipopt-3.11.9-mumps";
   sr.name = "riccati-ipm";
   const int total = static_cast<int>(duration * 60.0 + 0.5);
   double max_tilt = 0.0, max_height_error = 0.0;
   int n = 0;
-  double factorizations = 0.0, simplified = 0.0, backtracks = 0.0, householder = 0.0;
+  double factorizations = 0.0, simplified = 0.0, backtracks = 0.0, householder = 0.0, probes_skipped = 0.0;
   using Phase = RiccatiNmpcSolver::Stats::Phase;
   std::array<double, Phase::kNumPhases> phase_ms{};  // summed over the solves, then the mean
   constexpr std::array<const char*, Phase::kNumPhases> kPhaseNames = {
@@ -233,6 +244,7 @@ int main(int argc, char** argv) {
     sr.Add(b);
     factorizations += riccati.last_stats().riccati_factorizations;
     simplified += riccati.last_stats().simplified_newton_steps;
+    probes_skipped += riccati.last_stats().probes_skipped;
     backtracks += riccati.last_stats().line_search_backtracks;
     householder += riccati.last_stats().householder_stages;
     for (int i = 0; i < Phase::kNumPhases; ++i) phase_ms[i] += riccati.last_stats().phase_ms[i];
@@ -265,6 +277,7 @@ int main(int argc, char** argv) {
       ShiftSolution(rc, rw);
       have_r = true;
     }
+    if (n == total / 2) snapshot = riccati.recursion();
     max_tilt = std::max({max_tilt, std::abs(x.x(xi::kTheta)), std::abs(x.x(xi::kTheta + 1))});
     max_height_error = std::max(max_height_error, std::abs(x.height_error));
     ++n;
@@ -278,6 +291,7 @@ int main(int argc, char** argv) {
   if (trace != nullptr) std::fclose(trace);
   factorizations /= std::max(1, n);
   simplified /= std::max(1, n);
+  probes_skipped /= std::max(1, n);
   backtracks /= std::max(1, n);
   double phase_total = 0.0;
   for (double& v : phase_ms) {
@@ -285,6 +299,19 @@ int main(int argc, char** argv) {
     phase_total += v;
   }
   const double ratio = run_ipopt && sr.p(0.5) > 0 ? si.p(0.5) / sr.p(0.5) : 0.0;
+
+  // ---- the recursion alone, on the mid-run Newton system ----
+  std::vector<double> factorize_us, solve_us;
+  for (int i = 0; i < recursion_repeats; ++i) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const RiccatiRecursion::Result r = snapshot.Factorize(/*first_state_fixed=*/true);
+    const auto t1 = std::chrono::steady_clock::now();
+    snapshot.Solve(StateVector::Zero());
+    const auto t2 = std::chrono::steady_clock::now();
+    if (r != RiccatiRecursion::Result::kOk) break;  // cannot happen: the solver factorised this system
+    factorize_us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
+    solve_us.push_back(std::chrono::duration<double, std::micro>(t2 - t1).count());
+  }
 
   // ---- the Riccati solver alone at several horizons ----
   struct HorizonResult {
@@ -321,9 +348,11 @@ int main(int argc, char** argv) {
     std::printf("], \"ratio_p50\": %.2f, \"closed_loop_ok\": %s, \"drive\": \"%s\", \"max_tilt_rad\": %.4f, "
                 "\"max_height_error_m\": %.4f, \"seed\": %u, \"riccati_factorizations_mean\": %.2f, "
                 "\"riccati_simplified_steps_mean\": %.2f, \"riccati_backtracks_mean\": %.2f, "
-                "\"riccati_householder_stages\": %.0f, \"riccati_simplified_newton_below\": %g, ",
+                "\"riccati_householder_stages\": %.0f, \"riccati_simplified_newton_below\": %g, "
+                "\"riccati_probes_skipped_mean\": %.2f, ",
                 ratio, ok ? "true" : "false", ToString(cfg.solver), max_tilt, max_height_error, seed,
-                factorizations, simplified, backtracks, householder, cfg.riccati.simplified_newton_below);
+                factorizations, simplified, backtracks, householder, cfg.riccati.simplified_newton_below,
+                probes_skipped);
     std::printf("\"riccati_phase_ms_mean\": {");
     for (int i = 0; i < Phase::kNumPhases; ++i)
       std::printf("%s\"%s\": %.4f", i > 0 ? ", " : "", kPhaseNames[i], phase_ms[i]);
@@ -335,7 +364,10 @@ int main(int argc, char** argv) {
                   i ? ", " : "", r.N, r.dv, static_cast<int>(r.s.n()), r.s.p(0.5), r.s.p(0.99), r.s.max(),
                   r.s.it_mean(), r.s.invalid + r.s.late, r.ok ? "true" : "false");
     }
-    std::printf("]}\n");
+    std::printf("], \"recursion\": {\"repeats\": %d, \"factorize_us_p50\": %.3f, \"factorize_us_p99\": %.3f, "
+                "\"solve_us_p50\": %.3f, \"solve_us_p99\": %.3f}}\n",
+                static_cast<int>(factorize_us.size()), Percentile(factorize_us, 0.5), Percentile(factorize_us, 0.99),
+                Percentile(solve_us, 0.5), Percentile(solve_us, 0.99));
     return ok ? 0 : 1;
   }
   std::printf("NMPC benchmark: %d decision variables, %d constraint rows, N = %d, max_iter = %d (both), seed %u\n",
@@ -350,9 +382,10 @@ int main(int argc, char** argv) {
   const double inertia_corrections = factorizations - (sr.it_mean() - simplified);
   std::printf("    Riccati factorisations per solve %.2f (inertia corrections %.2f), simplified "
               "Newton steps per solve %.2f (simplified_newton_below %g), line-search backtracks per solve %.2f, "
-              "stages on the Householder basis (D_λ ill conditioned) %.0f in total\n",
+              "stages on the Householder basis (D_λ ill conditioned) %.0f in total, Mehrotra probes skipped "
+              "(μ at its floor) per solve %.2f\n",
               factorizations, std::max(0.0, inertia_corrections), simplified, cfg.riccati.simplified_newton_below,
-              backtracks, householder);
+              backtracks, householder, probes_skipped);
   std::printf("    Riccati time by phase, mean per solve:");
   for (int i = 0; i < Phase::kNumPhases; ++i)
     std::printf("%s %s %.3f ms (%.0f %%)", i > 0 ? "," : "", kPhaseNames[i], phase_ms[i],
@@ -361,6 +394,12 @@ int main(int argc, char** argv) {
   if (run_ipopt) std::printf("\n  ratio of medians ipopt / riccati: %.1f\n", ratio);
   std::printf("  closed loop: %s, max |roll|,|pitch| %.4f rad, max |height error| %.4f m\n", ok ? "ok" : "FAILED",
               max_tilt, max_height_error);
+  if (!factorize_us.empty()) {
+    std::printf("\n  Riccati recursion alone, the Newton system of solve %d repeated %d times (N = %d): Factorize "
+                "p50 %.1f us, p99 %.1f us; Solve p50 %.1f us, p99 %.1f us\n",
+                total / 2, static_cast<int>(factorize_us.size()), d.N, Percentile(factorize_us, 0.5),
+                Percentile(factorize_us, 0.99), Percentile(solve_us, 0.5), Percentile(solve_us, 0.99));
+  }
   if (!hr.empty()) {
     std::printf("\n  Riccati solver alone, %.1f s closed loop per horizon\n", horizon_duration);
     std::printf("  %4s %6s %7s %9s %9s %9s %8s %8s\n", "N", "vars", "solves", "p50 ms", "p99 ms", "max ms", "it mean",

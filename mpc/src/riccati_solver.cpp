@@ -578,6 +578,9 @@ const RiccatiSettings& RiccatiNmpcSolver::settings() const noexcept {
 const RiccatiNmpcSolver::Stats& RiccatiNmpcSolver::last_stats() const noexcept {
   return impl_->stats;
 }
+const RiccatiRecursion& RiccatiNmpcSolver::recursion() const noexcept {
+  return impl_->rec;
+}
 
 const SolveInfo& RiccatiNmpcSolver::Solve(const Solution* warm, Solution& out) noexcept {
   Impl& m = *impl_;
@@ -694,9 +697,16 @@ const SolveInfo& RiccatiNmpcSolver::Solve(const Solution* warm, Solution& out) n
         for (int k = 0; k < m.N; ++k) m.J_factored[k].topRows<kEqRows>() = m.J[k].topRows<kEqRows>();
       factorization_valid = true;
     }
-    // Barrier parameter: Mehrotra probing (affine step with μ = 0, same factorisation).
+    // Barrier parameter: Mehrotra probing (affine step with μ = 0, same factorisation). Once μ has reached its
+    // floor μ_min and the step taken with it was a full one, μ stays there without a probe: near the solution
+    // the probe's μ is the floor anyway (measured, bench nmpc: 99 % of the iterations after the first), and
+    // the corrector with μ = μ_min ≈ 0 is then the affine step itself. A step cut short by the fraction to
+    // the boundary (α < 1) brings the probe back.
     const double mu_avg = m.AverageComplementarity();
-    if (m.n_compl > 0) {
+    if (iter > 0 && mu <= mu_min && last_alpha == 1.0) {
+      mu = mu_min;
+      ++m.stats.probes_skipped;
+    } else if (m.n_compl > 0) {
       m.BuildVectors(0.0, simplified);
       m.rec.Solve(dx0);
       m.CollectStep(0.0);

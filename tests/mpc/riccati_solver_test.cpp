@@ -198,6 +198,35 @@ TEST(RiccatiNmpcSolver, PhaseTimesPartitionTheSolveTime) {
 
 // Simplified Newton steps (riccati.simplified_newton_below): the same converged solutions as exact Newton steps
 // on every problem of the sequence, with fewer factorisations, and still no allocation.
+// Stats::history holds E at every iterate (the initial point first, the returned one last), and the Mehrotra
+// probe is skipped only after the first iteration (μ must have reached its floor with a full step first);
+// on a warm-started walking sequence it is skipped in some iteration.
+TEST(RiccatiNmpcSolver, RecordsEveryIterateAndSkipsTheProbeOnlyAtTheBarrierFloor) {
+  NmpcConfig cfg;
+  cfg.solver = NmpcSolverType::kRiccati;
+  ClosedLoop loop(test::Robot(), cfg);
+  NmpcProblem& p = loop.problem();
+  RiccatiNmpcSolver solver(p, cfg.riccati);
+  Solution a(p.dims()), b(p.dims());
+  bool have = false;
+  int skipped = 0, n = 0;
+  ASSERT_TRUE(loop.Run(Scenario(0.3), [&](const ClosedLoopSample&) {
+    const SolveInfo& info = solver.Solve(have ? &b : nullptr, a);
+    const RiccatiNmpcSolver::Stats& st = solver.last_stats();
+    ASSERT_TRUE(info.valid) << ToString(info.status);
+    ASSERT_EQ(st.history_size, std::min(info.iterations + 1, RiccatiNmpcSolver::Stats::kHistory));
+    EXPECT_EQ(st.history[st.history_size - 1].kkt_error, st.kkt_error);
+    EXPECT_GE(st.probes_skipped, 0);
+    EXPECT_LE(st.probes_skipped, std::max(0, info.iterations - 1));
+    skipped += st.probes_skipped;
+    ShiftSolution(a, b);
+    have = true;
+    ++n;
+  }));
+  EXPECT_GT(n, 10);
+  EXPECT_GT(skipped, 0);
+}
+
 TEST(RiccatiNmpcSolver, SimplifiedNewtonStepsReachTheSameSolutionsWithFewerFactorisations) {
   NmpcConfig cfg;
   cfg.solver = NmpcSolverType::kRiccati;

@@ -23,7 +23,8 @@
 // positive definite, i.e. the KKT matrix has the inertia of a local minimiser's.
 //
 // Barrier parameter: Mehrotra's probing rule (Ipopt's "probing" oracle): one extra Riccati SOLVE (no new
-// factorisation) with μ = 0 gives the affine step; σ = (μ_aff/μ_avg)³, μ = max(μ_min, σ μ_avg).
+// factorisation) with μ = 0 gives the affine step; σ = (μ_aff/μ_avg)³, μ = max(μ_min, σ μ_avg). Once μ is at
+// μ_min after a full step (α = 1), it stays there without the probe until a step is cut short.
 // Step: fraction to boundary τ = max(0.99, 1 − μ), separate primal (z, s, λ_E) and dual (λ_I, z_L, z_U) step sizes;
 // backtracking line search on the ℓ1 merit φ_ν = barrier objective + ν(‖c_E‖₁ + ‖r_I‖₁) with Armijo condition and
 // ν ≥ (Dφ_b + ½ max(pᵀW̃p, 0)) / ((1 − ρ)‖c‖₁) (Nocedal & Wright, 18.36), so the step is a descent direction from any
@@ -86,6 +87,7 @@ class RiccatiNmpcSolver {
     int line_search_backtracks = 0;    // total over the solve
     int riccati_factorizations = 0;
     int simplified_newton_steps = 0;   // iterations on an earlier factorisation (simplified_newton_below)
+    int probes_skipped = 0;            // iterations with μ kept at μ_min without the Mehrotra probe
     int householder_stages = 0;        // stages (over all factorisations) whose D_λ needed the orthogonal basis
     // Wall time of the last solve by phase, ms (steady_clock marks between the phases, a few tens of ns each):
     // where a solve's time goes; `locomanip-bench-nmpc` prints the means. kLineSearch includes the fraction to
@@ -105,6 +107,9 @@ class RiccatiNmpcSolver {
     int history_size = 0;
   };
   const Stats& last_stats() const noexcept;
+  // The Newton system of the last solve's last iteration (stage data and factors): for benchmarks that time
+  // the recursion alone on real NMPC data, and for diagnostics.
+  const RiccatiRecursion& recursion() const noexcept;
 
  private:
   struct Impl;
