@@ -52,7 +52,7 @@ struct RiccatiNmpcSolver::Impl {
       recentre;  // per variable: warm start repaired (RepairContactSwitches), multipliers centred
   std::vector<StageJacobian> J;
   std::vector<StageJacobian> J_factored;  // the stage Jacobians in the current factorisation (simplified steps)
-  std::vector<StageHessian> W;
+  StageHessian W;  // one stage's Lagrangian Hessian, copied into the recursion's Q, S, R as it is evaluated
   StateVector W_N;
   StageRows rows_tmp;
   RiccatiRecursion rec;
@@ -79,10 +79,9 @@ struct RiccatiNmpcSolver::Impl {
     recentre.assign(nv, 0);
     J.resize(N);
     J_factored.resize(N);
-    W.resize(N);
     for (auto& j : J) j.setZero();
     for (auto& j : J_factored) j.setZero();
-    for (auto& w : W) w.setZero();
+    W.setZero();
     W_N.setZero();
     rows_tmp.setZero();
     // The structure of A = −∂c_dyn/∂x and B = −∂c_dyn/∂u: the problem's structural stage-Jacobian pattern
@@ -249,15 +248,28 @@ struct RiccatiNmpcSolver::Impl {
   }
 
   // ---- the Newton system ----
-  // Matrices of the Riccati QP: W + δ1 + barrier terms, fixed inputs removed.
+  // Stage k's Lagrangian Hessian W_k at the current iterate into the recursion's Q, S, R (c_I is linear: λ_I
+  // does not enter). The recursion's stage data is the only copy kept: the stage Hessians are not needed again
+  // (a retry with a larger δ adds the difference, Curvature reads the recursion's matrices), which keeps
+  // 8 × 23 KB out of the solver's working set.
+  void LoadHessian() noexcept {
+    for (int k = 0; k < N; ++k) {
+      rows_tmp = lam.segment<kRowsPerStage>(d.row_offset(k));
+      P.EvalStageHessian(k, z.data(), 1.0, rows_tmp, W);
+      RiccatiStage& q = rec.stage(k);
+      q.Q = W.topLeftCorner<kNx, kNx>();
+      q.S = W.bottomLeftCorner<kNu, kNx>();
+      q.R = W.bottomRightCorner<kNu, kNu>();
+    }
+    W_N = P.TerminalHessianDiagonal(1.0);
+  }
+
+  // Matrices of the Riccati QP (after LoadHessian, once per Hessian): W + δ1 + barrier terms, fixed inputs
+  // removed.
   void BuildMatrices(double delta) noexcept {
     for (int k = 0; k < N; ++k) {
       RiccatiStage& q = rec.stage(k);
       const int xo = d.x_offset(k), uo = d.u_offset(k), ro = d.row_offset(k);
-      StageHessian& H = W[k];
-      q.Q = H.topLeftCorner<kNx, kNx>();
-      q.S = H.bottomLeftCorner<kNu, kNx>();
-      q.R = H.bottomRightCorner<kNu, kNu>();
       for (int i = 0; i < kNx; ++i) {
         double diag = delta;
         if (vkind[xo + i] & kLower) diag += zL(xo + i) / (z(xo + i) - lo(xo + i));
@@ -304,6 +316,19 @@ struct RiccatiNmpcSolver::Impl {
       if (vkind[xo + i] & kUpper) diag += zU(xo + i) / (up(xo + i) - z(xo + i));
       t.Q(i, i) += diag;
     }
+  }
+
+  // The matrices of BuildMatrices(δ) become those of BuildMatrices(δ + increment) (an inertia-correction retry):
+  // δ sits on every diagonal entry but those of the fixed inputs.
+  void AddRegularization(double increment) noexcept {
+    for (int k = 0; k < N; ++k) {
+      RiccatiStage& q = rec.stage(k);
+      const int uo = d.u_offset(k);
+      q.Q.diagonal().array() += increment;
+      for (int i = 0; i < kNu; ++i)
+        if (!(vkind[uo + i] & kFixed)) q.R(i, i) += increment;
+    }
+    rec.terminal().Q.diagonal().array() += increment;
   }
 
   // Barrier gradient entry of variable i at barrier μ.
@@ -421,25 +446,29 @@ struct RiccatiNmpcSolver::Impl {
     return sum / n_compl;
   }
 
-  // pᵀ W̃ p of the current step (W + δ, barrier terms of slacks and bounds).
-  double Curvature(double delta) const noexcept {
+  // pᵀ W̃ p of the current step: W + δ and the barrier terms of the bounds on Δz, Σ_I on Δs. The recursion's
+  // matrices hold W + δ + Σ_L + Σ_U + J_IᵀΣ_IJ_I of the factorisation in use (fixed inputs removed; their Δ is
+  // 0), so pᵀW̃p = Δzᵀ(that)Δz − Σ σ_I (J_IΔz)² + Σ σ_I Δs².
+  double Curvature() const noexcept {
     double q = 0.0;
     for (int k = 0; k < N; ++k) {
-      const auto p = dz.segment<kNz>(d.x_offset(k));
-      StageVector pv = p;
-      const int uo = d.u_offset(k);
-      for (int i = 0; i < kNu; ++i)
-        if (vkind[uo + i] & kFixed) pv(kNx + i) = 0.0;
-      q += pv.dot(W[k] * pv) + delta * pv.squaredNorm();
+      const RiccatiStage& st = rec.stage(k);
+      const auto px = dz.segment<kNx>(d.x_offset(k));
+      const auto pu = dz.segment<kNu>(d.u_offset(k));
+      InputVector Spx;
+      Spx.noalias() = st.S * px;
+      q += px.dot(st.Q * px) + 2.0 * pu.dot(Spx) + pu.dot(st.R * pu);
+      const int ro = d.row_offset(k);
+      for (int l = 0; l < kNumFeet; ++l) {
+        const Eigen::Matrix<double, kFr, 1> JIdz = FootFrictionBlock(J[k], l).lazyProduct(pu.segment<3>(3 * l));
+        for (int r = 0; r < kFr; ++r) {
+          const int row = ro + kEqRows + kFr * l + r;
+          if (rineq[row]) q += lam(row) / s(row) * (ds(row) * ds(row) - JIdz(r) * JIdz(r));
+        }
+      }
     }
     const auto pN = dz.segment<kNx>(d.x_offset(N));
-    q += pN.dot(W_N.cwiseProduct(pN)) + delta * pN.squaredNorm();
-    for (int i = 0; i < nc; ++i)
-      if (rineq[i]) q += lam(i) / s(i) * ds(i) * ds(i);
-    for (int i = 0; i < nv; ++i) {
-      if (vkind[i] & kLower) q += zL(i) / (z(i) - lo(i)) * dz(i) * dz(i);
-      if (vkind[i] & kUpper) q += zU(i) / (up(i) - z(i)) * dz(i) * dz(i);
-    }
+    q += pN.dot(rec.terminal().Q * pN);
     return q;
   }
 
@@ -655,21 +684,22 @@ const SolveInfo& RiccatiNmpcSolver::Solve(const Solution* warm, Solution& out) n
     if (simplified) {
       ++m.stats.simplified_newton_steps;
     } else {
-      // Lagrangian Hessian blocks at the current iterate (c_I is linear: λ_I does not enter).
+      // Lagrangian Hessian blocks at the current iterate.
       const auto th = Clock::now();
-      for (int k = 0; k < m.N; ++k) {
-        m.rows_tmp = m.lam.segment<kRowsPerStage>(m.d.row_offset(k));
-        m.P.EvalStageHessian(k, m.z.data(), 1.0, m.rows_tmp, m.W[k]);
-      }
-      m.W_N = m.P.TerminalHessianDiagonal(1.0);
+      m.LoadHessian();
       eval_ms += Ms(Clock::now() - th);
       ++eval_calls;
       mark(Phase::kHessian);
       // Inertia correction (Ipopt's rule: δ = 0 first, then from the last successful value).
       delta = 0.0;
       bool factored = false;
+      double applied = 0.0;  // the δ the recursion's matrices hold
       for (int attempt = 0; attempt < 40; ++attempt) {
-        m.BuildMatrices(delta);
+        if (attempt == 0)
+          m.BuildMatrices(delta);
+        else
+          m.AddRegularization(delta - applied);
+        applied = delta;
         mark(Phase::kBuildMatrices);
         ++m.stats.riccati_factorizations;
         const RiccatiRecursion::Result r = m.rec.Factorize(/*first_state_fixed=*/true);  // x_0 = x̂: Δx_0 = 0
@@ -743,7 +773,7 @@ const SolveInfo& RiccatiNmpcSolver::Solve(const Solution* warm, Solution& out) n
       if (m.vkind[i] & kUpper) Db += mu * m.dz(i) / (m.up(i) - m.z(i));
     }
     if (th1 > 0.0) {
-      const double curv = std::max(0.0, m.Curvature(delta));
+      const double curv = std::max(0.0, m.Curvature());
       const double nu_trial = (Db + 0.5 * curv) / ((1.0 - kRho) * th1);
       if (m.nu < nu_trial) m.nu = nu_trial + 1.0;
     }
