@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
 #include "alloc_guard.hpp"
 #include "config/loader/config_node.hpp"
@@ -272,6 +273,50 @@ TEST(RiccatiNmpcSolver, SimplifiedNewtonStepsReachTheSameSolutionsWithFewerFacto
   EXPECT_GT(steps, problems / 2) << "the simplified step should be taken on most warm-started solves";
   EXPECT_LT(fact_simplified, fact_exact);
   EXPECT_EQ(allocations, 0u);
+}
+
+// A warm start whose equality multipliers are far off (scaled by a seeded random ±1000) makes the Lagrangian
+// Hessian indefinite on the constraints' null space: the solver must regularise (re-factorise with δ > 0,
+// each retry adding the δ difference to the matrices it already built) and still reach the solution the
+// unperturbed warm start reaches.
+TEST(RiccatiNmpcSolver, InertiaCorrectionHandlesAnIndefiniteStartAndReachesTheSameSolution) {
+  NmpcConfig cfg;
+  cfg.solver = NmpcSolverType::kRiccati;
+  ClosedLoop loop(test::Robot(), cfg);
+  NmpcProblem& p = loop.problem();
+  RiccatiNmpcSolver solver(p, cfg.riccati);
+  RiccatiSettings tight = cfg.riccati;  // the comparison at the tolerance of MatchesIpoptOnAClosedLoopSequence
+  tight.tolerance = 1e-10;
+  tight.constraint_tolerance = 1e-10;
+  tight.max_iterations = 300;
+  RiccatiNmpcSolver tight_solver(p, tight);
+  const Dims d = p.dims();
+  Solution a(d), b(d), reference(d), bad(d);
+  bool have = false;
+  int n = 0, corrected = 0;
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> U(-1000.0, 1000.0);
+  ASSERT_TRUE(loop.Run(Scenario(0.3), [&](const ClosedLoopSample&) {
+    if (have && n % 3 == 0) {
+      bad = b;
+      for (int k = 0; k < d.N; ++k)
+        for (int r = 0; r < kNumDynamicsRows + kNumHolonomicRows; ++r) bad.lambda(d.row_offset(k) + r) *= U(rng);
+      const SolveInfo& info_bad = tight_solver.Solve(&bad, reference);
+      const RiccatiNmpcSolver::Stats stats_bad = tight_solver.last_stats();
+      const Eigen::VectorXd z_bad = reference.z;
+      ASSERT_EQ(info_bad.status, SolveStatus::kConverged) << "cycle " << n;
+      const SolveInfo& info = tight_solver.Solve(&b, reference);
+      ASSERT_EQ(info.status, SolveStatus::kConverged) << "cycle " << n;
+      EXPECT_LE((z_bad - reference.z).norm() / reference.z.norm(), 1e-6) << "cycle " << n;
+      if (stats_bad.riccati_factorizations > info_bad.iterations) ++corrected;
+    }
+    const SolveInfo& info = solver.Solve(have ? &b : nullptr, a);
+    ASSERT_TRUE(info.valid);
+    ShiftSolution(a, b);
+    have = true;
+    ++n;
+  }));
+  EXPECT_GT(corrected, 0);
 }
 
 TEST(RiccatiNmpcSolver, ConvergesFromTheColdStartOnEveryProblemOfAShortSequence) {
