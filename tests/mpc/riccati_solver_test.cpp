@@ -58,6 +58,27 @@ std::vector<int> ActiveSet(NmpcProblem& p, const Solution& s) {
   return out;
 }
 
+// The default Riccati solver along the closed loop of Scenario(duration), warm-started from its own shifted
+// solutions; check(info, stats) after every solve. Returns the number of solves.
+template <typename Check>
+int ForEachWarmStartedSolve(double duration, Check check) {
+  NmpcConfig cfg;
+  cfg.solver = NmpcSolverType::kRiccati;
+  ClosedLoop loop(test::Robot(), cfg);
+  RiccatiNmpcSolver solver(loop.problem(), cfg.riccati);
+  Solution a(loop.problem().dims()), b(loop.problem().dims());
+  bool have = false;
+  int n = 0;
+  EXPECT_TRUE(loop.Run(Scenario(duration), [&](const ClosedLoopSample&) {
+    const SolveInfo& info = solver.Solve(have ? &b : nullptr, a);
+    check(info, solver.last_stats());
+    ShiftSolution(a, b);
+    have = true;
+    ++n;
+  }));
+  return n;
+}
+
 TEST(RiccatiNmpcSolver, MatchesIpoptOnAClosedLoopSequence) {
   NmpcConfig cfg;  // shipped defaults: N = 8, paper's weights, 10 iterations
   cfg.solver = NmpcSolverType::kRiccati;  // the sequence is driven by the Riccati solver
@@ -168,17 +189,7 @@ TEST(RiccatiNmpcSolver, SolveDoesNotAllocate) {
 // from the start of Solve to just before solve_ms is taken, so they are non-negative, sum to at most solve_ms,
 // and a solve that factorised spent time in Factorize and BuildMatrices.
 TEST(RiccatiNmpcSolver, PhaseTimesPartitionTheSolveTime) {
-  NmpcConfig cfg;
-  cfg.solver = NmpcSolverType::kRiccati;
-  ClosedLoop loop(test::Robot(), cfg);
-  NmpcProblem& p = loop.problem();
-  RiccatiNmpcSolver solver(p, cfg.riccati);
-  Solution a(p.dims()), b(p.dims());
-  bool have = false;
-  int n = 0;
-  ASSERT_TRUE(loop.Run(Scenario(0.3), [&](const ClosedLoopSample&) {
-    const SolveInfo& info = solver.Solve(have ? &b : nullptr, a);
-    const RiccatiNmpcSolver::Stats& st = solver.last_stats();
+  const int n = ForEachWarmStartedSolve(0.3, [](const SolveInfo& info, const RiccatiNmpcSolver::Stats& st) {
     double sum = 0.0;
     for (double v : st.phase_ms) {
       EXPECT_GE(v, 0.0);
@@ -190,44 +201,29 @@ TEST(RiccatiNmpcSolver, PhaseTimesPartitionTheSolveTime) {
       EXPECT_GT(st.phase_ms[RiccatiNmpcSolver::Stats::kFactorize], 0.0);
       EXPECT_GT(st.phase_ms[RiccatiNmpcSolver::Stats::kBuildMatrices], 0.0);
     }
-    ShiftSolution(a, b);
-    have = true;
-    ++n;
-  }));
+  });
   EXPECT_GT(n, 10);
 }
 
-// Simplified Newton steps (riccati.simplified_newton_below): the same converged solutions as exact Newton steps
-// on every problem of the sequence, with fewer factorisations, and still no allocation.
 // Stats::history holds E at every iterate (the initial point first, the returned one last), and the Mehrotra
 // probe is skipped only after the first iteration (μ must have reached its floor with a full step first);
 // on a warm-started walking sequence it is skipped in some iteration.
 TEST(RiccatiNmpcSolver, RecordsEveryIterateAndSkipsTheProbeOnlyAtTheBarrierFloor) {
-  NmpcConfig cfg;
-  cfg.solver = NmpcSolverType::kRiccati;
-  ClosedLoop loop(test::Robot(), cfg);
-  NmpcProblem& p = loop.problem();
-  RiccatiNmpcSolver solver(p, cfg.riccati);
-  Solution a(p.dims()), b(p.dims());
-  bool have = false;
-  int skipped = 0, n = 0;
-  ASSERT_TRUE(loop.Run(Scenario(0.3), [&](const ClosedLoopSample&) {
-    const SolveInfo& info = solver.Solve(have ? &b : nullptr, a);
-    const RiccatiNmpcSolver::Stats& st = solver.last_stats();
+  int skipped = 0;
+  const int n = ForEachWarmStartedSolve(0.3, [&](const SolveInfo& info, const RiccatiNmpcSolver::Stats& st) {
     ASSERT_TRUE(info.valid) << ToString(info.status);
     ASSERT_EQ(st.history_size, std::min(info.iterations + 1, RiccatiNmpcSolver::Stats::kHistory));
     EXPECT_EQ(st.history[st.history_size - 1].kkt_error, st.kkt_error);
     EXPECT_GE(st.probes_skipped, 0);
     EXPECT_LE(st.probes_skipped, std::max(0, info.iterations - 1));
     skipped += st.probes_skipped;
-    ShiftSolution(a, b);
-    have = true;
-    ++n;
-  }));
+  });
   EXPECT_GT(n, 10);
   EXPECT_GT(skipped, 0);
 }
 
+// Simplified Newton steps (riccati.simplified_newton_below): the same converged solutions as exact Newton steps
+// on every problem of the sequence, with fewer factorisations, and still no allocation.
 TEST(RiccatiNmpcSolver, SimplifiedNewtonStepsReachTheSameSolutionsWithFewerFactorisations) {
   NmpcConfig cfg;
   cfg.solver = NmpcSolverType::kRiccati;
