@@ -151,32 +151,11 @@ TransportStatus DatagramCanTransport::Receive(can_frame* frame, std::chrono::nan
   // One byte more than a frame, and MSG_TRUNC so that recv reports the datagram's real length: a datagram
   // that is not exactly 16 bytes is dropped as malformed instead of being half-read.
   alignas(can_frame) unsigned char buffer[sizeof(can_frame) + 1];
-  for (int attempt = 0; attempt < 2; ++attempt) {
+  return internal::ReceiveFrame(fd_, timeout, sizeof(can_frame), counters_, [&]() noexcept {
     const ssize_t n = ::recv(fd_, buffer, sizeof(buffer), MSG_DONTWAIT | MSG_TRUNC);
-    if (n == static_cast<ssize_t>(sizeof(can_frame))) {
-      std::memcpy(frame, buffer, sizeof(can_frame));
-      ++counters_.received;
-      return TransportStatus::kOk;
-    }
-    if (n >= 0) {
-      ++counters_.receive_malformed;
-      return TransportStatus::kMalformed;
-    }
-    if (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR) {
-      counters_.last_errno = errno;
-      ++counters_.receive_errors;
-      return TransportStatus::kError;
-    }
-    if (attempt == 1 || timeout.count() == 0) break;
-    const int r = internal::WaitReadable(fd_, timeout);
-    if (r < 0) {
-      counters_.last_errno = -r;
-      ++counters_.receive_errors;
-      return TransportStatus::kError;
-    }
-    if (r == 0) break;
-  }
-  return TransportStatus::kNoFrame;
+    if (n == static_cast<ssize_t>(sizeof(can_frame))) std::memcpy(frame, buffer, sizeof(can_frame));
+    return n;
+  });
 }
 
 }  // namespace locomanip::kinova

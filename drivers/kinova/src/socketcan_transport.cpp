@@ -124,31 +124,8 @@ TransportStatus SocketCanTransport::Send(const can_frame& frame) noexcept {
 }
 
 TransportStatus SocketCanTransport::Receive(can_frame* frame, std::chrono::nanoseconds timeout) noexcept {
-  for (int attempt = 0; attempt < 2; ++attempt) {
-    const ssize_t n = ::read(fd_, frame, sizeof(*frame));
-    if (n == static_cast<ssize_t>(sizeof(*frame))) {
-      ++counters_.received;
-      return TransportStatus::kOk;
-    }
-    if (n >= 0) {
-      ++counters_.receive_malformed;
-      return TransportStatus::kMalformed;
-    }
-    if (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR) {
-      counters_.last_errno = errno;
-      ++counters_.receive_errors;
-      return TransportStatus::kError;
-    }
-    if (attempt == 1 || timeout.count() == 0) break;
-    const int r = internal::WaitReadable(fd_, timeout);
-    if (r < 0) {
-      counters_.last_errno = -r;
-      ++counters_.receive_errors;
-      return TransportStatus::kError;
-    }
-    if (r == 0) break;
-  }
-  return TransportStatus::kNoFrame;
+  return internal::ReceiveFrame(fd_, timeout, sizeof(*frame), counters_,
+                                [&]() noexcept { return ::read(fd_, frame, sizeof(*frame)); });
 }
 
 }  // namespace locomanip::kinova
