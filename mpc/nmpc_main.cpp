@@ -30,6 +30,7 @@
 #include "locomanip/mpc/ipopt_solver.hpp"
 #include "locomanip/mpc/riccati_solver.hpp"
 #include "locomanip/mpc/robot.hpp"
+#include "mpc/process/nmpc_command_line.hpp"
 #include "locomanip/mpc/solution.hpp"
 #include "mpc/process/nmpc_process_io.hpp"
 
@@ -41,28 +42,16 @@ int main(int argc, char** argv) {
   runtime::AddProcessOptions(app, options, "nmpc", 60);
   std::string robot_path = model::DefaultRobotDescriptionPath();
   std::string config_path = mpc::DefaultNmpcConfigPath();
-  std::string gait = "stand";
   std::string solver_name;  // empty: config/nmpc.yaml "solver"
   int max_iterations = 10;
-  double deadline_ms = -1, estimate_timeout_ms = 20, arm_timeout_ms = 20, reference_timeout_ms = 500;
+  mpc::NmpcCommandLine common;
   app.add_option("--robot", robot_path, "robot description YAML");
   app.add_option("--nmpc-config", config_path, "NMPC configuration (config/nmpc.yaml)");
-  app.add_option("--gait", gait, "contact schedule: stand | trot")->check(CLI::IsMember({"stand", "trot"}));
-  double gait_start_s = std::numeric_limits<double>::quiet_NaN();
-  app.add_option(
-      "--gait-start-s", gait_start_s,
-      "clock time (s) the trot starts at, all feet standing before (default: the config's gait.start_time)");
   app.add_option("--solver", solver_name, "NMPC solver (default: the config's \"solver\")")
       ->check(CLI::IsMember({"ipopt", "riccati"}));
   app.add_option("--max-iterations", max_iterations, "solver iterations per cycle")
       ->check(CLI::Range(1, 1000));
-  app.add_option(
-      "--deadline-ms", deadline_ms,
-      "solve deadline, wall ms (-1: one period on the wall clock, none on the lockstep clock; 0: none)");
-  app.add_option("--estimate-timeout-ms", estimate_timeout_ms, "estimate older than this: no solve");
-  app.add_option("--arm-timeout-ms", arm_timeout_ms, "arm.state older than this: no solve");
-  app.add_option("--reference-timeout-ms", reference_timeout_ms,
-                 "reference older than this: default reference");
+  mpc::AddNmpcCommandLine(app, common);
   CLI11_PARSE(app, argc, argv);
 
   try {
@@ -70,17 +59,13 @@ int main(int argc, char** argv) {
     const auto description = model::LoadRobotDescription(robot_path);
     const mpc::NmpcRobot robot = mpc::MakeNmpcRobot(description);
     mpc::NmpcConfig config = mpc::LoadNmpcConfig(config_path);
-    config.gait.type = gait == "trot" ? mpc::GaitType::kTrot : mpc::GaitType::kStand;
-    if (std::isfinite(gait_start_s)) config.gait.start_time = gait_start_s;
+    common.ApplyGait(config.gait);
     if (!solver_name.empty()) {
       config.solver = solver_name == "riccati" ? mpc::NmpcSolverType::kRiccati : mpc::NmpcSolverType::kIpopt;
     }
     config.ipopt.max_iterations = max_iterations;
     config.riccati.max_iterations = max_iterations;
-    // On the lockstep clock simulated time waits for the solve, so a wall-clock deadline would only make the
-    // run depend on the machine's load (a loaded VM turned 2 % of the solves "late"): none there; the
-    // iteration cap bounds the solve. On the wall clock: one period.
-    if (deadline_ms < 0) deadline_ms = ctx.lockstep() ? 0.0 : 1e3 / options.rate_hz;
+    const double deadline_ms = common.Deadline(ctx.lockstep(), options.rate_hz);
     config.ipopt.deadline_ms = deadline_ms;
     config.riccati.deadline_ms = deadline_ms;
     if (config.horizon > ipc::NmpcPlan::kMaxHorizon) throw std::invalid_argument("horizon exceeds NmpcPlan");
@@ -98,8 +83,7 @@ int main(int argc, char** argv) {
     mpc::NmpcReference default_reference;
     default_reference.height = robot.nominal_com_height;
     default_reference.arm_q = robot.nominal_arm_q;
-    mpc::NmpcInputs inputs(ctx.stack(), ctx.health(),
-                           {estimate_timeout_ms, arm_timeout_ms, reference_timeout_ms}, default_reference);
+    mpc::NmpcInputs inputs(ctx.stack(), ctx.health(), common.timeouts, default_reference);
     mpc::NmpcSolveRecord record(ctx.health());
     ipc::LatestWriter<ipc::NmpcPlan> plan_out(ctx.stack(), "nmpc.plan");
     const mpc::SrbConstants& constants = problem.constants();

@@ -25,6 +25,7 @@
 #include "locomanip/mpc/kinocentroidal/ipopt_solver.hpp"
 #include "locomanip/mpc/kinocentroidal/plan_output.hpp"
 #include "locomanip/mpc/robot.hpp"
+#include "mpc/process/nmpc_command_line.hpp"
 #include "mpc/process/nmpc_process_io.hpp"
 
 using namespace locomanip;
@@ -36,24 +37,14 @@ int main(int argc, char** argv) {
   runtime::AddProcessOptions(app, options, "nmpc", 60);
   std::string robot_path = model::DefaultRobotDescriptionPath();
   std::string config_path = kc::DefaultKinoConfigPath();
-  std::string gait = "stand";
-  double gait_start_s = std::numeric_limits<double>::quiet_NaN();
   int max_iterations = -1;
-  double deadline_ms = -1, estimate_timeout_ms = 20, arm_timeout_ms = 20, reference_timeout_ms = 500;
+  mpc::NmpcCommandLine common;
   app.add_option("--robot", robot_path, "robot description YAML");
   app.add_option("--nmpc-config", config_path,
                  "kino-centroidal NMPC configuration (config/kinocentroidal.yaml)");
-  app.add_option("--gait", gait, "contact schedule: stand | trot")->check(CLI::IsMember({"stand", "trot"}));
-  app.add_option("--gait-start-s", gait_start_s, "clock time (s) the trot starts at (default: the config's)");
   app.add_option("--max-iterations", max_iterations, "Ipopt iterations per cycle (default: the config's)")
       ->check(CLI::Range(1, 1000));
-  app.add_option(
-      "--deadline-ms", deadline_ms,
-      "solve deadline, wall ms (-1: one period on the wall clock, none on the lockstep clock; 0: none)");
-  app.add_option("--estimate-timeout-ms", estimate_timeout_ms, "estimate older than this: no solve");
-  app.add_option("--arm-timeout-ms", arm_timeout_ms, "arm.state older than this: no solve");
-  app.add_option("--reference-timeout-ms", reference_timeout_ms,
-                 "reference older than this: default reference");
+  mpc::AddNmpcCommandLine(app, common);
   CLI11_PARSE(app, argc, argv);
 
   try {
@@ -62,11 +53,9 @@ int main(int argc, char** argv) {
     const mpc::NmpcRobot robot = mpc::MakeNmpcRobot(description);  // nominal stance, feet, CoM height
     const kc::KinoModel model(description);
     kc::KinoConfig config = kc::LoadKinoConfig(config_path);
-    config.gait.type = gait == "trot" ? mpc::GaitType::kTrot : mpc::GaitType::kStand;
-    if (std::isfinite(gait_start_s)) config.gait.start_time = gait_start_s;
+    common.ApplyGait(config.gait);
     if (max_iterations > 0) config.ipopt.max_iterations = max_iterations;
-    if (deadline_ms < 0) deadline_ms = ctx.lockstep() ? 0.0 : 1e3 / options.rate_hz;
-    config.ipopt.deadline_ms = deadline_ms;
+    config.ipopt.deadline_ms = common.Deadline(ctx.lockstep(), options.rate_hz);
     if (config.horizon > ipc::NmpcPlan::kMaxHorizon) throw std::invalid_argument("horizon exceeds NmpcPlan");
 
     kc::KinoProblem problem(model, config);
@@ -79,8 +68,7 @@ int main(int argc, char** argv) {
     mpc::NmpcReference default_reference;
     default_reference.height = robot.nominal_com_height;
     default_reference.arm_q = robot.nominal_arm_q;
-    mpc::NmpcInputs inputs(ctx.stack(), ctx.health(),
-                           {estimate_timeout_ms, arm_timeout_ms, reference_timeout_ms}, default_reference);
+    mpc::NmpcInputs inputs(ctx.stack(), ctx.health(), common.timeouts, default_reference);
     mpc::NmpcSolveRecord record(ctx.health());  // the health record of locomanip-nmpc (the same names)
     ipc::LatestWriter<ipc::NmpcPlan> plan_out(ctx.stack(), "nmpc.plan");
     auto plan = std::make_unique<ipc::NmpcPlan>();
