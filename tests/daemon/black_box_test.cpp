@@ -169,7 +169,7 @@ TEST(BlackBox, FaultWritesTheLastSecondsOfEveryChannelWithTheReason) {
             std::string::npos);
 
   // The tools read it: log info (exit 0, intact) and the replay's loader (raw messages back from the JSON).
-  const auto info = RunCommand(BinDir() + "/locomanip log info " + files[0].string());
+  const auto info = RunShell(BinDir() + "/locomanip log info " + files[0].string());
   EXPECT_EQ(info.exit_code, 0) << info.output;
   EXPECT_NE(info.output.find("black box fault: beta killed by signal 9"), std::string::npos) << info.output;
   const replay::Recording rec = replay::LoadRecording(files[0].string());

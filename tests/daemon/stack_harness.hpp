@@ -1,11 +1,12 @@
-// Runs a real supervisor process with a deployment written by the test, and observes it through the same shared
-// memory `locomanip health` reads. Everything is real processes; nothing is mocked.
+// Runs a real supervisor process with a deployment written by the test, and observes it through the same
+// shared memory `locomanip health` reads. Everything is real processes; nothing is mocked.
 #pragma once
 
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
+#include "shell_command.hpp"
 
 #include <chrono>
 #include <cstdio>
@@ -20,30 +21,19 @@
 
 namespace locomanip::test {
 
-inline std::string BinDir() { return std::getenv("LOCOMANIP_BIN_DIR"); }
-inline std::string TestBinDir() { return std::getenv("LOCOMANIP_TEST_DIR"); }
-
-struct CommandResult {
-  int exit_code;
-  std::string output;
-};
-
-// Runs a shell command, capturing stdout (stderr goes to stdout too).
-inline CommandResult RunCommand(const std::string& cmd) {
-  CommandResult r{-1, ""};
-  FILE* f = popen((cmd + " 2>&1").c_str(), "r");
-  if (!f) return r;
-  char buf[4096];
-  while (std::fgets(buf, sizeof(buf), f)) r.output += buf;
-  const int status = pclose(f);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
+inline std::string BinDir() {
+  return std::getenv("LOCOMANIP_BIN_DIR");
+}
+inline std::string TestBinDir() {
+  return std::getenv("LOCOMANIP_TEST_DIR");
 }
 
-// The simulated robot under the supervisor on the lockstep clock, for full-chain tests: the simulator (stand_up
-// scenario: lying start), both drivers, `extra_processes` (YAML list items, inserted before the controller) and the
-// stand controller. `domain` is a DDS domain of the test's own, so parallel tests do not hear each other.
-inline std::string SimulatedStandDeployment(int domain, int startup_timeout_s, const std::string& extra_processes = "") {
+// The simulated robot under the supervisor on the lockstep clock, for full-chain tests: the simulator
+// (stand_up scenario: lying start), both drivers, `extra_processes` (YAML list items, inserted before the
+// controller) and the stand controller. `domain` is a DDS domain of the test's own, so parallel tests do not
+// hear each other.
+inline std::string SimulatedStandDeployment(int domain, int startup_timeout_s,
+                                            const std::string& extra_processes = "") {
   const std::string dom = std::to_string(domain);
   return R"(stack: {stack}
 mode: simulation
@@ -62,12 +52,14 @@ processes:
     executable: {bin}/locomanip-go2-driver
     rate_hz: 500
     rank: 0
-    args: ["--domain", ")" + dom + R"(", "--check-head"]
+    args: ["--domain", ")" +
+         dom + R"(", "--check-head"]
   - name: kinova-driver
     executable: {bin}/locomanip-kinova-driver
     rate_hz: 500
     rank: 0
-)" + extra_processes + R"(  - name: stand
+)" + extra_processes +
+         R"(  - name: stand
     executable: {bin}/locomanip-stand
     rate_hz: 500
     rank: 3
@@ -155,7 +147,9 @@ class StackHarness {
     std::ifstream in(log_);
     return std::string(std::istreambuf_iterator<char>(in), {});
   }
-  std::string Cli(const std::string& args) const { return BinDir() + "/locomanip " + args + " --stack " + stack_; }
+  std::string Cli(const std::string& args) const {
+    return BinDir() + "/locomanip " + args + " --stack " + stack_;
+  }
   const std::string& stack() const { return stack_; }
   const std::string& config() const { return config_; }
   pid_t pid() const { return pid_; }

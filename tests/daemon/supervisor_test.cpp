@@ -44,25 +44,25 @@ TEST(Supervisor, StartsEveryProcessAndReachesStandbyThenArmsAndDampsOnRequest) {
   ASSERT_EQ(s.processes.size(), 2u);
   for (const auto& p : s.processes) EXPECT_EQ(p.supervised.state, SupervisedState::kRunning) << p.supervised.name;
 
-  auto arm = RunCommand(h.Cli("arm"));
+  auto arm = RunShell(h.Cli("arm"));
   EXPECT_EQ(arm.exit_code, 0) << arm.output;
   EXPECT_NE(arm.output.find("accepted: armed (mode ARMED)"), std::string::npos) << arm.output;
   ASSERT_TRUE(h.WaitFor([](const auto& s) { return ModeIs(s, SafetyMode::kRunning); }, 5)) << h.Log();
 
-  auto damp = RunCommand(h.Cli("damp"));
+  auto damp = RunShell(h.Cli("damp"));
   EXPECT_EQ(damp.exit_code, 0) << damp.output;
   EXPECT_NE(damp.output.find("mode DAMPING"), std::string::npos) << damp.output;
-  auto arm_again = RunCommand(h.Cli("arm"));
+  auto arm_again = RunShell(h.Cli("arm"));
   EXPECT_EQ(arm_again.exit_code, 1) << "arming from DAMPING must be refused: " << arm_again.output;
   EXPECT_NE(arm_again.output.find("refused"), std::string::npos);
-  auto clear = RunCommand(h.Cli("clear"));
+  auto clear = RunShell(h.Cli("clear"));
   EXPECT_EQ(clear.exit_code, 0) << clear.output;
   EXPECT_NE(clear.output.find("mode STANDBY"), std::string::npos) << clear.output;
 }
 
 TEST(Supervisor, HealthCliExitCodesAndJsonDescribeTheStack) {
   StackHarness h(kTwoProcesses);
-  auto none = RunCommand(h.Cli("health"));
+  auto none = RunShell(h.Cli("health"));
   EXPECT_EQ(none.exit_code, 2) << none.output;
   EXPECT_NE(none.output.find("no locomanip stack"), std::string::npos) << none.output;
   h.Start();
@@ -73,19 +73,19 @@ TEST(Supervisor, HealthCliExitCodesAndJsonDescribeTheStack) {
       if (!p.has_health || p.health.achieved_rate_hz <= 0) return false;
     return true;
   }, 5));
-  auto ok = RunCommand(h.Cli("health --json"));
+  auto ok = RunShell(h.Cli("health --json"));
   EXPECT_EQ(ok.exit_code, 0) << ok.output;
   for (const char* key : {"\"mode\":{\"name\":\"STANDBY\"", "\"processes\":[", "\"name\":\"alpha\"",
                           "\"nominal_rate_hz\":200", "\"achieved_rate_hz\":", "\"cycle_us\":{\"last\":",
                           "\"deadline_misses\":", "\"restarts\":0", "\"healthy\":true"}) {
     EXPECT_NE(ok.output.find(key), std::string::npos) << key << " missing in " << ok.output;
   }
-  auto table = RunCommand(h.Cli("health"));
+  auto table = RunShell(h.Cli("health"));
   EXPECT_EQ(table.exit_code, 0) << table.output;
   EXPECT_NE(table.output.find("alpha"), std::string::npos);
   EXPECT_NE(table.output.find("mode STANDBY"), std::string::npos) << table.output;
-  RunCommand(h.Cli("damp"));
-  auto bad = RunCommand(h.Cli("health"));
+  RunShell(h.Cli("damp"));
+  auto bad = RunShell(h.Cli("health"));
   EXPECT_EQ(bad.exit_code, 1) << "DAMPING is not healthy: " << bad.output;
 }
 
@@ -105,11 +105,11 @@ TEST(Supervisor, KilledChildIsRestartedAndHealthShowsTheRestart) {
   // A critical process died: the stack went FAULT → DAMPING and says why.
   ASSERT_TRUE(h.WaitFor([](const auto& s) { return ModeIs(s, SafetyMode::kDamping); }, 5, &s));
   EXPECT_NE(std::string(s.status.reason).find("beta killed by signal 9"), std::string::npos) << s.status.reason;
-  auto json = RunCommand(h.Cli("health --json"));
+  auto json = RunShell(h.Cli("health --json"));
   EXPECT_NE(json.output.find("\"name\":\"beta\",\"pid\":"), std::string::npos);
   EXPECT_NE(json.output.find("\"restarts\":1"), std::string::npos) << json.output;
   // Its cause is gone (restarted, running): clear is accepted.
-  auto clear = RunCommand(h.Cli("clear"));
+  auto clear = RunShell(h.Cli("clear"));
   EXPECT_EQ(clear.exit_code, 0) << clear.output;
 }
 
@@ -118,7 +118,7 @@ TEST(Supervisor, StoppedChildIsDetectedAsHungAndTheStackDamps) {
   h.Start();
   tools::StackSnapshot s;
   ASSERT_TRUE(h.WaitFor([](const auto& s) { return ModeIs(s, SafetyMode::kStandby); }, 15, &s)) << h.Log();
-  RunCommand(h.Cli("arm"));
+  RunShell(h.Cli("arm"));
   const pid_t victim = h.Process(s, "alpha")->supervised.pid;
   kill(victim, SIGSTOP);
   ASSERT_TRUE(h.WaitFor([](const auto& s) { return ModeIs(s, SafetyMode::kDamping); }, 5, &s)) << h.Log();
@@ -201,13 +201,13 @@ TEST(Supervisor, SecondInstanceOfARunningStackRefusesToStart) {
   StackHarness h(kTwoProcesses);
   h.Start();
   ASSERT_TRUE(h.WaitFor([](const auto& s) { return ModeIs(s, SafetyMode::kStandby); }, 15)) << h.Log();
-  auto second = RunCommand(BinDir() + "/locomanip-supervisor --config " + h.config());
+  auto second = RunShell(BinDir() + "/locomanip-supervisor --config " + h.config());
   EXPECT_EQ(second.exit_code, 1);
   EXPECT_NE(second.output.find("is already running"), std::string::npos) << second.output;
 }
 
 TEST(Supervisor, BadConfigIsReportedWithFileKeyAndExpectation) {
-  auto r = RunCommand(BinDir() + "/locomanip-supervisor --config /nonexistent.yaml");
+  auto r = RunShell(BinDir() + "/locomanip-supervisor --config /nonexistent.yaml");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.output.find("configuration error: /nonexistent.yaml: cannot open"), std::string::npos) << r.output;
 }

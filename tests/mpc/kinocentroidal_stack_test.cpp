@@ -40,7 +40,7 @@ TEST(KinoCentroidalStack, TrotsForwardOnFlatGroundWithoutFalling) {
                           " --scenario " + source + "/config/scenarios/flat.yaml --var teleop=" + source +
                           "/config/teleop/trot_forward.yaml --var dds_domain=" + std::to_string(domain) +
                           " --duration 8 --out " + out + " --summary-json " + out + "/summary.json";
-  const CommandResult r = RunCommand(cmd);
+  const CommandResult r = RunShell(cmd);
   const std::string json = ReadAll(out + "/summary.json");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_FALSE(Bool(json, "faulted")) << json;

@@ -22,6 +22,7 @@
 #include <sstream>
 #include <string>
 
+#include "shell_command.hpp"
 #include "tools/bench/robustness_results.hpp"
 
 namespace locomanip::tools::bench {
@@ -34,20 +35,10 @@ std::string Env(const char* name) {
   return v ? v : "";
 }
 
-struct Result {
-  int exit_code = -1;
-  std::string output;
-};
-
-Result Shell(const std::string& cmd) {
-  Result r;
-  FILE* f = popen(cmd.c_str(), "r");
-  if (!f) return r;
-  char buf[4096];
-  while (std::fgets(buf, sizeof(buf), f)) r.output += buf;
-  const int status = pclose(f);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
+using ::locomanip::test::CommandResult;
+// stdout only: the tests parse it (stderr carries the progress lines).
+CommandResult Shell(const std::string& cmd) {
+  return ::locomanip::test::RunShell(cmd, /*separate_stderr=*/true);
 }
 
 std::string ReadAll(const std::string& path) {
@@ -84,8 +75,8 @@ std::string Bench() {
 
 // The bench, run again (it resumes) while it exits 1 with errors: the supervisor's wall-clock checks can make
 // a trial on an overloaded machine an error (never a result), and the next invocation runs it again.
-Result BenchUntilComplete(const std::string& args) {
-  Result r;
+CommandResult BenchUntilComplete(const std::string& args) {
+  CommandResult r;
   for (int attempt = 0; attempt < 4; ++attempt) {
     r = Shell(Bench() + args + (attempt ? " --resume" : "") + " 2>&1");
     if (r.exit_code != 1 || r.output.find("ERROR") == std::string::npos) break;
@@ -125,7 +116,7 @@ TEST(RobustnessBench, SmokeSuitesSchemaResumeAndDeterminism) {
   const std::string a = dir.path() + "/a", b = dir.path() + "/b";
   const std::string suites = " " + plain + " " + push;
 
-  const Result run = BenchUntilComplete(suites + " --jobs 2 --out " + a);
+  const CommandResult run = BenchUntilComplete(suites + " --jobs 2 --out " + a);
   ASSERT_EQ(run.exit_code, 0) << run.output;
   EXPECT_NE(run.output.find("| `smoke_plain` | pass | **PASS**"), std::string::npos) << run.output;
   const auto trials = ByTrial(a);
@@ -161,16 +152,16 @@ TEST(RobustnessBench, SmokeSuitesSchemaResumeAndDeterminism) {
   EXPECT_NE(ReadAll(a + "/report.md").find("| `smoke_push` | largest impulse_Ns"), std::string::npos);
 
   // Resume runs nothing; without --resume the folder is refused; --json prints the summary on stdout.
-  const Result again = Shell(Bench() + suites + " --out " + a + " --resume --json 2>/dev/null");
+  const CommandResult again = Shell(Bench() + suites + " --out " + a + " --resume --json 2>/dev/null");
   EXPECT_EQ(again.exit_code, 0) << again.output;
   EXPECT_EQ(again.output.rfind("{\"bench\":\"robustness\"", 0), 0u) << again.output;
   EXPECT_EQ(ReadAll(a + "/trials.jsonl"), lines) << "nothing new ran";
-  const Result refused = Shell(Bench() + suites + " --out " + a + " 2>&1");
+  const CommandResult refused = Shell(Bench() + suites + " --out " + a + " 2>&1");
   EXPECT_EQ(refused.exit_code, 2) << refused.output;
   EXPECT_NE(refused.output.find("--resume"), std::string::npos) << refused.output;
 
   // Determinism: the same suites elsewhere give the same values, verdicts and final states.
-  const Result other = BenchUntilComplete(suites + " --jobs 2 --out " + b);
+  const CommandResult other = BenchUntilComplete(suites + " --jobs 2 --out " + b);
   ASSERT_EQ(other.exit_code, 0) << other.output;
   const auto trials_b = ByTrial(b);
   ASSERT_EQ(trials_b.size(), trials.size());
@@ -186,7 +177,7 @@ TEST(RobustnessBench, SmokeSuitesSchemaResumeAndDeterminism) {
 
   // A broken suite: exit 2, naming the file and the key, nothing run.
   const std::string broken = dir.Write("broken.yaml", ReadAll(push) + "speed: 3\n");
-  const Result bad = Shell(Bench() + " " + broken + " --out " + dir.path() + "/c 2>&1");
+  const CommandResult bad = Shell(Bench() + " " + broken + " --out " + dir.path() + "/c 2>&1");
   EXPECT_EQ(bad.exit_code, 2) << bad.output;
   EXPECT_NE(bad.output.find("broken.yaml"), std::string::npos) << bad.output;
   EXPECT_NE(bad.output.find("speed"), std::string::npos) << bad.output;

@@ -1,12 +1,16 @@
-// `locomanip bench terrain` end to end on the real stack (config/sim.yaml, lockstep clock): a 2-seed campaign of
-// 6-second episodes (stand-up and the first steps, so every episode is a "short" failure). Claims:
-//   - episodes.jsonl has one line per episode with the documented keys, the failure reason names what happened and
+// `locomanip bench terrain` end to end on the real stack (config/sim.yaml, lockstep clock): a 2-seed campaign
+// of 6-second episodes (stand-up and the first steps, so every episode is a "short" failure). Claims:
+//   - episodes.jsonl has one line per episode with the documented keys, the failure reason names what
+//   happened and
 //     where; summary.json has {"controllers": [{"name", "episodes", "success_rate", ...}]}; --json prints it;
-//   - a second invocation with the same arguments runs nothing new and leaves the results as they were (resume);
-//   - two shards (--shard 0/2, 1/2) run at the same time with the same options (the DDS domain locks keep them
-//     apart) and `merge` give the same campaign: the same seeds, the same distance_m to the last digit and the same
-//     final state hash as the single run (determinism on the lockstep clock);
-//   - --controller kinocentroidal / both select the baseline's episodes (both: every seed for each controller).
+//   - a second invocation with the same arguments runs nothing new and leaves the results as they were
+//   (resume);
+//   - two shards (--shard 0/2, 1/2) run at the same time with the same options (the DDS domain locks keep
+//   them
+//     apart) and `merge` give the same campaign: the same seeds, the same distance_m to the last digit and
+//     the same final state hash as the single run (determinism on the lockstep clock);
+//   - --controller kinocentroidal / both select the baseline's episodes (both: every seed for each
+//   controller).
 // Behaviour only, never timing.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
@@ -22,6 +26,7 @@
 #include <string>
 #include <vector>
 
+#include "shell_command.hpp"
 #include "tools/bench/terrain_bench.hpp"
 
 namespace locomanip::tools::bench {
@@ -33,23 +38,12 @@ std::string Env(const char* name) {
   const char* v = std::getenv(name);
   return v ? v : "";
 }
-std::string BinDir() { return Env("LOCOMANIP_BIN_DIR"); }
-
-struct Result {
-  int exit_code = -1;
-  std::string output;
-};
-
-Result Shell(const std::string& cmd) {
-  Result r;
-  FILE* f = popen((cmd + " 2>&1").c_str(), "r");
-  if (!f) return r;
-  char buf[4096];
-  while (std::fgets(buf, sizeof(buf), f)) r.output += buf;
-  const int status = pclose(f);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
+std::string BinDir() {
+  return Env("LOCOMANIP_BIN_DIR");
 }
+
+using ::locomanip::test::CommandResult;
+using ::locomanip::test::RunShell;
 
 std::string ReadAll(const std::string& path) {
   std::ifstream in(path);
@@ -68,7 +62,8 @@ std::vector<std::string> Lines(const std::string& path) {
 
 class TempDir {
  public:
-  explicit TempDir(const std::string& tag) : path_(Env("LOCOMANIP_TEST_DIR") + "/" + tag + "." + std::to_string(::getpid())) {
+  explicit TempDir(const std::string& tag)
+      : path_(Env("LOCOMANIP_TEST_DIR") + "/" + tag + "." + std::to_string(::getpid())) {
     fs::remove_all(path_);
     fs::create_directories(path_);
   }
@@ -81,12 +76,12 @@ class TempDir {
   std::string path_;
 };
 
-// The bench, run again (it resumes) while it exits 1: some of the supervisor's checks are on the wall clock and an
-// overloaded machine can make an episode an error (never a result); the next invocation runs it again.
-Result BenchUntilComplete(const std::string& cmd) {
-  Result r;
+// The bench, run again (it resumes) while it exits 1: some of the supervisor's checks are on the wall clock
+// and an overloaded machine can make an episode an error (never a result); the next invocation runs it again.
+CommandResult BenchUntilComplete(const std::string& cmd) {
+  CommandResult r;
   for (int attempt = 0; attempt < 4; ++attempt) {
-    r = Shell(cmd);
+    r = RunShell(cmd);
     if (r.exit_code != 1) break;
   }
   return r;
@@ -106,21 +101,24 @@ std::map<int64_t, Episode> BySeed(const std::string& dir) {
 
 TEST(TerrainBench, ControllerSelectionAndBadArguments) {
   TempDir dir("tbench_kc");
-  const auto kc = Shell(Bench() + " --controller kinocentroidal --seeds 0:2 --dry-run --out " + dir.path() + "/out");
+  const auto kc =
+      RunShell(Bench() + " --controller kinocentroidal --seeds 0:2 --dry-run --out " + dir.path() + "/out");
   EXPECT_EQ(kc.exit_code, 0) << kc.output;
   EXPECT_NE(kc.output.find("kinocentroidal 0\nkinocentroidal 1\n"), std::string::npos) << kc.output;
   EXPECT_EQ(kc.output.find("decomposition 0"), std::string::npos) << kc.output;
-  const auto both = Shell(Bench() + " --controller both --seeds 0:2 --dry-run --out " + dir.path() + "/out");
+  const auto both =
+      RunShell(Bench() + " --controller both --seeds 0:2 --dry-run --out " + dir.path() + "/out");
   EXPECT_EQ(both.exit_code, 0) << both.output;
-  for (const char* line : {"decomposition 0\n", "decomposition 1\n", "kinocentroidal 0\n", "kinocentroidal 1\n"})
+  for (const char* line :
+       {"decomposition 0\n", "decomposition 1\n", "kinocentroidal 0\n", "kinocentroidal 1\n"})
     EXPECT_NE(both.output.find(line), std::string::npos) << line << " in " << both.output;
   EXPECT_FALSE(fs::exists(dir.path() + "/out/episodes.jsonl"));
-  const auto bad = Shell(Bench() + " --controller mpc --out " + dir.path() + "/out");
+  const auto bad = RunShell(Bench() + " --controller mpc --out " + dir.path() + "/out");
   EXPECT_EQ(bad.exit_code, 2) << bad.output;
-  const auto seeds = Shell(Bench() + " --seeds 5:2 --out " + dir.path() + "/out");
+  const auto seeds = RunShell(Bench() + " --seeds 5:2 --out " + dir.path() + "/out");
   EXPECT_EQ(seeds.exit_code, 2) << seeds.output;
   EXPECT_NE(seeds.output.find("seeds '5:2'"), std::string::npos) << seeds.output;
-  const auto shard = Shell(Bench() + " --shard 2/2 --out " + dir.path() + "/out");
+  const auto shard = RunShell(Bench() + " --shard 2/2 --out " + dir.path() + "/out");
   EXPECT_EQ(shard.exit_code, 2) << shard.output;
 }
 
@@ -131,21 +129,24 @@ TEST(TerrainBench, SmokeCampaignResumeShardsMergeAndDeterminism) {
   const std::string common = " --seeds 0:2 --duration 6 ";
 
   // 1. The campaign: two episodes in parallel; --json prints the summary on stdout.
-  const auto run = BenchUntilComplete(Bench() + common + "--jobs 2 --dds-domain-base 140 --out " + all + " --json");
+  const auto run =
+      BenchUntilComplete(Bench() + common + "--jobs 2 --dds-domain-base 140 --out " + all + " --json");
   ASSERT_EQ(run.exit_code, 0) << run.output;
   const std::vector<std::string> lines = Lines(all + "/episodes.jsonl");
   ASSERT_EQ(lines.size(), 2u) << ReadAll(all + "/episodes.jsonl");
   for (const auto& line : lines) {
     for (const char* key :
-         {"\"seed\":", "\"controller\":\"decomposition\"", "\"success\":false", "\"distance_m\":", "\"reached_m\":",
-          "\"failure\":", "\"failure_reason\":", "\"failure_x_m\":", "\"failure_t_s\":", "\"max_abs_roll_rad\":",
-          "\"max_abs_pitch_rad\":", "\"nmpc_solve_ms_p50\":", "\"nmpc_solve_ms_p99\":", "\"nmpc_solve_ms_max\":",
-          "\"wall_time_s\":", "\"final_state_hash\":", "\"run_dir\":\"runs/decomposition/seed_00000"})
+         {"\"seed\":", "\"controller\":\"decomposition\"", "\"success\":false",
+          "\"distance_m\":", "\"reached_m\":", "\"failure\":", "\"failure_reason\":", "\"failure_x_m\":",
+          "\"failure_t_s\":", "\"max_abs_roll_rad\":", "\"max_abs_pitch_rad\":", "\"nmpc_solve_ms_p50\":",
+          "\"nmpc_solve_ms_p99\":", "\"nmpc_solve_ms_max\":", "\"wall_time_s\":", "\"final_state_hash\":",
+          "\"run_dir\":\"runs/decomposition/seed_00000"})
       EXPECT_NE(line.find(key), std::string::npos) << key << " missing in " << line;
     std::string error;
     const auto e = EpisodeFromJson(line, &error);
     ASSERT_TRUE(e) << error;
-    // 6 s: stand-up, then the first trot steps: short of the goal, and the reason says so, with where and when.
+    // 6 s: stand-up, then the first trot steps: short of the goal, and the reason says so, with where and
+    // when.
     EXPECT_FALSE(e->failure.empty());
     EXPECT_FALSE(e->failure_reason.empty());
     if (e->failure == "short") {
@@ -166,42 +167,46 @@ TEST(TerrainBench, SmokeCampaignResumeShardsMergeAndDeterminism) {
   EXPECT_EQ(Text(*top, "seeds"), "0:2");
   EXPECT_EQ(Text(*top, "missing_seeds"), "");
   const std::string& controllers = top->at("controllers").text;
-  for (const char* key : {"\"name\":\"decomposition\"", "\"episodes\":2", "\"success_rate\":0", "\"success_rate_ci95\":",
-                          "\"failures\":{\"tilt\":", "\"nmpc_solve_ms_p50\":", "\"success_vs_distance\":[[0,1]"})
+  for (const char* key :
+       {"\"name\":\"decomposition\"", "\"episodes\":2", "\"success_rate\":0", "\"success_rate_ci95\":",
+        "\"failures\":{\"tilt\":", "\"nmpc_solve_ms_p50\":", "\"success_vs_distance\":[[0,1]"})
     EXPECT_NE(controllers.find(key), std::string::npos) << key << " missing in " << controllers;
   EXPECT_NE(run.output.find(summary.substr(0, summary.size() - 1)), std::string::npos)
-      << "--json did not print summary.json:\n" << run.output;
-  if (Shell(BinDir() + "/locomanip-plot-terrain --check").exit_code == 0) {
+      << "--json did not print summary.json:\n"
+      << run.output;
+  if (RunShell(BinDir() + "/locomanip-plot-terrain --check").exit_code == 0) {
     EXPECT_GT(fs::file_size(all + "/success_vs_distance.png"), 1000u);
     EXPECT_GT(fs::file_size(all + "/solve_time_hist.png"), 1000u);
   }
 
   // 2. Resume: the same command again runs nothing and changes nothing.
-  const auto again = Shell(Bench() + common + "--jobs 2 --dds-domain-base 140 --out " + all);
+  const auto again = RunShell(Bench() + common + "--jobs 2 --dds-domain-base 140 --out " + all);
   ASSERT_EQ(again.exit_code, 0) << again.output;
   EXPECT_NE(again.output.find("2 already in"), std::string::npos) << again.output;
   EXPECT_NE(again.output.find(", 0 to run"), std::string::npos) << again.output;
   EXPECT_EQ(Lines(all + "/episodes.jsonl"), lines);
   // A different campaign in the same folder is refused.
-  const auto other = Shell(Bench() + " --seeds 0:2 --duration 7 --out " + all);
+  const auto other = RunShell(Bench() + " --seeds 0:2 --duration 7 --out " + all);
   EXPECT_EQ(other.exit_code, 2) << other.output;
   EXPECT_NE(other.output.find("another campaign"), std::string::npos) << other.output;
 
-  // 3. Two shards at the same time with the same --dds-domain-base (the domain locks separate them), then merge.
-  // Each shard in a shell loop that resumes it while it exits 1 (as BenchUntilComplete).
+  // 3. Two shards at the same time with the same --dds-domain-base (the domain locks separate them), then
+  // merge. Each shard in a shell loop that resumes it while it exits 1 (as BenchUntilComplete).
   auto shard = [&](const std::string& name, const std::string& spec, const std::string& out) {
-    return "(for a in 1 2 3 4; do " + Bench() + common + "--shard " + spec + " --dds-domain-base 144 --no-plot --out " +
-           out + " >> " + dir.path() + "/" + name + ".log 2>&1; rc=$?; [ $rc = 1 ] || break; done; echo " + name +
-           "=$rc > " + dir.path() + "/" + name + ".rc)";
+    return "(for a in 1 2 3 4; do " + Bench() + common + "--shard " + spec +
+           " --dds-domain-base 144 --no-plot --out " + out + " >> " + dir.path() + "/" + name +
+           ".log 2>&1; rc=$?; [ $rc = 1 ] || break; done; echo " + name + "=$rc > " + dir.path() + "/" +
+           name + ".rc)";
   };
-  Shell(shard("s0", "0/2", s0) + " & " + shard("s1", "1/2", s1) + " & wait");
+  RunShell(shard("s0", "0/2", s0) + " & " + shard("s1", "1/2", s1) + " & wait");
   EXPECT_EQ(ReadAll(dir.path() + "/s0.rc"), "s0=0\n") << ReadAll(dir.path() + "/s0.log");
   EXPECT_EQ(ReadAll(dir.path() + "/s1.rc"), "s1=0\n") << ReadAll(dir.path() + "/s1.log");
   ASSERT_EQ(Lines(s0 + "/episodes.jsonl").size(), 1u);
   ASSERT_EQ(Lines(s1 + "/episodes.jsonl").size(), 1u);
   EXPECT_EQ(BySeed(s0).begin()->first, 0);
   EXPECT_EQ(BySeed(s1).begin()->first, 1);
-  const auto merge = Shell(BinDir() + "/locomanip bench terrain merge " + s0 + " " + s1 + " --no-plot --json --out " + merged);
+  const auto merge = RunShell(BinDir() + "/locomanip bench terrain merge " + s0 + " " + s1 +
+                              " --no-plot --json --out " + merged);
   ASSERT_EQ(merge.exit_code, 0) << merge.output;
   auto mtop = ParseFlatJson(ReadAll(merged + "/summary.json"), &error);
   ASSERT_TRUE(mtop) << error;
@@ -222,8 +227,8 @@ TEST(TerrainBench, SmokeCampaignResumeShardsMergeAndDeterminism) {
     EXPECT_TRUE(fs::exists(merged + "/" + m.at(seed).run_dir + "/series.csv")) << m.at(seed).run_dir;
   }
   // Merging the same results twice: duplicates are dropped silently when they agree.
-  const auto dup = Shell(BinDir() + "/locomanip-bench-terrain merge " + all + " " + s0 + " " + s1 +
-                         " --no-plot --out " + merged + "2");
+  const auto dup = RunShell(BinDir() + "/locomanip-bench-terrain merge " + all + " " + s0 + " " + s1 +
+                            " --no-plot --out " + merged + "2");
   ASSERT_EQ(dup.exit_code, 0) << dup.output;
   EXPECT_EQ(dup.output.find("warning"), std::string::npos) << dup.output;
   EXPECT_EQ(Lines(merged + "2/episodes.jsonl").size(), 2u);

@@ -17,7 +17,7 @@ namespace {
 using test::BinDir;
 using test::IsPng;
 using test::ReadAll;
-using test::Shell;
+using test::RunShell;
 using test::TempDir;
 
 class SimOnlyRun {
@@ -40,7 +40,7 @@ class SimOnlyRun {
   }
   ~SimOnlyRun() { ipc::UnlinkStack(stack_); }
   test::CommandResult Run(const std::string& env = "") const {
-    return test::Shell(env + BinDir() + "/locomanip run --config " + config_ + " --duration 0.5 --out " + out_ +
+    return test::RunShell(env + BinDir() + "/locomanip run --config " + config_ + " --duration 0.5 --out " + out_ +
                      " --summary-json " + out_ + "/s.json");
   }
   const std::string& out() const { return out_; }
@@ -78,7 +78,7 @@ TEST(RunPlots, RunPrintsTheEvaluationAndWritesThePlots) {
 
   // Re-plot through the front command's dispatch.
   std::filesystem::remove(out + "/velocity.png");
-  const auto p = Shell(BinDir() + "/locomanip plot " + out);
+  const auto p = RunShell(BinDir() + "/locomanip plot " + out);
   EXPECT_EQ(p.exit_code, 0) << p.output;
   EXPECT_TRUE(IsPng(out + "/velocity.png"));
 }

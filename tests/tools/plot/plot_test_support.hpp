@@ -1,10 +1,12 @@
 // Helpers of the plot tests: shell commands with captured output, files, the PNG signature, and a fake
-// `matplotlib` package (PYTHONPATH) whose import fails, to exercise the "matplotlib unavailable" paths anywhere.
+// `matplotlib` package (PYTHONPATH) whose import fails, to exercise the "matplotlib unavailable" paths
+// anywhere.
 #pragma once
 
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
+#include "shell_command.hpp"
 
 #include <cstdio>
 #include <cstdlib>
@@ -15,25 +17,18 @@
 
 namespace locomanip::plot::test {
 
-inline std::string BinDir() { return std::getenv("LOCOMANIP_BIN_DIR"); }
-inline std::string TestDir() { return std::getenv("LOCOMANIP_TEST_DIR"); }
-inline std::string Plot() { return BinDir() + "/locomanip-plot"; }
-
-struct CommandResult {
-  int exit_code;
-  std::string output;  // stdout and stderr
-};
-
-inline CommandResult Shell(const std::string& cmd) {
-  CommandResult r{-1, ""};
-  FILE* f = popen((cmd + " 2>&1").c_str(), "r");
-  if (!f) return r;
-  char buf[4096];
-  while (std::fgets(buf, sizeof(buf), f)) r.output += buf;
-  const int status = pclose(f);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
+inline std::string BinDir() {
+  return std::getenv("LOCOMANIP_BIN_DIR");
 }
+inline std::string TestDir() {
+  return std::getenv("LOCOMANIP_TEST_DIR");
+}
+inline std::string Plot() {
+  return BinDir() + "/locomanip-plot";
+}
+
+using ::locomanip::test::CommandResult;
+using ::locomanip::test::RunShell;
 
 inline std::string ReadAll(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -45,8 +40,7 @@ inline std::string ReadAll(const std::string& path) {
 // A fresh directory under the test directory, removed by the destructor.
 class TempDir {
  public:
-  explicit TempDir(const std::string& tag)
-      : path_(TestDir() + "/" + tag + "." + std::to_string(::getpid())) {
+  explicit TempDir(const std::string& tag) : path_(TestDir() + "/" + tag + "." + std::to_string(::getpid())) {
     std::filesystem::remove_all(path_);
     std::filesystem::create_directories(path_);
   }
@@ -79,6 +73,8 @@ inline std::string NoMatplotlibPythonPath(const TempDir& dir) {
   return dir.path() + "/fake";
 }
 
-inline bool MatplotlibUsable() { return Shell(Plot() + " --check").exit_code == 0; }
+inline bool MatplotlibUsable() {
+  return RunShell(Plot() + " --check").exit_code == 0;
+}
 
 }  // namespace locomanip::plot::test

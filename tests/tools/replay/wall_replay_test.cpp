@@ -34,26 +34,15 @@
 #include <string>
 #include <vector>
 
+#include "shell_command.hpp"
+
 namespace locomanip::replay {
 namespace {
 
 namespace fs = std::filesystem;
 
-struct Result {
-  int rc = -1;
-  std::string out;
-};
-
-Result Sh(const std::string& command) {
-  Result r;
-  FILE* p = ::popen((command + " 2>&1").c_str(), "r");
-  if (p == nullptr) return r;
-  char buf[4096];
-  for (std::size_t n; (n = std::fread(buf, 1, sizeof(buf), p)) > 0;) r.out.append(buf, n);
-  const int st = ::pclose(p);
-  r.rc = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
-  return r;
-}
+using ::locomanip::test::CommandResult;
+using ::locomanip::test::RunShell;
 
 std::string Bin(const std::string& name) {
   return std::string(std::getenv("LOCOMANIP_BIN_DIR")) + "/" + name;
@@ -132,8 +121,9 @@ std::vector<double> Column(const std::string& csv, const std::string& name) {
 // also waits for the first go2.state, which the replay reproduces).
 double ArmingLagMs(const std::string& recording) {
   auto exported = [&](const char* channel) {
-    return Sh(Bin("locomanip-log") + " export " + recording + " --channel " + channel + " --csv /dev/stdout")
-        .out;
+    const std::string command =
+        Bin("locomanip-log") + " export " + recording + " --channel " + channel + " --csv /dev/stdout";
+    return RunShell(command).output;
   };
   const std::string status = exported("supervisor.status"), command = exported("go2.command");
   const auto smode = Column(status, "mode"), sstamp = Column(status, "header.stamp_ns");
@@ -157,15 +147,15 @@ TEST(WallReplay, WallClockRecordingReplaysWithinTheStatedToleranceAndControllerC
   const std::string stack = "wrp" + std::to_string(::getpid());
   // A fault of the loaded machine (a rate outside the band) would not invalidate the comparison — the replay
   // follows the recorded mode timeline — so run's exit status is reported, not asserted.
-  const Result run = Sh(Bin("locomanip") + " run --config " + config + " --duration 4 --stack " + stack +
-                        " --out " + (dir / "out").string() + " --record " + recording);
-  ASSERT_TRUE(fs::exists(recording)) << run.out;
-  const Result info = Sh(Bin("locomanip-log") + " info --json " + recording);
-  ASSERT_EQ(info.rc, 0) << info.out;
+  const CommandResult run = RunShell(Bin("locomanip") + " run --config " + config + " --duration 4 --stack " +
+                                     stack + " --out " + (dir / "out").string() + " --record " + recording);
+  ASSERT_TRUE(fs::exists(recording)) << run.output;
+  const CommandResult info = RunShell(Bin("locomanip-log") + " info --json " + recording);
+  ASSERT_EQ(info.exit_code, 0) << info.output;
   for (const char* ch : {"\"go2.state\"", "\"arm.state\"", "\"go2.command\"", "\"supervisor.status\""})
-    ASSERT_NE(info.out.find(ch), std::string::npos) << ch << " not recorded:\n"
-                                                    << info.out << "\n"
-                                                    << run.out;
+    ASSERT_NE(info.output.find(ch), std::string::npos) << ch << " not recorded:\n"
+                                                    << info.output << "\n"
+                                                    << run.output;
 
   const double lag_ms = ArmingLagMs(recording);
   std::printf("the wall controller's first active command came %.1f ms after the arming\n", lag_ms);
@@ -173,33 +163,33 @@ TEST(WallReplay, WallClockRecordingReplaysWithinTheStatedToleranceAndControllerC
   // loops beside the other builds at load 10: the recorder's loop stalled for 3 s after 1 s of start-up).
   ASSERT_FALSE(std::isnan(lag_ms))
       << "the recording holds no ARMED supervisor.status or no active go2.command:\n"
-      << info.out << "\nrun:\n"
-      << run.out;
+      << info.output << "\nrun:\n"
+      << run.output;
   const std::string context =
       "\nthe wall controller's first active command came " + std::to_string(lag_ms) +
       " ms after the arming (the tolerance is stated for an arming-lag difference <= 50 ms)\nrun:\n" +
-      run.out;
+      run.output;
 
   {
     SCOPED_TRACE("the same code: outputs within the stated tolerance");
-    const Result r = Sh(Bin("locomanip-replay") + " " + recording + " --compare" + kTolerance + " --log " +
-                        (dir / "replay.log").string());
+    const CommandResult r = RunShell(Bin("locomanip-replay") + " " + recording + " --compare" + kTolerance +
+                                     " --log " + (dir / "replay.log").string());
     // The recording holds the inputs from (about) the arming on — the cause of this test's old failures was
     // go2.state recorded only from 0.5 s after it. The recorder attaches before the arming, but a
     // latest-value channel's first publications can still be overwritten before a late poll reads them (seen:
     // seq 4, 4 ms after the arming): that delays the replayed stand-up like an arming lag, so it must stay
     // within the 50 ms the tolerance is stated for.
-    std::istringstream lines(r.out);
+    std::istringstream lines(r.output);
     for (std::string line; std::getline(lines, line);) {
       const auto at = line.find(" begins ");
       if (at == std::string::npos || line.find(" s after the stack was armed") == std::string::npos) continue;
-      EXPECT_LE(std::strtod(line.c_str() + at + 8, nullptr), 0.05) << r.out << context;
+      EXPECT_LE(std::strtod(line.c_str() + at + 8, nullptr), 0.05) << r.output << context;
     }
-    EXPECT_EQ(r.rc, 0) << r.out << context;
-    EXPECT_NE(r.out.find("MATCH: every output within the tolerance"), std::string::npos) << r.out;
-    EXPECT_NE(r.out.find("of wall-clock recording"), std::string::npos) << r.out;
-    EXPECT_NE(r.out.find("OK   go2.command: "), std::string::npos) << r.out;
-    EXPECT_NE(r.out.find("OK   arm.command: "), std::string::npos) << r.out;
+    EXPECT_EQ(r.exit_code, 0) << r.output << context;
+    EXPECT_NE(r.output.find("MATCH: every output within the tolerance"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("of wall-clock recording"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("OK   go2.command: "), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("OK   arm.command: "), std::string::npos) << r.output;
   }
   // Each change below fails the comparison and names go2.command and the field it changes.
   const struct {
@@ -216,14 +206,14 @@ TEST(WallReplay, WallClockRecordingReplaysWithinTheStatedToleranceAndControllerC
   int n = 0;
   for (const auto& c : changes) {
     SCOPED_TRACE(c.what);
-    const Result r = Sh(Bin("locomanip-replay") + " " + recording + " --compare" + kTolerance +
-                        " --arg controller:" + c.arg + " --log " +
-                        (dir / ("replay_change" + std::to_string(n++) + ".log")).string());
-    EXPECT_EQ(r.rc, 1) << r.out;
+    const CommandResult r = RunShell(Bin("locomanip-replay") + " " + recording + " --compare" + kTolerance +
+                                     " --arg controller:" + c.arg + " --log " +
+                                     (dir / ("replay_change" + std::to_string(n++) + ".log")).string());
+    EXPECT_EQ(r.exit_code, 1) << r.output;
     bool named = false;
     for (const auto& f : c.fields)
-      named |= r.out.find("MISMATCH go2.command: field " + f) != std::string::npos;
-    EXPECT_TRUE(named) << r.out;
+      named |= r.output.find("MISMATCH go2.command: field " + f) != std::string::npos;
+    EXPECT_TRUE(named) << r.output;
   }
   if (!::testing::Test::HasFailure()) {
     std::error_code ec;

@@ -68,7 +68,7 @@ std::string RunArgs(const std::string& name, const std::string& scenario, const 
 StackRun RunStack(const std::string& name, const std::string& scenario, const std::string& teleop, double duration,
              int seed = 0) {
   StackRun run;
-  const auto r = RunCommand(RunArgs(name, scenario, teleop, duration, seed, &run));
+  const auto r = RunShell(RunArgs(name, scenario, teleop, duration, seed, &run));
   run.output = r.output;
   run.exit_code = r.exit_code;
   return run;
@@ -77,7 +77,8 @@ StackRun RunStack(const std::string& name, const std::string& scenario, const st
 // The summary is read by other tools (the terrain campaign, scripts, jq): it must be valid JSON, not only contain the
 // keys (a merge bug once left the top-level object unclosed and every flat key lookup still worked).
 bool IsStrictJson(const std::string& path) {
-  return RunCommand("/usr/bin/python3 -c 'import json, sys; json.load(open(sys.argv[1]))' " + path).exit_code == 0;
+  const std::string check = "/usr/bin/python3 -c 'import json, sys; json.load(open(sys.argv[1]))' ";
+  return RunShell(check + path).exit_code == 0;
 }
 
 void ExpectStable(const StackRun& run, const std::string& json) {
