@@ -6,15 +6,12 @@
 
 #include <fstream>
 
+#include "read_file.hpp"
 #include "stack_harness.hpp"
 
 namespace locomanip::test {
 namespace {
 
-std::string ReadAll(const std::string& path) {
-  std::ifstream in(path);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
 
 TEST(RunCommand, LockstepRunArmsRunsForTheDurationAndWritesTheSummary) {
   StackHarness h(R"(stack: {stack}
@@ -33,8 +30,8 @@ processes:
   const std::string out = "/tmp/locomanip_run_" + h.stack();
   auto r = RunShell(BinDir() + "/locomanip run --config " + h.config() + " --duration 2 --out " + out +
                     " --summary-json " + out + "/s.json");
-  EXPECT_EQ(r.exit_code, 0) << r.output << ReadAll(out + "/stack.log");
-  const std::string json = ReadAll(out + "/s.json");
+  EXPECT_EQ(r.exit_code, 0) << r.output << ReadFile(out + "/stack.log");
+  const std::string json = ReadFile(out + "/s.json");
   EXPECT_TRUE(json.find("\"final_mode\":\"RUNNING\"") != std::string::npos ||
               json.find("\"final_mode\":\"ARMED\"") != std::string::npos)
       << json;
@@ -46,7 +43,7 @@ processes:
   for (const std::string& file : {out + "/s.json", out + "/summary.json"})
     EXPECT_EQ(
         RunShell("/usr/bin/python3 -c 'import json, sys; json.load(open(sys.argv[1]))' " + file).exit_code, 0)
-        << file << " is not valid JSON: " << ReadAll(file);
+        << file << " is not valid JSON: " << ReadFile(file);
   EXPECT_TRUE(ipc::ListChannels(h.stack()).empty()) << "the run left shared-memory segments behind";
 }
 
@@ -65,7 +62,7 @@ processes:
   auto r = RunShell(BinDir() + "/locomanip run --config " + h.config() + " --duration 1.5 --out " + out);
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_NE(r.output.find("FAULT: fragile exited with status 7"), std::string::npos) << r.output;
-  EXPECT_NE(ReadAll(out + "/summary.json").find("\"faulted\":true"), std::string::npos);
+  EXPECT_NE(ReadFile(out + "/summary.json").find("\"faulted\":true"), std::string::npos);
 }
 
 TEST(RunCommand, BadConfigIsAnErrorBeforeAnythingStarts) {

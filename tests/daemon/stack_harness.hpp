@@ -6,9 +6,9 @@
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
-#include "shell_command.hpp"
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -17,9 +17,25 @@
 #include <thread>
 
 #include "ipc/segment.hpp"
+#include "shell_command.hpp"
 #include "tools/common/stack_snapshot.hpp"
 
 namespace locomanip::test {
+
+// The number after "key": in a flat JSON text such as run's summary (NaN if absent or null), and whether
+// "key": is true.
+inline double JsonNumber(const std::string& json, const std::string& key) {
+  const auto at = json.find("\"" + key + "\":");
+  if (at == std::string::npos) return std::nan("");
+  const char* p = json.c_str() + at + key.size() + 3;
+  while (*p == ' ') ++p;
+  if (std::string(p, 4) == "null") return std::nan("");
+  return std::strtod(p, nullptr);
+}
+inline bool JsonBool(const std::string& json, const std::string& key) {
+  const auto at = json.find("\"" + key + "\":");
+  return at != std::string::npos && json.compare(at + key.size() + 3, 4, "true") == 0;
+}
 
 inline std::string BinDir() {
   return std::getenv("LOCOMANIP_BIN_DIR");

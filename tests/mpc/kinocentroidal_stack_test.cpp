@@ -7,27 +7,12 @@
 #include <cmath>
 #include <fstream>
 
+#include "read_file.hpp"
 #include "stack_harness.hpp"
 
 namespace locomanip::test {
 namespace {
 
-std::string ReadAll(const std::string& path) {
-  std::ifstream in(path);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
-double Number(const std::string& json, const std::string& key) {
-  const auto at = json.find("\"" + key + "\":");
-  if (at == std::string::npos) return NAN;
-  const char* p = json.c_str() + at + key.size() + 3;
-  while (*p == ' ') ++p;
-  if (std::string(p, 4) == "null") return NAN;
-  return std::strtod(p, nullptr);
-}
-bool Bool(const std::string& json, const std::string& key) {
-  const auto at = json.find("\"" + key + "\":");
-  return at != std::string::npos && json.compare(at + key.size() + 3, 4, "true") == 0;
-}
 
 TEST(KinoCentroidalStack, TrotsForwardOnFlatGroundWithoutFalling) {
   const std::string source = std::getenv("LOCOMANIP_SOURCE_DIR");
@@ -41,20 +26,22 @@ TEST(KinoCentroidalStack, TrotsForwardOnFlatGroundWithoutFalling) {
                           "/config/teleop/trot_forward.yaml --var dds_domain=" + std::to_string(domain) +
                           " --duration 8 --out " + out + " --summary-json " + out + "/summary.json";
   const CommandResult r = RunShell(cmd);
-  const std::string json = ReadAll(out + "/summary.json");
+  const std::string json = ReadFile(out + "/summary.json");
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_FALSE(Bool(json, "faulted")) << json;
-  EXPECT_FALSE(Bool(json, "fell")) << "fell at t = " << Number(json, "fall_time_s") << " s\n" << r.output;
-  EXPECT_LE(Number(json, "max_abs_roll_rad"), 0.35);
-  EXPECT_LE(Number(json, "max_abs_pitch_rad"), 0.35);
-  EXPECT_GE(Number(json, "distance_m"), 1.0) << json;
-  EXPECT_GE(Number(json, "nmpc_valid_fraction"), 0.95) << json;
+  EXPECT_FALSE(JsonBool(json, "faulted")) << json;
+  EXPECT_FALSE(JsonBool(json, "fell")) << "fell at t = " << JsonNumber(json, "fall_time_s") << " s\n"
+                                       << r.output;
+  EXPECT_LE(JsonNumber(json, "max_abs_roll_rad"), 0.35);
+  EXPECT_LE(JsonNumber(json, "max_abs_pitch_rad"), 0.35);
+  EXPECT_GE(JsonNumber(json, "distance_m"), 1.0) << json;
+  EXPECT_GE(JsonNumber(json, "nmpc_valid_fraction"), 0.95) << json;
   std::printf(
       "[ result   ] kino-centroidal, flat, 8 s: distance %.2f m, max roll %.3f pitch %.3f rad, mean |v err| "
       "%.3f m/s, NMPC valid %.1f %%, solve p50 %.1f p99 %.1f ms\n",
-      Number(json, "distance_m"), Number(json, "max_abs_roll_rad"), Number(json, "max_abs_pitch_rad"),
-      Number(json, "track_v_err_mean_mps"), 100 * Number(json, "nmpc_valid_fraction"),
-      Number(json, "nmpc_solve_ms_p50"), Number(json, "nmpc_solve_ms_p99"));
+      JsonNumber(json, "distance_m"), JsonNumber(json, "max_abs_roll_rad"),
+      JsonNumber(json, "max_abs_pitch_rad"), JsonNumber(json, "track_v_err_mean_mps"),
+      100 * JsonNumber(json, "nmpc_valid_fraction"),
+      JsonNumber(json, "nmpc_solve_ms_p50"), JsonNumber(json, "nmpc_solve_ms_p99"));
 }
 
 }  // namespace

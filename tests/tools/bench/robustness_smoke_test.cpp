@@ -22,11 +22,14 @@
 #include <sstream>
 #include <string>
 
+#include "read_file.hpp"
 #include "shell_command.hpp"
 #include "tools/bench/robustness_results.hpp"
 
 namespace locomanip::tools::bench {
 namespace {
+
+using ::locomanip::test::ReadFile;
 
 namespace fs = std::filesystem;
 
@@ -41,12 +44,6 @@ CommandResult Shell(const std::string& cmd) {
   return ::locomanip::test::RunShell(cmd, /*separate_stderr=*/true);
 }
 
-std::string ReadAll(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 class TempDir {
  public:
@@ -120,10 +117,10 @@ TEST(RobustnessBench, SmokeSuitesSchemaResumeAndDeterminism) {
   ASSERT_EQ(run.exit_code, 0) << run.output;
   EXPECT_NE(run.output.find("| `smoke_plain` | pass | **PASS**"), std::string::npos) << run.output;
   const auto trials = ByTrial(a);
-  ASSERT_EQ(trials.size(), 3u) << ReadAll(a + "/trials.jsonl");
+  ASSERT_EQ(trials.size(), 3u) << ReadFile(a + "/trials.jsonl");
   ASSERT_TRUE(trials.count("smoke_plain/run") && trials.count("smoke_push/b00") &&
               trials.count("smoke_push/b01"));
-  const std::string lines = ReadAll(a + "/trials.jsonl");
+  const std::string lines = ReadFile(a + "/trials.jsonl");
   for (const char* key :
        {"\"suite\":", "\"controller\":\"decomposition\"", "\"trial\":", "\"parameter\":", "\"value\":",
         "\"reported_value\":", "\"pass\":", "\"failed_key\":", "\"failed_value\":", "\"failed_reason\":",
@@ -143,19 +140,19 @@ TEST(RobustnessBench, SmokeSuitesSchemaResumeAndDeterminism) {
     }
   }
   // The trial's scenario is the suite's with the parameter set.
-  EXPECT_NE(ReadAll(a + "/" + first.run_dir + "/scenario.yaml").find("2000"), std::string::npos);
-  const std::string summary = ReadAll(a + "/summary.json");
+  EXPECT_NE(ReadFile(a + "/" + first.run_dir + "/scenario.yaml").find("2000"), std::string::npos);
+  const std::string summary = ReadFile(a + "/summary.json");
   for (const char* key : {"\"bench\":\"robustness\"", "\"name\":\"smoke_push\"", "\"kind\":\"bisect\"",
                           "\"largest_pass_impulse_Ns\":", "\"bracket\":[", "\"all_plain_suites_passed\":true",
                           "\"complete\":true"})
     EXPECT_NE(summary.find(key), std::string::npos) << key << "\n" << summary;
-  EXPECT_NE(ReadAll(a + "/report.md").find("| `smoke_push` | largest impulse_Ns"), std::string::npos);
+  EXPECT_NE(ReadFile(a + "/report.md").find("| `smoke_push` | largest impulse_Ns"), std::string::npos);
 
   // Resume runs nothing; without --resume the folder is refused; --json prints the summary on stdout.
   const CommandResult again = Shell(Bench() + suites + " --out " + a + " --resume --json 2>/dev/null");
   EXPECT_EQ(again.exit_code, 0) << again.output;
   EXPECT_EQ(again.output.rfind("{\"bench\":\"robustness\"", 0), 0u) << again.output;
-  EXPECT_EQ(ReadAll(a + "/trials.jsonl"), lines) << "nothing new ran";
+  EXPECT_EQ(ReadFile(a + "/trials.jsonl"), lines) << "nothing new ran";
   const CommandResult refused = Shell(Bench() + suites + " --out " + a + " 2>&1");
   EXPECT_EQ(refused.exit_code, 2) << refused.output;
   EXPECT_NE(refused.output.find("--resume"), std::string::npos) << refused.output;
@@ -176,7 +173,7 @@ TEST(RobustnessBench, SmokeSuitesSchemaResumeAndDeterminism) {
   }
 
   // A broken suite: exit 2, naming the file and the key, nothing run.
-  const std::string broken = dir.Write("broken.yaml", ReadAll(push) + "speed: 3\n");
+  const std::string broken = dir.Write("broken.yaml", ReadFile(push) + "speed: 3\n");
   const CommandResult bad = Shell(Bench() + " " + broken + " --out " + dir.path() + "/c 2>&1");
   EXPECT_EQ(bad.exit_code, 2) << bad.output;
   EXPECT_NE(bad.output.find("broken.yaml"), std::string::npos) << bad.output;

@@ -26,11 +26,14 @@
 #include <string>
 #include <vector>
 
+#include "read_file.hpp"
 #include "shell_command.hpp"
 #include "tools/bench/terrain_bench.hpp"
 
 namespace locomanip::tools::bench {
 namespace {
+
+using ::locomanip::test::ReadFile;
 
 namespace fs = std::filesystem;
 
@@ -45,12 +48,6 @@ std::string BinDir() {
 using ::locomanip::test::CommandResult;
 using ::locomanip::test::RunShell;
 
-std::string ReadAll(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 std::vector<std::string> Lines(const std::string& path) {
   std::vector<std::string> out;
@@ -133,7 +130,7 @@ TEST(TerrainBench, SmokeCampaignResumeShardsMergeAndDeterminism) {
       BenchUntilComplete(Bench() + common + "--jobs 2 --dds-domain-base 140 --out " + all + " --json");
   ASSERT_EQ(run.exit_code, 0) << run.output;
   const std::vector<std::string> lines = Lines(all + "/episodes.jsonl");
-  ASSERT_EQ(lines.size(), 2u) << ReadAll(all + "/episodes.jsonl");
+  ASSERT_EQ(lines.size(), 2u) << ReadFile(all + "/episodes.jsonl");
   for (const auto& line : lines) {
     for (const char* key :
          {"\"seed\":", "\"controller\":\"decomposition\"", "\"success\":false",
@@ -158,7 +155,7 @@ TEST(TerrainBench, SmokeCampaignResumeShardsMergeAndDeterminism) {
     EXPECT_TRUE(fs::exists(all + "/" + e->run_dir + "/series.csv"));
   }
   std::string error;
-  const std::string summary = ReadAll(all + "/summary.json");
+  const std::string summary = ReadFile(all + "/summary.json");
   auto top = ParseFlatJson(summary, &error);
   ASSERT_TRUE(top) << error << summary;
   EXPECT_EQ(Text(*top, "bench"), "terrain");
@@ -199,8 +196,8 @@ TEST(TerrainBench, SmokeCampaignResumeShardsMergeAndDeterminism) {
            name + ".rc)";
   };
   RunShell(shard("s0", "0/2", s0) + " & " + shard("s1", "1/2", s1) + " & wait");
-  EXPECT_EQ(ReadAll(dir.path() + "/s0.rc"), "s0=0\n") << ReadAll(dir.path() + "/s0.log");
-  EXPECT_EQ(ReadAll(dir.path() + "/s1.rc"), "s1=0\n") << ReadAll(dir.path() + "/s1.log");
+  EXPECT_EQ(ReadFile(dir.path() + "/s0.rc"), "s0=0\n") << ReadFile(dir.path() + "/s0.log");
+  EXPECT_EQ(ReadFile(dir.path() + "/s1.rc"), "s1=0\n") << ReadFile(dir.path() + "/s1.log");
   ASSERT_EQ(Lines(s0 + "/episodes.jsonl").size(), 1u);
   ASSERT_EQ(Lines(s1 + "/episodes.jsonl").size(), 1u);
   EXPECT_EQ(BySeed(s0).begin()->first, 0);
@@ -208,7 +205,7 @@ TEST(TerrainBench, SmokeCampaignResumeShardsMergeAndDeterminism) {
   const auto merge = RunShell(BinDir() + "/locomanip bench terrain merge " + s0 + " " + s1 +
                               " --no-plot --json --out " + merged);
   ASSERT_EQ(merge.exit_code, 0) << merge.output;
-  auto mtop = ParseFlatJson(ReadAll(merged + "/summary.json"), &error);
+  auto mtop = ParseFlatJson(ReadFile(merged + "/summary.json"), &error);
   ASSERT_TRUE(mtop) << error;
   EXPECT_EQ(Text(*mtop, "seeds"), "0:2");
   EXPECT_EQ(Number(*mtop, "episodes"), 2);

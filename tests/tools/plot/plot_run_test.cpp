@@ -16,7 +16,7 @@ namespace {
 
 using test::BinDir;
 using test::IsPng;
-using test::ReadAll;
+using test::ReadFile;
 using test::RunShell;
 using test::TempDir;
 
@@ -55,7 +55,7 @@ TEST(RunPlots, RunPrintsTheEvaluationAndWritesThePlots) {
   if (!test::MatplotlibUsable()) GTEST_SKIP() << "matplotlib not available to locomanip-plot";
   SimOnlyRun run("rplot", 96);
   const auto r = run.Run();
-  ASSERT_EQ(r.exit_code, 0) << r.output << ReadAll(run.out() + "/stack.log");
+  ASSERT_EQ(r.exit_code, 0) << r.output << ReadFile(run.out() + "/stack.log");
   const std::string out = run.out();
   EXPECT_NE(r.output.find("robot: distance "), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("tracking: no velocity command (reference absent: zero command)"), std::string::npos)
@@ -68,13 +68,13 @@ TEST(RunPlots, RunPrintsTheEvaluationAndWritesThePlots) {
   EXPECT_TRUE(IsPng(out + "/arm_tracking.png"));
   EXPECT_NE(r.output.find("plot: " + out + "/arm_tracking.png"), std::string::npos) << r.output;
   EXPECT_TRUE(std::filesystem::exists(out + "/series.csv"));
-  const std::string json = ReadAll(out + "/s.json");
+  const std::string json = ReadFile(out + "/s.json");
   for (const std::string& key : std::vector<std::string>
        {"\"distance_m\":", "\"fell\":", "\"command_active_s\": 0", "\"track_vx_err_mean_mps\": null",
         "\"nmpc_plans\": 0", "\"nmpc_solve_ms_p50\": null", "\"nmpc_solve_ms_p99\": null", "\"series_rows\": 26",
         "\"plots\":[\"" + out + "/velocity.png\",\"" + out + "/trajectory.png\",\"" + out + "/arm_tracking.png\"]"})
     EXPECT_NE(json.find(key), std::string::npos) << key << " missing in " << json;
-  EXPECT_EQ(ReadAll(out + "/summary.json"), ReadAll(out + "/s.json"));
+  EXPECT_EQ(ReadFile(out + "/summary.json"), ReadFile(out + "/s.json"));
 
   // Re-plot through the front command's dispatch.
   std::filesystem::remove(out + "/velocity.png");
@@ -86,7 +86,7 @@ TEST(RunPlots, RunPrintsTheEvaluationAndWritesThePlots) {
 TEST(RunPlots, WithoutMatplotlibTheRunSucceedsWithOneWarningLine) {
   SimOnlyRun run("rnompl", 97);
   const auto r = run.Run("PYTHONPATH=" + test::NoMatplotlibPythonPath(run.dir()) + " ");
-  ASSERT_EQ(r.exit_code, 0) << r.output << ReadAll(run.out() + "/stack.log");
+  ASSERT_EQ(r.exit_code, 0) << r.output << ReadFile(run.out() + "/stack.log");
   EXPECT_NE(r.output.find("locomanip run: warning: no plots: python3 matplotlib is not available"),
             std::string::npos)
       << r.output;
@@ -94,7 +94,7 @@ TEST(RunPlots, WithoutMatplotlibTheRunSucceedsWithOneWarningLine) {
   EXPECT_FALSE(std::filesystem::exists(run.out() + "/velocity.png"));
   // The evaluation is printed all the same.
   EXPECT_NE(r.output.find("tracking: "), std::string::npos) << r.output;
-  EXPECT_NE(ReadAll(run.out() + "/s.json").find("\"plots\":[]"), std::string::npos);
+  EXPECT_NE(ReadFile(run.out() + "/s.json").find("\"plots\":[]"), std::string::npos);
 }
 
 }  // namespace

@@ -15,7 +15,7 @@ namespace locomanip::plot {
 namespace {
 
 using test::IsPng;
-using test::ReadAll;
+using test::ReadFile;
 using test::RunShell;
 using test::TempDir;
 
@@ -57,10 +57,10 @@ TEST(PlotScript, WritesBothPngsWithTheScenarioAndTheMeanTrackingErrorInTheTitle)
     EXPECT_TRUE(IsPng(png));
     EXPECT_NE(r.output.find(png), std::string::npos) << r.output;
   }
-  const std::string velocity = ReadAll(dir.path() + "/velocity.png");
+  const std::string velocity = ReadFile(dir.path() + "/velocity.png");
   EXPECT_NE(velocity.find("synthetic_walk: commanded vs achieved base velocity"), std::string::npos);
   EXPECT_NE(velocity.find("mean tracking error |v| 0.123 m/s, yaw rate 0.046 rad/s"), std::string::npos);
-  EXPECT_NE(ReadAll(dir.path() + "/trajectory.png").find("synthetic_walk: base trajectory"),
+  EXPECT_NE(ReadFile(dir.path() + "/trajectory.png").find("synthetic_walk: base trajectory"),
             std::string::npos);
 }
 
@@ -100,7 +100,7 @@ TEST(PlotScript, ArmTrackingPlotShowsReferenceAgainstActualWithTheRmsErrorPerJoi
   const std::string png = dir.path() + "/arm_tracking.png";
   EXPECT_TRUE(IsPng(png));
   EXPECT_NE(r.output.find(png), std::string::npos) << r.output;
-  const std::string arm = ReadAll(png);
+  const std::string arm = ReadFile(png);
   EXPECT_NE(arm.find("arm_scene: arm joint tracking (Fig. 5 style)"), std::string::npos);
   // RMS over the rows with a reference only: 0.1 rad on joint 2, 0 elsewhere.
   EXPECT_NE(arm.find("RMS error per joint [deg] 1: 0.00, 2: 5.73, 3: 0.00, 4: 0.00"), std::string::npos);
@@ -125,7 +125,7 @@ TEST(PlotScript, WithoutASummaryTheErrorComesFromTheSeriesAndOutGoesWhereAsked) 
   EXPECT_TRUE(IsPng(dir.path() + "/pngs/velocity.png"));
   EXPECT_TRUE(IsPng(dir.path() + "/pngs/trajectory.png"));
   // Rows with a command: |v| error 0.1 m/s, yaw rate 0.05 rad/s.
-  const std::string velocity = ReadAll(dir.path() + "/pngs/velocity.png");
+  const std::string velocity = ReadFile(dir.path() + "/pngs/velocity.png");
   EXPECT_NE(velocity.find("my_scene: commanded vs achieved"), std::string::npos);
   EXPECT_NE(velocity.find("mean tracking error |v| 0.100 m/s, yaw rate 0.050 rad/s"), std::string::npos);
 }
@@ -137,7 +137,7 @@ TEST(PlotScript, ASeriesWithoutCommandSaysSo) {
   const auto r = RunShell(test::Plot() + " " + dir.path());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_TRUE(IsPng(dir.path() + "/velocity.png"));
-  EXPECT_NE(ReadAll(dir.path() + "/velocity.png").find("no velocity command"), std::string::npos);
+  EXPECT_NE(ReadFile(dir.path() + "/velocity.png").find("no velocity command"), std::string::npos);
 }
 
 TEST(PlotScript, MissingOrMalformedInputExitsTwoWithAClearMessage) {

@@ -6,7 +6,6 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
-#include "shell_command.hpp"
 
 #include <cstdio>
 #include <cstdlib>
@@ -15,7 +14,12 @@
 #include <sstream>
 #include <string>
 
+#include "read_file.hpp"
+#include "shell_command.hpp"
+
 namespace locomanip::plot::test {
+
+using ::locomanip::test::ReadFile;
 
 inline std::string BinDir() {
   return std::getenv("LOCOMANIP_BIN_DIR");
@@ -30,12 +34,6 @@ inline std::string Plot() {
 using ::locomanip::test::CommandResult;
 using ::locomanip::test::RunShell;
 
-inline std::string ReadAll(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 // A fresh directory under the test directory, removed by the destructor.
 class TempDir {
@@ -58,7 +56,7 @@ class TempDir {
 
 // True if the file is a non-trivial PNG: the 8-byte signature, then the IHDR chunk.
 inline ::testing::AssertionResult IsPng(const std::string& path) {
-  const std::string data = ReadAll(path);
+  const std::string data = ReadFile(path);
   if (data.size() < 1000) return ::testing::AssertionFailure() << path << ": " << data.size() << " bytes";
   if (data.compare(0, 8, std::string("\x89PNG\r\n\x1a\n", 8)) != 0)
     return ::testing::AssertionFailure() << path << ": no PNG signature";

@@ -36,6 +36,7 @@
 
 #include "shell_command.hpp"
 
+
 namespace locomanip::replay {
 namespace {
 

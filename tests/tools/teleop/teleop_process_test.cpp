@@ -29,6 +29,7 @@
 #include "ipc/messages/robot.hpp"
 #include "ipc/messages/system.hpp"
 #include "ipc/segment.hpp"
+#include "read_file.hpp"
 
 namespace locomanip::test {
 namespace {
@@ -57,10 +58,6 @@ pid_t Spawn(std::vector<std::string> args, const std::string& log) {
   return pid;
 }
 
-std::string ReadAll(const std::string& path) {
-  std::ifstream in(path);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
 
 // Starts locomanip-teleop on the lockstep clock of `stack` with `args` and returns once its first cycle (due
 // at 0) waits, so that time can start — as a supervised start does.
@@ -69,13 +66,13 @@ pid_t StartLockstepTeleop(runtime::LockstepMaster& master, const std::string& st
   std::vector<std::string> all{Bin(), "--stack", stack, "--clock", "lockstep", "--rate", "50"};
   all.insert(all.end(), args.begin(), args.end());
   const pid_t pid = Spawn(all, log);
-  EXPECT_TRUE(master.WaitForParticipants(1, 30'000'000'000LL)) << ReadAll(log);
+  EXPECT_TRUE(master.WaitForParticipants(1, 30'000'000'000LL)) << ReadFile(log);
   for (int k = 0; k < 30000; ++k) {
     for (const auto& p : master.Participants())
       if (p.name == "teleop" && p.next_due_ns == 0) return pid;
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
-  ADD_FAILURE() << "teleop did not reach its first cycle\n" << ReadAll(log);
+  ADD_FAILURE() << "teleop did not reach its first cycle\n" << ReadFile(log);
   return pid;
 }
 
@@ -146,7 +143,7 @@ TEST(TeleopProcess, LockstepScriptPublishesTheTrajectoryOnTheReferenceChannelEve
     EXPECT_STREQ(h.status_text, "script done: holding the last keyframe");
 
     // Stopping the clock ends the teleop's loop (kStopped) and the process exits cleanly.
-    EXPECT_EQ(StopAndWait(master, pid), 0) << ReadAll(log);
+    EXPECT_EQ(StopAndWait(master, pid), 0) << ReadFile(log);
   }
   ipc::UnlinkStack(stack);
   std::remove(log.c_str());
@@ -183,7 +180,7 @@ TEST(TeleopProcess, LockstepRemoteFollowsGo2StateBytesAndStopsWhenTheyGoStale) {
       EXPECT_DOUBLE_EQ(vx[k], 0.5) << "cycle " << k;  // garbage at 10: last good holds
     // Last sample at 0.38 s; stale (> 50 ms) from 0.44 s on.
     for (int k = 22; k <= 40; ++k) EXPECT_EQ(vx[k], 0.0) << "cycle " << k;
-    EXPECT_EQ(StopAndWait(master, pid), 0) << ReadAll(log);
+    EXPECT_EQ(StopAndWait(master, pid), 0) << ReadFile(log);
   }
   ipc::UnlinkStack(stack);
   std::remove(log.c_str());
@@ -224,21 +221,21 @@ TEST(TeleopProcess, LockstepJoystickOnStandInFifoCommandsThenStopsOnDeviceLoss) 
     e.number = 1;  // left stick y, full up
     e.value = -32767;
     ASSERT_EQ(::write(fd, &e, sizeof(e)), static_cast<ssize_t>(sizeof(e)));
-    ASSERT_TRUE(advance_until([&] { return r.velocity[0] != 0.0; })) << ReadAll(log);
+    ASSERT_TRUE(advance_until([&] { return r.velocity[0] != 0.0; })) << ReadFile(log);
     EXPECT_DOUBLE_EQ(r.velocity[0], 0.5);
     EXPECT_DOUBLE_EQ(r.height, 0.30);
     ::close(fd);  // the pad goes away
-    ASSERT_TRUE(advance_until([&] { return r.velocity[0] == 0.0; })) << ReadAll(log);
+    ASSERT_TRUE(advance_until([&] { return r.velocity[0] == 0.0; })) << ReadFile(log);
     // Health (published every 100 ms of clock time) reports the loss.
     ipc::LatestReader<ipc::ProcessHealth> health(stack, "health.teleop");
     ipc::ProcessHealth h{};
     ASSERT_TRUE(advance_until([&] {
       return health.Read(&h) && std::string(h.counters[5].name) == "device_losses" &&
              h.counters[5].value == 1;
-    })) << ReadAll(log);
+    })) << ReadFile(log);
     EXPECT_STREQ(h.status_text, "joystick lost: zero velocity, reopening");
     EXPECT_EQ(r.velocity[0], 0.0);
-    EXPECT_EQ(StopAndWait(master, pid), 0) << ReadAll(log);
+    EXPECT_EQ(StopAndWait(master, pid), 0) << ReadFile(log);
   }
   ::unlink(fifo.c_str());
   ipc::UnlinkStack(stack);
@@ -254,7 +251,7 @@ TEST(TeleopProcess, MalformedScriptExitsWithAnErrorNamingFileLineAndKey) {
   int status = 0;
   ASSERT_EQ(waitpid(pid, &status, 0), pid);
   EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 1);
-  const std::string out = ReadAll(log);
+  const std::string out = ReadFile(log);
   EXPECT_NE(out.find(script + ":3: keyframes[1].yaw_rate: value \"fast\" is not a number"), std::string::npos)
       << out;
   ipc::UnlinkStack(stack);

@@ -17,6 +17,7 @@
 #include "ipc/latest_channel.hpp"
 #include "ipc/messages/robot.hpp"
 #include "ipc/messages/system.hpp"
+#include "read_file.hpp"
 #include "stack_harness.hpp"
 
 namespace locomanip::test {
@@ -27,24 +28,7 @@ constexpr double kMaxMeanSpeedError = 0.15;  // m/s
 
 std::string Source() { return std::getenv("LOCOMANIP_SOURCE_DIR"); }
 
-std::string ReadAll(const std::string& path) {
-  std::ifstream in(path);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
 
-// The number after "key": in a JSON text (NaN if absent or null).
-double Number(const std::string& json, const std::string& key) {
-  const auto at = json.find("\"" + key + "\":");
-  if (at == std::string::npos) return NAN;
-  const char* p = json.c_str() + at + key.size() + 3;
-  while (*p == ' ') ++p;
-  if (std::string(p, 4) == "null") return NAN;
-  return std::strtod(p, nullptr);
-}
-bool Bool(const std::string& json, const std::string& key) {
-  const auto at = json.find("\"" + key + "\":");
-  return at != std::string::npos && json.compare(at + key.size() + 3, 4, "true") == 0;
-}
 
 struct StackRun {
   std::string stack, out, summary, output;
@@ -84,42 +68,43 @@ bool IsStrictJson(const std::string& path) {
 void ExpectStable(const StackRun& run, const std::string& json) {
   EXPECT_EQ(run.exit_code, 0) << run.output;
   EXPECT_TRUE(IsStrictJson(run.summary)) << run.summary << " is not valid JSON:\n" << json;
-  EXPECT_FALSE(Bool(json, "faulted")) << json;
-  EXPECT_FALSE(Bool(json, "fell")) << "fell at t = " << Number(json, "fall_time_s") << " s\n" << run.output;
-  EXPECT_LE(Number(json, "max_abs_roll_rad"), kMaxTilt);
-  EXPECT_LE(Number(json, "max_abs_pitch_rad"), kMaxTilt);
+  EXPECT_FALSE(JsonBool(json, "faulted")) << json;
+  EXPECT_FALSE(JsonBool(json, "fell")) << "fell at t = " << JsonNumber(json, "fall_time_s") << " s\n"
+                                       << run.output;
+  EXPECT_LE(JsonNumber(json, "max_abs_roll_rad"), kMaxTilt);
+  EXPECT_LE(JsonNumber(json, "max_abs_pitch_rad"), kMaxTilt);
   std::printf("[ result   ] %s: distance %.2f m, max roll %.3f pitch %.3f rad, mean |v err| %.3f m/s, "
               "NMPC valid %.1f %%, solve p50 %.1f p99 %.1f ms\n",
-              run.stack.c_str(), Number(json, "distance_m"), Number(json, "max_abs_roll_rad"),
-              Number(json, "max_abs_pitch_rad"), Number(json, "track_v_err_mean_mps"),
-              100 * Number(json, "nmpc_valid_fraction"), Number(json, "nmpc_solve_ms_p50"),
-              Number(json, "nmpc_solve_ms_p99"));
+              run.stack.c_str(), JsonNumber(json, "distance_m"), JsonNumber(json, "max_abs_roll_rad"),
+              JsonNumber(json, "max_abs_pitch_rad"), JsonNumber(json, "track_v_err_mean_mps"),
+              100 * JsonNumber(json, "nmpc_valid_fraction"), JsonNumber(json, "nmpc_solve_ms_p50"),
+              JsonNumber(json, "nmpc_solve_ms_p99"));
 }
 
 TEST(ClosedLoop, TrotsTenMetresOnFlatGroundAtHalfAMetrePerSecond) {
   // trot_forward: stand until 3 s, ramp to 0.5 m/s by 5 s, hold: 10 m take 22 s more.
   const StackRun run = RunStack("flat", "flat.yaml", "trot_forward.yaml", 27.0);
-  const std::string json = ReadAll(run.summary);
+  const std::string json = ReadFile(run.summary);
   ExpectStable(run, json);
-  EXPECT_GE(Number(json, "distance_m"), 10.0) << json;
-  EXPECT_LE(Number(json, "track_v_err_mean_mps"), kMaxMeanSpeedError) << json;
+  EXPECT_GE(JsonNumber(json, "distance_m"), 10.0) << json;
+  EXPECT_LE(JsonNumber(json, "track_v_err_mean_mps"), kMaxMeanSpeedError) << json;
 }
 
 TEST(ClosedLoop, TrotsTenMetresOverTheRandomBlocksOfAFixedSeed) {
   // Lying start: the stand controller raises the robot first, then the same reference as on flat ground.
   const StackRun run = RunStack("blocks", "trot_blocks.yaml", "trot_forward.yaml", 28.0, /*seed=*/3);
-  const std::string json = ReadAll(run.summary);
+  const std::string json = ReadFile(run.summary);
   ExpectStable(run, json);
-  EXPECT_EQ(Number(json, "blocks"), 20);
-  EXPECT_GE(Number(json, "distance_m"), 10.0) << json;
-  EXPECT_LE(Number(json, "track_v_err_mean_mps"), kMaxMeanSpeedError) << json;
+  EXPECT_EQ(JsonNumber(json, "blocks"), 20);
+  EXPECT_GE(JsonNumber(json, "distance_m"), 10.0) << json;
+  EXPECT_LE(JsonNumber(json, "track_v_err_mean_mps"), kMaxMeanSpeedError) << json;
 }
 
 TEST(ClosedLoop, TrotsInPlaceForTenSecondsWithAnUnmodelledOneKilogramPayloadInTheGripper) {
   const StackRun run = RunStack("payload", "payload_1kg.yaml", "stand.yaml", 13.0);
-  const std::string json = ReadAll(run.summary);
+  const std::string json = ReadFile(run.summary);
   ExpectStable(run, json);
-  EXPECT_LT(std::abs(Number(json, "distance_m")), 0.5) << "in place: " << json;
+  EXPECT_LT(std::abs(JsonNumber(json, "distance_m")), 0.5) << "in place: " << json;
 }
 
 // Column `column` of the last row of the simulator's series.csv (tools/sim/README.md).
@@ -135,7 +120,7 @@ double LastSeriesValue(const StackRun& run, int column) {
 
 TEST(ClosedLoop, TrotsInPlaceThroughAFiveSecondLateralPush) {
   const StackRun run = RunStack("push", "trot_push_lateral.yaml", "stand.yaml", 13.0);
-  const std::string json = ReadAll(run.summary);
+  const std::string json = ReadFile(run.summary);
   ExpectStable(run, json);
   // The push acted: the in-place reference does not hold a position, so the robot gives way sideways (+y) while
   // it keeps trotting upright.
@@ -150,7 +135,7 @@ TEST(ClosedLoop, LockstepRunsAreDeterministic) {
   const StackRun b = RunStack("det", "trot_blocks.yaml", "trot_forward.yaml", 6.0, 5);
   ASSERT_EQ(a.exit_code, 0) << a.output;
   ASSERT_EQ(b.exit_code, 0) << b.output;
-  const std::string sa = ReadAll(a.out + "/series.csv"), sb = ReadAll(b.out + "/series.csv");
+  const std::string sa = ReadFile(a.out + "/series.csv"), sb = ReadFile(b.out + "/series.csv");
   ASSERT_GT(sa.size(), 1000u);
   EXPECT_EQ(sa, sb) << "the two runs differ";
 }
@@ -189,8 +174,8 @@ TEST(ClosedLoop, WbcKeepsTheRobotUpWhenTheNmpcIsKilledMidTrot) {
   ASSERT_EQ(waitpid(child, &status, 0), child);
   ASSERT_TRUE(killed) << "the run never reached t = 9 s";
   run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  run.output = ReadAll("/tmp/locomanip_closed_loop_kill_" + std::to_string(getpid()) + ".txt");
-  const std::string json = ReadAll(run.summary);
+  run.output = ReadFile("/tmp/locomanip_closed_loop_kill_" + std::to_string(getpid()) + ".txt");
+  const std::string json = ReadFile(run.summary);
   ExpectStable(run, json);
   // The supervisor says what happened: the NMPC (non-critical) was killed and restarted, the stack stayed
   // RUNNING; the WBC logged that it held the last plan and then tracked again. Whether it went through the safe
@@ -198,7 +183,7 @@ TEST(ClosedLoop, WbcKeepsTheRobotUpWhenTheNmpcIsKilledMidTrot) {
   // time, so both paths are accepted and the one taken is printed.
   EXPECT_NE(json.find("\"final_mode\":\"RUNNING\""), std::string::npos) << json;
   EXPECT_NE(json.find("\"nmpc\":{\"restarts\":1"), std::string::npos) << json;
-  const std::string log = ReadAll(run.out + "/stack.log");
+  const std::string log = ReadFile(run.out + "/stack.log");
   const auto killed_at = log.find("nmpc (pid " + std::to_string(nmpc_pid) + ") killed by signal 9");
   ASSERT_NE(killed_at, std::string::npos) << log;
   // The plan-hold after the kill: the WBC logs it when the plan is 60 ms old, which may be just before the
