@@ -88,17 +88,21 @@ void ArmGravity::Remember(const ArmVector& q, const ArmVector& G, const ArmMatri
   next_ = (next_ + 1) % kCacheSize;
 }
 
+void ArmGravity::EvaluateAndRemember(const ArmVector& q, ArmVector& G, ArmMatrix& dG_dq) noexcept {
+  Kinematics(q);
+  JointDerivatives();
+  Angles(q);
+  GravityAndJacobian(G, dG_dq);
+  Remember(q, G, dG_dq);
+}
+
 void ArmGravity::Compute(const ArmVector& q, ArmVector& G, ArmMatrix& dG_dq) noexcept {
   if (const CacheEntry* e = Find(q)) {
     G = e->G;
     dG_dq = e->dG;
     return;
   }
-  Kinematics(q);
-  JointDerivatives();
-  Angles(q);
-  GravityAndJacobian(G, dG_dq);
-  Remember(q, G, dG_dq);
+  EvaluateAndRemember(q, G, dG_dq);
 }
 
 void ArmGravity::Compute(const ArmVector& q, const ArmVector& rho, ArmVector& G, ArmMatrix& dG_dq,
@@ -110,11 +114,7 @@ void ArmGravity::Compute(const ArmVector& q, const ArmVector& rho, ArmVector& G,
     JointDerivatives();
     Angles(q);
   } else {
-    Kinematics(q);
-    JointDerivatives();
-    Angles(q);
-    GravityAndJacobian(G, dG_dq);
-    Remember(q, G, dG_dq);
+    EvaluateAndRemember(q, G, dG_dq);
   }
   SecondDerivative(rho, hess);
 }

@@ -63,6 +63,8 @@ class ArmGravity {
   void Angles(const ArmVector& q) noexcept;      // U_
   void GravityAndJacobian(ArmVector& G, ArmMatrix& dG) const noexcept;
   void SecondDerivative(const ArmVector& rho, ArmMatrix& hess) const noexcept;
+  // G and ∂G/∂q of a q not remembered, from its kinematics (which stay in kin_, dh_, d2h_, U_), remembered.
+  void EvaluateAndRemember(const ArmVector& q, ArmVector& G, ArmMatrix& dG) noexcept;
   const CacheEntry* Find(const ArmVector& q) const noexcept;
   void Remember(const ArmVector& q, const ArmVector& G, const ArmMatrix& dG) noexcept;
   model::Model<double, 4> model_;
