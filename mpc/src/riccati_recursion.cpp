@@ -85,31 +85,6 @@ inline bool CholeskyAndInverse(Eigen::Matrix<double, n, n> A, Eigen::Matrix<doub
   return true;
 }
 
-// V = Li G for a lower-triangular Li (zeros above the diagonal), by blocks of 4 rows: row block i needs only
-// the first 4(i + 1) columns of Li (10 of the 16 4 × 4 blocks for n = 16), each a fixed-size product.
-template <int n, int m, int i = 0>
-inline void LowerTriangularTimes(const Eigen::Matrix<double, n, n>& Li, const Eigen::Matrix<double, n, m>& G,
-                                 Eigen::Matrix<double, n, m>& V) noexcept {
-  static_assert(n % 4 == 0);
-  if constexpr (i < n / 4) {
-    V.template middleRows<4>(4 * i).noalias() =
-        Li.template block<4, 4 * (i + 1)>(4 * i, 0) * G.template topRows<4 * (i + 1)>();
-    LowerTriangularTimes<n, m, i + 1>(Li, G, V);
-  }
-}
-
-// K = U V for an upper-triangular U (zeros below the diagonal): row block i needs the last n − 4i columns.
-template <int n, int m, int i = 0>
-inline void UpperTriangularTimes(const Eigen::Matrix<double, n, n>& U, const Eigen::Matrix<double, n, m>& V,
-                                 Eigen::Matrix<double, n, m>& K) noexcept {
-  static_assert(n % 4 == 0);
-  if constexpr (i < n / 4) {
-    K.template middleRows<4>(4 * i).noalias() =
-        U.template block<4, n - 4 * i>(4 * i, 4 * i) * V.template bottomRows<n - 4 * i>();
-    UpperTriangularTimes<n, m, i + 1>(U, V, K);
-  }
-}
-
 // P −= VᵀV on and below the diagonal blocks only (blocks of 8 columns: 640 of the 1024 entries of the
 // symmetric product); the caller mirrors the lower triangle.
 template <int n, int m, int j = 0>
@@ -268,8 +243,10 @@ RiccatiRecursion::Result RiccatiRecursion::Factorize(bool first_state_fixed) noe
       Qt.noalias() += w.Quu.rightCols<kNh>() * Tl;
       G = Qt.topRows<kNw>();
       G.noalias() += MT * Qt.bottomRows<kNh>();
-      LowerTriangularTimes(w.Linv, G, V);    // L⁻¹G
-      UpperTriangularTimes(w.LinvT, V, Kw);  // Ĥ⁻¹G = L⁻ᵀ L⁻¹ G
+      // Whole products: the same time as products over the triangles' 4-row blocks (session 8, bench nmpc's
+      // recursion timing: Factorize p50 143.9 µs whole, 143.7 µs by blocks), in one call each.
+      V.noalias() = w.Linv * G;    // L⁻¹G
+      Kw.noalias() = w.LinvT * V;  // Ĥ⁻¹G = L⁻ᵀ L⁻¹ G
       w.K.topRows<kNw>() = -Kw;               // K = T + Z K_w = [K_w; T_λ + M K_w]
       w.K.bottomRows<kNh>() = Tl;
       w.K.bottomRows<kNh>().noalias() -= w.M * Kw;

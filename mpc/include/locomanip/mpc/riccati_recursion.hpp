@@ -43,11 +43,12 @@
 //
 // Cost per stage (counted, not measured): AᵀP'A, BᵀP'B and BᵀP'A = BᵀP' + (BᵀP')E as sparse-column sums over
 // the nonzeros of A − 1 and B (union over the stages; the NMPC: 119 of 1024 and 169 of 704), then the
-// pivot-block projection with D_λ⁻¹ formed once, L⁻¹G and L⁻ᵀ(L⁻¹G) over the triangles only and VᵀV on and
-// below the diagonal blocks: ≈ 50 k multiply-adds per stage against ≈ 95 k with the Householder basis (dense
+// pivot-block projection with D_λ⁻¹ formed once, L⁻¹G and L⁻ᵀ(L⁻¹G) as whole products and VᵀV on and
+// below the diagonal blocks: ≈ 55 k multiply-adds per stage against ≈ 95 k with the Householder basis (dense
 // 22 × 16 Z, 22 × 32 T). Measured on the NMPC's data (mpc/README.md): Factorize 0.77× the time of the
 // Householder-only recursion before the triangular and symmetric products, which took 18 % of its
-// instructions off again (callgrind, session 7). The products go through Eigen's GEMM/GEMV kernels (operator*),
+// instructions off again (callgrind, session 7); the triangular ones saved instructions but no time (session
+// 8) and were dropped. The products go through Eigen's GEMM/GEMV kernels (operator*),
 // not the coefficient-wise lazyProduct: 1.3–2.6× faster at these sizes on the build VM (a one-off
 // micro-benchmark of the eight shapes, session 7; mpc/README.md), and allocation-free for fixed sizes (tested).
 // Ĥ's Cholesky factor and L⁻¹ come from a fixed-size column-AXPY routine instead of Eigen's LLT.
