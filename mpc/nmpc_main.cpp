@@ -93,7 +93,7 @@ int main(int argc, char** argv) {
     mpc::NmpcFrontEnd front_end(robot, config);
     const mpc::Dims d = problem.dims();
     mpc::Solution current(d);
-    mpc::WarmStartChain warm_start(d);
+    mpc::WarmStartChain warm_start(d, config.sampling_time);
 
     mpc::NmpcReference default_reference;
     default_reference.height = robot.nominal_com_height;
@@ -135,14 +135,14 @@ int main(int argc, char** argv) {
       mpc::SolveInfo info;
       const bool prepared = front_end.Prepare(m, ref, problem);
       if (prepared) {
-        const mpc::Solution* w0 = warm_start.warm();
+        const mpc::Solution* w0 = warm_start.WarmFor(m.time);
         info = use_riccati ? riccati_solver.Solve(w0, current) : ipopt_solver.Solve(w0, current);
       } else {
         info.status = mpc::SolveStatus::kNotSolved;
         info.valid = false;
       }
       record.Record(info);
-      warm_start.Advance(current, info.valid);
+      warm_start.Advance(current, info.valid, m.time);
 
       // The plan, valid or not (consumers look at `valid` and `status`).
       mpc::FillPlanHeader(est, config.sampling_time, d.N, info, *plan);

@@ -6,7 +6,8 @@ add_library(locomanip_kinova_can STATIC
   src/socketcan_transport.cpp
   src/datagram_transport.cpp
   src/arm_master.cpp
-  src/actuator_emulator.cpp)
+  src/actuator_emulator.cpp
+  src/arm_state_output.cpp)
 add_library(locomanip::kinova_can ALIAS locomanip_kinova_can)
 # Headers are included as "drivers/kinova/<name>.hpp" from the repository root.
 target_include_directories(locomanip_kinova_can PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)

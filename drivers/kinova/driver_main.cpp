@@ -17,6 +17,7 @@
 #include "daemon/runtime/process_context.hpp"
 #include "drivers/common/output_gate.hpp"
 #include "drivers/kinova/arm_master.hpp"
+#include "drivers/kinova/arm_state_output.hpp"
 #include "drivers/kinova/datagram_transport.hpp"
 #include "drivers/kinova/socketcan_transport.hpp"
 #include "ipc/latest_channel.hpp"
@@ -121,20 +122,8 @@ int main(int argc, char** argv) {
       for (const can_frame& f : tx.view())
         if (bus->Send(f) != kinova::TransportStatus::kOk) ++send_errors;
 
-      for (int j = 0; j < kinova::kNumJoints; ++j) {
-        const auto& js = master.joint(j);
-        state.q[j] = static_cast<float>(js.q);
-        state.dq[j] = static_cast<float>(js.dq);
-        state.tau[j] = static_cast<float>(js.tau);
-        state.temperature[j] = static_cast<float>(js.temperature);
-        state.joint_mode[j] = static_cast<uint32_t>(js.mode);
-        state.fault[j] = static_cast<uint32_t>(js.fault);
-      }
-      for (int f = 0; f < kinova::kNumFingers; ++f) state.finger_position[f] = static_cast<float>(master.finger(f).q);
+      kinova::FillArmState(master, &state);
       const auto& mc = master.counters();
-      state.link_phase = static_cast<uint32_t>(master.phase());
-      state.feedback_missing = static_cast<uint32_t>(mc.feedback_missing);
-      state.frames_rejected = static_cast<uint32_t>(mc.frames_rejected);
       state_out.Publish(state, c.now_ns);
 
       health.SetInput(0, cmd_fresh, cmd_fresh == ipc::Freshness::kNoData ? -1 : c.now_ns - command.header.stamp_ns);

@@ -60,7 +60,7 @@ static_assert(sizeof(Go2Command) == 32 + 8 + 5 * 48);
 // Written by the Kinova driver on "arm.state" from the actuators' feedback frames.
 struct ArmState {
   static constexpr char kTypeName[] = "locomanip.ArmState";
-  static constexpr uint32_t kVersion = 1;
+  static constexpr uint32_t kVersion = 2;  // 2: feedback_mask
   MsgHeader header;
   float q[kArmJoints];
   float dq[kArmJoints];
@@ -72,9 +72,20 @@ struct ArmState {
   uint32_t link_phase;              // kinova::MasterPhase
   uint32_t feedback_missing;        // counters
   uint32_t frames_rejected;
-  uint32_t reserved[2];  // explicit tail padding to a multiple of 8
+  // Bit j set: joint j has delivered feedback since the driver started. Until every bit is set, q, dq and tau of
+  // the silent joints are the driver's zero defaults, not measurements (ArmStateMeasured). On the wall clock
+  // the arm may come up a second after the driver (its torque-mode entry is retried every second), and a
+  // controller that planned from q = 0 in that time started 2.5 rad away from the real arm.
+  uint32_t feedback_mask;
+  uint32_t reserved;  // explicit tail padding to a multiple of 8
 };
 static_assert(sizeof(ArmState) == 32 + 6 * 16 + 12 + 20);
+
+inline constexpr uint32_t kArmFeedbackComplete = (1u << kArmJoints) - 1u;
+// Whether `s` measures every joint (every consumer checks this besides freshness).
+constexpr bool ArmStateMeasured(const ArmState& s) noexcept {
+  return (s.feedback_mask & kArmFeedbackComplete) == kArmFeedbackComplete;
+}
 
 enum class ArmCommandMode : uint32_t {
   kHold = 0,    // the actuators hold position (the arm's safe mode)

@@ -73,7 +73,7 @@ int main(int argc, char** argv) {
     kc::KinoFrontEnd front_end(model, config, robot.nominal_foot_C);
     const mpc::Dims d = problem.dims();
     mpc::Solution current(d);
-    mpc::WarmStartChain warm_start(d);  // as locomanip-nmpc
+    mpc::WarmStartChain warm_start(d, config.sampling_time);  // as locomanip-nmpc
 
     mpc::NmpcReference default_reference;
     default_reference.height = robot.nominal_com_height;
@@ -109,12 +109,12 @@ int main(int argc, char** argv) {
       mpc::SolveInfo info;
       const bool prepared = front_end.Prepare(m, ref, problem);
       if (prepared) {
-        info = solver.Solve(warm_start.warm(), current);
+        info = solver.Solve(warm_start.WarmFor(m.time), current);
       } else {
         info.status = mpc::SolveStatus::kNotSolved;
       }
       record.Record(info);
-      warm_start.Advance(current, info.valid);
+      warm_start.Advance(current, info.valid, m.time);
 
       mpc::FillPlanHeader(est, config.sampling_time, d.N, info, *plan);
       if (prepared && current.z.allFinite()) kc::FillPlanStages(problem, current, *plan);

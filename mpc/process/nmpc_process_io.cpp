@@ -44,12 +44,15 @@ bool NmpcInputs::Read(int64_t now_ns) noexcept {
   health_.SetInput(0, fe, age(fe, est_.header));
   health_.SetInput(1, fa, age(fa, arm_.header));
   health_.SetInput(2, fr, age(fr, ref_msg_.header));
-  if (fe != ipc::Freshness::kFresh || fa != ipc::Freshness::kFresh || !EstimateUsable(est_.status) ||
+  // An arm state whose joints have not all answered yet carries zeros, not angles: never plan from it.
+  const bool arm_measured = fa == ipc::Freshness::kFresh && ipc::ArmStateMeasured(arm_);
+  if (fe != ipc::Freshness::kFresh || !arm_measured || !EstimateUsable(est_.status) ||
       est_.header.seq == last_estimate_seq_) {
     // Nothing new to plan from: no plan (consumers see its age grow).
     health_.SetCounter(kNoInputCounter, ++no_input_);
     health_.SetStatusText(fe != ipc::Freshness::kFresh   ? "no fresh estimate"
                           : fa != ipc::Freshness::kFresh ? "no fresh arm.state"
+                          : !arm_measured                ? "arm.state: not every joint has answered yet"
                                                          : "estimate not usable");
     return false;
   }
@@ -108,17 +111,27 @@ void NmpcSolveRecord::Record(const SolveInfo& info) noexcept {
   health_.SetStatusText(text);
 }
 
-void WarmStartChain::Advance(const Solution& solved, bool valid) noexcept {
-  if (valid) {
-    ShiftSolution(solved, warm_);
-    have_warm_ = true;
-    age_ = 0;
-  } else if (have_warm_ && ++age_ < horizon_) {
-    scratch_ = warm_;
-    ShiftSolution(scratch_, warm_);
-  } else {
-    have_warm_ = false;
+const Solution* WarmStartChain::WarmFor(double time) noexcept {
+  last_shift_ = 0;
+  if (!have_newest_) return nullptr;
+  const long stages = std::lround((time - newest_time_) / sampling_time_);
+  // Up to a whole horizon of shifts (then every stage is the repeated tail); older is no warm start.
+  if (stages < 1 || stages > horizon_) return nullptr;
+  ShiftSolution(newest_, shifted_[0]);
+  int in = 0;
+  for (long k = 1; k < stages; ++k) {
+    ShiftSolution(shifted_[in], shifted_[1 - in]);
+    in = 1 - in;
   }
+  last_shift_ = static_cast<int>(stages);
+  return &shifted_[in];
+}
+
+void WarmStartChain::Advance(const Solution& solved, bool valid, double time) noexcept {
+  if (!valid) return;  // the newest valid solution stays; WarmFor shifts it by the time that has passed
+  newest_ = solved;
+  newest_time_ = time;
+  have_newest_ = true;
 }
 
 void FillPlanHeader(const ipc::BaseEstimate& est, double sampling_time, int horizon, const SolveInfo& info,

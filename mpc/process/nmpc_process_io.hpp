@@ -8,14 +8,16 @@
 //   of the estimate.
 // - NmpcSolveRecord: the health counters of the solves (the names tools and the supervisor read) and the
 //   status text.
-// - WarmStartChain: the next solve's warm start: the new solution shifted, or after an invalid solve the
-//   previous warm start shifted once more (its stages stay aligned with time); cold after a horizon of them.
+// - WarmStartChain: the next solve's warm start: the newest valid solution shifted by the sampling intervals
+//   elapsed since its measurement (on the wall clock a solve that overruns its period skips a cycle, and a
+//   one-stage shift would then start the next solve a stage behind time); cold after a horizon.
 // - FillPlanHeader, FillPlanFootholds: the formulation-independent fields of ipc::NmpcPlan.
 //
 // RT class: construction allocates (channels, the Solution scratch); every per-cycle call is noexcept and
 // allocation-free.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <string>
 
@@ -92,17 +94,27 @@ class NmpcSolveRecord {
 
 class WarmStartChain {
  public:
-  explicit WarmStartChain(const Dims& dims) : warm_(dims), scratch_(dims), horizon_(dims.N) {}
-  // The warm start of the next solve, or null (cold start).
-  const Solution* warm() const noexcept { return have_warm_ ? &warm_ : nullptr; }
-  // After a solve whose result is `solved` (info.valid says whether it may seed the next one).
-  void Advance(const Solution& solved, bool valid) noexcept;
+  WarmStartChain(const Dims& dims, double sampling_time)
+      : newest_(dims), shifted_{Solution(dims), Solution(dims)}, horizon_(dims.N), sampling_time_(sampling_time) {}
+  // The warm start of a solve from the measurement at `time` (s): the newest valid solution shifted by the
+  // whole sampling intervals since its own measurement, so its stages stay aligned with time however many
+  // cycles were late, skipped or invalid in between; null (cold start) when there is none or it is older than
+  // a horizon.
+  const Solution* WarmFor(double time) noexcept;
+  // After a solve from the measurement at `time` whose result is `solved` (only a valid one seeds later
+  // solves).
+  void Advance(const Solution& solved, bool valid, double time) noexcept;
+  // Sampling intervals the last WarmFor shifted by (0: cold).
+  int last_shift() const noexcept { return last_shift_; }
 
  private:
-  Solution warm_, scratch_;
+  Solution newest_;                  // the newest valid solution, as solved
+  std::array<Solution, 2> shifted_;  // ping-pong buffers of the shift
   int horizon_;
-  bool have_warm_ = false;
-  int age_ = 0;  // cycles since warm_ was shifted from a valid solution
+  double sampling_time_;
+  bool have_newest_ = false;
+  double newest_time_ = 0.0;
+  int last_shift_ = 0;
 };
 
 // Resets `plan` and fills what does not depend on the formulation: stamps, sizes, status, solve figures.

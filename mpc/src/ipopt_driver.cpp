@@ -122,6 +122,7 @@ void IpoptDriver::Solve(const Ipopt::SmartPtr<Ipopt::TNLP>& tnlp, IpoptSolveStat
   st.solver_return = Ipopt::UNASSIGNED;
   out.info = SolveInfo{};
   Ipopt::ApplicationReturnStatus code = Ipopt::Internal_Error;
+  st.predictor.BeginSolve();
   try {
     code = app_->OptimizeTNLP(tnlp);
   } catch (...) {
@@ -146,8 +147,9 @@ void IpoptDriver::Solve(const Ipopt::SmartPtr<Ipopt::TNLP>& tnlp, IpoptSolveStat
       RecordViolation(max_violation, drift, s.max_constraint_violation, info);
     }
   }
-  info.solve_ms =
-      st.time_model.enabled ? st.time_model.Ms(info.iterations) : IpoptMs(IpoptClock::now() - st.t_start);
+  const double wall_ms = IpoptMs(IpoptClock::now() - st.t_start);
+  if (!st.time_model.enabled) st.predictor.EndSolve(wall_ms);
+  info.solve_ms = st.time_model.enabled ? st.time_model.Ms(info.iterations) : wall_ms;
   FinishSolveInfo(s.deadline_ms, info);
 }
 

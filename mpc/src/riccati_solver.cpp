@@ -7,6 +7,8 @@
 #include <limits>
 #include <vector>
 
+#include "locomanip/mpc/deadline_predictor.hpp"
+
 namespace locomanip::mpc {
 
 namespace {
@@ -58,6 +60,7 @@ struct RiccatiNmpcSolver::Impl {
   RiccatiRecursion rec;
   Solution cold;
   Stats stats;
+  DeadlinePredictor predictor;  // the time cap (deadline_predictor.hpp)
   double f = 0.0;
   double delta_last = 0.0;
   double nu = 1.0;
@@ -614,6 +617,7 @@ const RiccatiRecursion& RiccatiNmpcSolver::recursion() const noexcept {
 const SolveInfo& RiccatiNmpcSolver::Solve(const Solution* warm, Solution& out) noexcept {
   Impl& m = *impl_;
   const auto t0 = Clock::now();
+  m.predictor.BeginSolve();
   out.info = SolveInfo{};
   SolveInfo& info = out.info;
   m.stats = Stats{};
@@ -661,11 +665,10 @@ const SolveInfo& RiccatiNmpcSolver::Solve(const Solution* warm, Solution& out) n
       status = SolveStatus::kIterationCapped;
       break;
     }
-    if (m.set.deadline_ms > 0.0 && iter > 0) {
+    if (m.set.deadline_ms > 0.0) {
+      // Time cap (deadline_predictor.hpp); at least one iteration always runs.
       const double elapsed = Ms(Clock::now() - t0);
-      const double next_end =
-          m.set.time_model.enabled ? m.set.time_model.Ms(iter + 1) : elapsed + elapsed / iter;
-      if (next_end > m.set.deadline_ms) {
+      if (m.predictor.StopBeforeNext(elapsed, iter, m.set.deadline_ms, m.set.time_model) && iter > 0) {
         status = SolveStatus::kTimeCapped;
         break;
       }
@@ -864,7 +867,9 @@ const SolveInfo& RiccatiNmpcSolver::Solve(const Solution* warm, Solution& out) n
                     m.set.max_constraint_violation, info);
   }
   mark(Phase::kFinish);
-  info.solve_ms = m.set.time_model.enabled ? m.set.time_model.Ms(info.iterations) : Ms(Clock::now() - t0);
+  const double wall_ms = Ms(Clock::now() - t0);
+  if (!m.set.time_model.enabled && m.set.deadline_ms > 0.0) m.predictor.EndSolve(wall_ms);
+  info.solve_ms = m.set.time_model.enabled ? m.set.time_model.Ms(info.iterations) : wall_ms;
   FinishSolveInfo(m.set.deadline_ms, info);
   return info;
 }

@@ -36,3 +36,7 @@ target_include_directories(mpc_kinocentroidal_stack_test PRIVATE ${PROJECT_SOURC
 # Compute latency of the lockstep world (config/world `compute:`): the solvers' modelled time and deadline, the
 # process side's delay (mpc/process/compute_latency.hpp).
 locomanip_add_gtest(mpc_compute_latency_test SOURCES compute_latency_test.cpp LIBS locomanip_mpc_process locomanip_config TIMEOUT 300)
+# The NMPC processes' warm start, aligned with time across skipped and invalid cycles (mpc/process).
+locomanip_add_gtest(mpc_warm_start_chain_test SOURCES warm_start_chain_test.cpp LIBS locomanip_mpc_process)
+# The solvers' time cap (mpc/deadline_predictor.hpp).
+locomanip_add_gtest(mpc_deadline_predictor_test SOURCES deadline_predictor_test.cpp LIBS locomanip_mpc)

@@ -12,7 +12,7 @@ LOCOMANIP_RECORD_LAYOUT(ipc::Go2State, F(header), F(tick), F(motor_mode_bits), F
 LOCOMANIP_RECORD_LAYOUT(ipc::Go2Command, F(header), F(mode), F(source), F(q), F(dq), F(kp), F(kd), F(tau));
 LOCOMANIP_RECORD_LAYOUT(ipc::ArmState, F(header), F(q), F(dq), F(tau), F(temperature), F(joint_mode),
                         F(fault), F(finger_position), F(link_phase), F(feedback_missing), F(frames_rejected),
-                        F(reserved));
+                        F(feedback_mask), F(reserved));
 LOCOMANIP_RECORD_LAYOUT(ipc::ArmCommand, F(header), F(mode), F(source), F(tau), F(finger_target),
                         F(reserved));
 LOCOMANIP_RECORD_LAYOUT(ipc::SimTruth, F(header), F(sim_time_s), F(base_position), F(base_quat),

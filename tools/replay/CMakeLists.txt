@@ -4,9 +4,10 @@ if(NOT TARGET locomanip_record)
   return()
 endif()
 
-add_library(locomanip_replay STATIC recording.cpp compare.cpp replayer.cpp)
+add_library(locomanip_replay STATIC recording.cpp compare.cpp replayer.cpp plan_validity.cpp)
 target_include_directories(locomanip_replay PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
-target_link_libraries(locomanip_replay PUBLIC locomanip_record locomanip_supervisor locomanip_runtime locomanip_ipc)
+target_link_libraries(locomanip_replay PUBLIC locomanip_record locomanip_supervisor locomanip_runtime locomanip_ipc
+                                       PRIVATE locomanip_mpc)
 locomanip_target_defaults(locomanip_replay)
 
 add_executable(locomanip-replay replay_main.cpp)

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "daemon/runtime/signals.hpp"
+#include "tools/replay/plan_validity.hpp"
 #include "tools/replay/replayer.hpp"
 
 namespace {
@@ -159,6 +160,18 @@ int main(int argc, char** argv) {
               r.exact_clock ? r.to_ns / 1e9 : static_cast<double>(r.to_ns - r.from_ns) / 1e9, r.wall_s,
               static_cast<unsigned long long>(r.steps), static_cast<unsigned long long>(r.injected_messages),
               r.started.size(), r.injected.size(), r.outputs.size());
+  // The NMPC's plan validity, recorded beside replayed: fed the same inputs, would this solver (with the world's
+  // compute model, on the lockstep clock) have produced the plans the recorded run had?
+  if (auto replayed = r.replayed.find("nmpc.plan"); replayed != r.replayed.end()) {
+    const auto recorded = r.recording.channels.find("nmpc.plan");
+    if (recorded != r.recording.channels.end()) {
+      std::vector<replay::RecordedMessage> window;
+      for (const auto& m : recorded->second.messages)
+        if (m.stamp_ns >= r.from_ns && m.stamp_ns <= r.to_ns) window.push_back(m);  // the replayed window
+      std::printf("  nmpc.plan recorded: %s\n", replay::Describe(replay::CountPlanValidity(window)).c_str());
+    }
+    std::printf("  nmpc.plan replayed: %s\n", replay::Describe(replay::CountPlanValidity(replayed->second)).c_str());
+  }
   if (!compare) return 0;
   co.ignore = {"header.writer_id", "nmpc.plan:solve_ms"};
   co.exact_stamps = r.exact_clock;

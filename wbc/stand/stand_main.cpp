@@ -104,7 +104,9 @@ int main(int argc, char** argv) {
           c.now_ns - stand_started >= static_cast<int64_t>(lie_after_s * 1e9)) {
         controller.StartLieDown(c.now_ns);
       }
-      controller.Step(c.now_ns, state, fa == ipc::Freshness::kFresh ? arm.q : nullptr, &cmd);
+      // The carry pose stands in until every arm joint has answered (ipc::ArmStateMeasured).
+      controller.Step(c.now_ns, state, fa == ipc::Freshness::kFresh && ipc::ArmStateMeasured(arm) ? arm.q : nullptr,
+                      &cmd);
       legs_out.Publish(cmd, c.now_ns);
       arm_out.Publish(arm_cmd, c.now_ns);
       health.SetStatusText(wbc::ToString(controller.phase()));

@@ -210,7 +210,10 @@ int main(int argc, char** argv) {
     runtime::PeriodicLoop loop(ctx.clock(), ctx.exact_period_ns(), &health);
     loop.Run([&](const runtime::CycleInfo& c) {
       const ipc::Freshness fs = state_in.Check(c.now_ns, Ns(state_timeout_ms), &state);
-      const ipc::Freshness fa = arm_in.Check(c.now_ns, Ns(state_timeout_ms), &arm);
+      const ipc::Freshness fa_read = arm_in.Check(c.now_ns, Ns(state_timeout_ms), &arm);
+      // Zeros from joints that have not answered yet are not a measurement: such a state counts as stale.
+      const ipc::Freshness fa =
+          fa_read == ipc::Freshness::kFresh && !ipc::ArmStateMeasured(arm) ? ipc::Freshness::kStale : fa_read;
       const ipc::Freshness fe = estimate_in.Check(c.now_ns, Ns(estimate_timeout_ms), &est);
       const ipc::Freshness fp = plan_in.Check(c.now_ns, Ns(plan_timeout_ms), plan_read.get());
       int64_t sup_age = -1;

@@ -17,6 +17,7 @@
 #include "alloc_guard.hpp"
 #include "drivers/kinova/actuator_emulator.hpp"
 #include "drivers/kinova/arm_master.hpp"
+#include "drivers/kinova/arm_state_output.hpp"
 #include "drivers/kinova/codec.hpp"
 
 namespace locomanip::kinova {
@@ -352,6 +353,39 @@ TEST(KinovaProtocol, MissingFeedbackMakesTheMasterHoldEveryJointAndRetryTheSilen
   ASSERT_GT(b.RunUntilRunning(50), 0);
   EXPECT_EQ(b.emulator.mode(1), JointMode::kTorque);
   EXPECT_EQ(b.master.counters().handshake_failures, 0u);
+}
+
+// arm.state before the arm answers: zeros with their feedback bits clear, so no consumer takes q = 0 for the
+// arm's angles (on the wall clock the arm came up 1.2 s after the driver, and the baseline NMPC planned from
+// q = (0, 2π, 2π, 0) against a real (0, 3.8, 5.6, 0) for that long).
+TEST(KinovaProtocol, ArmStateMarksAJointMeasuredOnlyOnceItHasAnswered) {
+  Bench b;
+  for (int j = 0; j < kNumJoints; ++j) b.q[static_cast<std::size_t>(j)] = 1.0 + j;
+  b.Measure();
+  ipc::ArmState state{};
+  FillArmState(b.master, &state);
+  EXPECT_EQ(state.feedback_mask, 0u);
+  EXPECT_FALSE(ipc::ArmStateMeasured(state));
+  EXPECT_EQ(state.q[1], 0.0f);  // the default, flagged as such
+
+  // Only J1 answers at first: one bit, still not a measurement of the arm.
+  b.to_master = [](const can_frame& f) { return (f.can_id & kAddressMask) == 0x10; };
+  b.master.Start(b.t);
+  b.Run(5);
+  FillArmState(b.master, &state);
+  EXPECT_EQ(state.feedback_mask, 0x1u);
+  EXPECT_FALSE(ipc::ArmStateMeasured(state));
+
+  b.to_master = [](const can_frame&) { return true; };
+  ASSERT_GT(b.RunUntilRunning(), 0);
+  FillArmState(b.master, &state);
+  EXPECT_EQ(state.feedback_mask, ipc::kArmFeedbackComplete);
+  EXPECT_TRUE(ipc::ArmStateMeasured(state));
+  for (int j = 0; j < kNumJoints; ++j) {
+    EXPECT_EQ(state.q[j], static_cast<float>(b.master.joint(j).q)) << j;
+    EXPECT_NEAR(state.q[j], 1.0 + j, 0.1) << j;  // the plant's angle (it drifts a little under the entry holds)
+  }
+  EXPECT_EQ(state.link_phase, static_cast<uint32_t>(MasterPhase::kRunning));
 }
 
 TEST(KinovaProtocol, AJointSilentBeyondTheRetryBudgetEndsFailedWhileTheOthersHold) {

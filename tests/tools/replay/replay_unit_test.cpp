@@ -1,17 +1,21 @@
 // Unit tests of the replay pieces that need no running stack: the recorder process the supervisor adds for
-// --record (daemon/supervisor/deployment_config.hpp) and the field-by-field comparison (tools/replay/compare.hpp).
+// --record (daemon/supervisor/deployment_config.hpp), the field-by-field comparison (tools/replay/compare.hpp) and
+// the plan-validity count (tools/replay/plan_validity.hpp).
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <cstring>
+#include <memory>
 
 #include "config/loader/config_node.hpp"
 #include "daemon/supervisor/deployment_config.hpp"
 #include "ipc/messages/robot.hpp"
 #include "tools/record/message_layout.hpp"
 #include "tools/replay/compare.hpp"
+#include "tools/replay/plan_validity.hpp"
+#include "ipc/messages/plan.hpp"
 
 namespace locomanip::replay {
 namespace {
@@ -111,6 +115,37 @@ TEST(Compare, LeavesCoverNestedArrays) {
   bool found = false;
   for (const auto& l : leaves) found |= l.path == "x[16][31]";
   EXPECT_TRUE(found);
+}
+
+
+RecordedMessage PlanMessage(uint8_t status, bool valid, uint16_t iterations) {
+  auto plan = std::make_unique<ipc::NmpcPlan>();
+  plan->status = status;
+  plan->valid = valid ? 1 : 0;
+  plan->iterations = iterations;
+  RecordedMessage m;
+  m.bytes.assign(reinterpret_cast<const char*>(plan.get()), sizeof(ipc::NmpcPlan));
+  return m;
+}
+
+TEST(PlanValidity, CountsValidPlansStatusesAndIterationsAndSkipsForeignSizes) {
+  std::vector<RecordedMessage> plans = {PlanMessage(3, true, 3), PlanMessage(7, false, 3), PlanMessage(7, false, 2),
+                                        PlanMessage(8, false, 4)};
+  RecordedMessage foreign;
+  foreign.bytes = "not a plan";
+  plans.push_back(foreign);
+  const PlanValidity v = CountPlanValidity(plans);
+  EXPECT_EQ(v.plans, 4);
+  EXPECT_EQ(v.valid, 1);
+  EXPECT_DOUBLE_EQ(v.ValidFraction(), 0.25);
+  EXPECT_DOUBLE_EQ(v.mean_iterations, 3.0);
+  EXPECT_EQ(v.status_counts.at(7), 2);
+  EXPECT_EQ(v.status_counts.at(3), 1);
+  EXPECT_EQ(v.status_counts.at(8), 1);
+  const std::string text = Describe(v);
+  EXPECT_NE(text.find("valid 1 (25.0 %)"), std::string::npos) << text;
+  EXPECT_NE(text.find("constraint_violation:2"), std::string::npos) << text;
+  EXPECT_NE(text.find("late:1"), std::string::npos) << text;
 }
 
 }  // namespace

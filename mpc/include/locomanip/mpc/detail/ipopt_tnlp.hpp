@@ -22,6 +22,7 @@
 
 #include "locomanip/mpc/config.hpp"
 #include "locomanip/mpc/solution.hpp"
+#include "locomanip/mpc/deadline_predictor.hpp"
 #include "locomanip/mpc/solve_time_model.hpp"
 #include "locomanip/mpc/types.hpp"
 
@@ -43,6 +44,7 @@ struct IpoptSolveState {
   bool finalized = false;
   double deadline_ms = 0.0;  // ≤ 0: none
   SolveTimeModel time_model;  // enabled: the deadline is judged on the modelled time
+  DeadlinePredictor predictor;  // the time cap; it learns across solves (deadline_predictor.hpp)
   bool stopped_by_deadline = false;
   IpoptClock::time_point t_start;
 };
@@ -129,14 +131,10 @@ class ProblemTnlp : public Ipopt::TNLP {
                              Ipopt::IpoptCalculatedQuantities*) override {
     state.iterations = iter;
     if (state.deadline_ms > 0.0) {
-      // acados-style time cap: stop when the next iteration, at the average cost so far, would miss the
-      // deadline.
-      // With a time model: stop when the next iteration's modelled end lies beyond the deadline.
+      // Time cap: stop when the next iteration and the work after it would end beyond the deadline (measured
+      // on the wall clock, modelled with a time model; deadline_predictor.hpp).
       const double elapsed = IpoptMs(IpoptClock::now() - state.t_start);
-      const double per_iteration = elapsed / static_cast<double>(iter + 1);
-      const double next_end =
-          state.time_model.enabled ? state.time_model.Ms(iter + 1) : elapsed + per_iteration;
-      if (next_end > state.deadline_ms) {
+      if (state.predictor.StopBeforeNext(elapsed, iter, state.deadline_ms, state.time_model)) {
         state.stopped_by_deadline = true;
         return false;
       }

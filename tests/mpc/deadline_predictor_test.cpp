@@ -1,0 +1,77 @@
+// DeadlinePredictor (mpc/deadline_predictor.hpp): the solvers' time cap counts the longest iteration and the
+// learned time after the last one, so a solve that would end past its deadline stops one iteration earlier.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "locomanip/mpc/deadline_predictor.hpp"
+
+namespace locomanip::mpc {
+namespace {
+
+constexpr double kDeadline = 1000.0 / 60.0;  // 16.67 ms
+
+// One wall-clock solve: setup `setup_ms`, then iterations of `iteration_ms`, `finish_ms` after the last one.
+// Returns the iterations it ran before the predictor stopped it (or `max_iter`).
+int RunSolve(DeadlinePredictor& p, double setup_ms, double iteration_ms, double finish_ms,
+             int max_iter = 10) {
+  const SolveTimeModel wall;  // disabled: measured times
+  p.BeginSolve();
+  int iter = 0;
+  double elapsed = setup_ms;
+  // As Ipopt's intermediate callback: asked after every iteration, the last one included.
+  while (!p.StopBeforeNext(elapsed, iter, kDeadline, wall) && iter < max_iter) {
+    ++iter;
+    elapsed += iteration_ms;
+  }
+  p.EndSolve(elapsed + finish_ms);
+  return iter;
+}
+
+TEST(DeadlinePredictor, StopsBeforeAnIterationWhoseEndAndFinishWouldMissTheDeadline) {
+  // The measured case of the baseline on the 2-core VM: 4.2 ms setup, 3.0 ms iterations, 0.5 ms after the
+  // last.
+  DeadlinePredictor p;
+  RunSolve(p, 4.2, 3.0, 0.5);
+  EXPECT_NEAR(p.finish_ms(), 0.5, 1e-12);
+  EXPECT_NEAR(p.longest_iteration_ms(), 3.0, 1e-12);
+  // After 3 iterations elapsed = 13.2 ms; a 4th would end at 16.2 + 0.5 = 16.7 ms > 16.67 ms: stop at 3. The
+  // average-cost rule (13.2 + 13.2 / 4 = 16.5 ms) went on and ended late.
+  EXPECT_EQ(RunSolve(p, 4.2, 3.0, 0.5), 3);
+  const double average_rule_next_end = 13.2 + 13.2 / 4.0;
+  EXPECT_LT(average_rule_next_end, kDeadline);
+  // With room for it, the 4th iteration runs.
+  EXPECT_EQ(RunSolve(p, 3.0, 3.0, 0.5), 4);  // 12 + 3 + 0.5 = 15.5 ms
+}
+
+TEST(DeadlinePredictor, TheFirstIterationIsPredictedFromThePreviousSolve) {
+  DeadlinePredictor p;
+  RunSolve(p, 2.0, 5.0, 0.0);  // learns 5 ms iterations
+  // Setup alone took 12 ms: one more 5 ms iteration would end at 17 ms, so none is started.
+  EXPECT_EQ(RunSolve(p, 12.0, 5.0, 0.0), 0);
+}
+
+TEST(DeadlinePredictor, AStallInTheFinishFadesOverAboutFiftySolves) {
+  DeadlinePredictor p;
+  RunSolve(p, 1.0, 1.0, 5.0);
+  EXPECT_NEAR(p.finish_ms(), 5.0, 1e-12);
+  for (int i = 0; i < 50; ++i) RunSolve(p, 1.0, 1.0, 0.2);
+  EXPECT_NEAR(p.finish_ms(), 5.0 * std::pow(DeadlinePredictor::kFinishDecay, 50), 1e-9);
+  EXPECT_GT(p.finish_ms(), 0.2);
+}
+
+TEST(DeadlinePredictor, WithATimeModelTheModelledEndDecidesAndNothingIsLearned) {
+  DeadlinePredictor p;
+  SolveTimeModel model;
+  model.enabled = true;
+  model.constant_ms = 0.79;
+  model.per_iteration_ms = 3.97;
+  p.BeginSolve();
+  EXPECT_FALSE(p.StopBeforeNext(123.0, 2, kDeadline, model));  // 0.79 + 3 · 3.97 = 12.7 ms: go on
+  EXPECT_TRUE(p.StopBeforeNext(0.0, 3, kDeadline, model));     // 0.79 + 4 · 3.97 = 16.67 ms > 16.667: stop
+  p.EndSolve(999.0);
+  EXPECT_EQ(p.finish_ms(), 0.0);
+}
+
+}  // namespace
+}  // namespace locomanip::mpc
