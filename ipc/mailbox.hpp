@@ -134,6 +134,14 @@ class Mailbox {
     return handled;
   }
 
+  // Slots no client holds (diagnostics and tests: a call that timed out must give its slot back).
+  uint32_t FreeSlots() const noexcept {
+    uint32_t n = 0;
+    for (uint32_t i = 0; i < kMailboxSlots; ++i)
+      n += slots()[i].state.load(std::memory_order_acquire) == detail::kFree ? 1u : 0u;
+    return n;
+  }
+
   // Server side: sleeps until a client posts, or timeout.
   void WaitForRequest(int64_t timeout_ns) noexcept {
     const uint32_t word = control()->posted_word.load(std::memory_order_acquire);

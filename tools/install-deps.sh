@@ -11,6 +11,9 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   iceoryx libiceoryx-posh-dev libiceoryx-hoofs-dev
   python3-matplotlib python3-numpy
+  clang-14 libclang-rt-14-dev llvm-14          # libFuzzer targets and their sanitizers (tools/fuzz.sh)
+  stress-ng rt-tests                           # the suite under load; cyclictest
+  nlohmann-json3-dev
 )
 missing=()
 for p in "${packages[@]}"; do

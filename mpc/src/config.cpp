@@ -78,6 +78,7 @@ void ReadIpopt(const ConfigNode& s, IpoptSettings& o) {
   o.print_level = static_cast<int>(s.GetInt("print_level", o.print_level, 0, 12));
   o.max_constraint_violation = s.GetDouble("max_constraint_violation", o.max_constraint_violation, 1e-14, 1e3);
   o.deadline_ms = s.GetDouble("deadline_ms", o.deadline_ms, 0.0, 1e6);
+  o.time_cap_margin_ms = s.GetDouble("time_cap_margin_ms", o.time_cap_margin_ms, 0.0, 1e3);
   // linear_solver is deliberately not configurable: Debian's Ipopt 3.11.9 has MUMPS only, and
   // linear_solver=ma97 makes it call exit(1) (shared/facts/platform.md).
   s.CheckNoUnknownKeys();
@@ -94,6 +95,7 @@ void ReadRiccati(const ConfigNode& s, RiccatiSettings& o) {
   o.warm_start = s.GetBool("warm_start", o.warm_start);
   o.max_constraint_violation = s.GetDouble("max_constraint_violation", o.max_constraint_violation, 1e-14, 1e3);
   o.deadline_ms = s.GetDouble("deadline_ms", o.deadline_ms, 0.0, 1e6);
+  o.time_cap_margin_ms = s.GetDouble("time_cap_margin_ms", o.time_cap_margin_ms, 0.0, 1e3);
   o.simplified_newton_below = s.GetDouble("simplified_newton_below", o.simplified_newton_below, 0.0, 1.0);
   s.CheckNoUnknownKeys();
 }

@@ -17,6 +17,7 @@ struct IpoptNmpcSolver::Impl {
   Impl(NmpcProblem& p, const IpoptSettings& s)
       : problem(p), settings(s), driver(s), tnlp(new detail::ProblemTnlp<NmpcProblem>(p)), cold(p.dims()) {
     tnlp->state.deadline_ms = s.deadline_ms;
+    tnlp->state.time_cap_margin_ms = s.time_cap_margin_ms;
     tnlp->state.time_model = s.time_model;
   }
 };

@@ -668,7 +668,8 @@ const SolveInfo& RiccatiNmpcSolver::Solve(const Solution* warm, Solution& out) n
     if (m.set.deadline_ms > 0.0) {
       // Time cap (deadline_predictor.hpp); at least one iteration always runs.
       const double elapsed = Ms(Clock::now() - t0);
-      if (m.predictor.StopBeforeNext(elapsed, iter, m.set.deadline_ms, m.set.time_model) && iter > 0) {
+      if (m.predictor.StopBeforeNext(elapsed, iter, m.set.deadline_ms - m.set.time_cap_margin_ms, m.set.time_model) &&
+          iter > 0) {
         status = SolveStatus::kTimeCapped;
         break;
       }

@@ -32,9 +32,20 @@ inline double JsonNumber(const std::string& json, const std::string& key) {
   if (std::string(p, 4) == "null") return std::nan("");
   return std::strtod(p, nullptr);
 }
+// The boolean at `key`. A missing key or a value that is not true/false fails the calling test (so that
+// EXPECT_FALSE(JsonBool(json, "fell")) cannot pass because the summary stopped writing "fell").
 inline bool JsonBool(const std::string& json, const std::string& key) {
   const auto at = json.find("\"" + key + "\":");
-  return at != std::string::npos && json.compare(at + key.size() + 3, 4, "true") == 0;
+  if (at == std::string::npos) {
+    ADD_FAILURE() << "summary has no key \"" << key << "\"";
+    return false;
+  }
+  std::size_t p = at + key.size() + 3;
+  while (p < json.size() && json[p] == ' ') ++p;
+  if (json.compare(p, 4, "true") == 0) return true;
+  if (json.compare(p, 5, "false") == 0) return false;
+  ADD_FAILURE() << "summary key \"" << key << "\" is not a boolean: " << json.substr(p, 20);
+  return false;
 }
 
 inline std::string BinDir() {

@@ -60,9 +60,15 @@ TEST(Mailbox, CallTimesOutWhenNoServerAnswersAndFreesItsSlot) {
   TestStack stack;
   Box client(stack.name(), "requests");
   ipc::OperatorRequest req{};
+  ASSERT_EQ(client.FreeSlots(), ipc::kMailboxSlots);
   for (uint32_t i = 0; i < ipc::kMailboxSlots + 2; ++i) {
     EXPECT_FALSE(client.Call(req, std::chrono::milliseconds(5)).has_value());
+    // Taken back, not left posted or claimed: more calls than slots would otherwise run out of them.
+    EXPECT_EQ(client.FreeSlots(), ipc::kMailboxSlots) << "after call " << i;
   }
+  Box server(stack.name(), "requests");
+  EXPECT_EQ(server.Serve([](const ipc::OperatorRequest&) { return ipc::OperatorReply{}; }), 0)
+      << "a timed-out call left its request posted";
 }
 
 TEST(Mailbox, SlotsOfKilledClientsAreFreedByTheServer) {

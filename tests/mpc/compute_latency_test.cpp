@@ -42,8 +42,9 @@ auto SolveColdAlongAWalk(Solve solve) {
 // (Two cold iterations may leave a constraint violation above the validity bound: then the exit is demoted to
 // kConstraintViolation, as any time-capped iterate would be.)
 template <typename Settings, typename Solver>
-void ExpectModelledDeadline(Settings s) {
+void ExpectModelledDeadline(Settings s, double margin_ms = 0.0, int expected_iterations = 2) {
   s.time_model = SolveTimeModel{true, 0.5, 1.0};
+  s.time_cap_margin_ms = margin_ms;
   int capped = 0;
   for (const auto& [info, free_iterations] : SolveColdAlongAWalk([&](NmpcProblem& p) {
          Solution out(p.dims());
@@ -56,8 +57,8 @@ void ExpectModelledDeadline(Settings s) {
          return std::make_pair(solver.Solve(nullptr, out), iterations);
        })) {
     ASSERT_GT(free_iterations, 2) << "the test needs solves that take longer than the deadline allows";
-    EXPECT_EQ(info.iterations, 2);
-    EXPECT_DOUBLE_EQ(info.solve_ms, 2.5);
+    EXPECT_EQ(info.iterations, expected_iterations);
+    EXPECT_DOUBLE_EQ(info.solve_ms, 0.5 + 1.0 * expected_iterations);
     EXPECT_TRUE(info.status == SolveStatus::kTimeCapped || info.status == SolveStatus::kConstraintViolation)
         << ToString(info.status);
     capped += info.status == SolveStatus::kTimeCapped;
@@ -71,6 +72,13 @@ TEST(ComputeLatency, RiccatiSolverJudgesItsDeadlineOnTheModelledTime) {
 
 TEST(ComputeLatency, IpoptSolverJudgesItsDeadlineOnTheModelledTime) {
   ExpectModelledDeadline<IpoptSettings, IpoptNmpcSolver>(NmpcConfig{}.ipopt);
+}
+
+// The time cap stops time_cap_margin_ms before the deadline: with 1 ms of it the cap is 2.2 ms, so the second
+// iteration (ending at 2.5 ms) is not started; both solvers alike.
+TEST(ComputeLatency, TheTimeCapKeepsItsMarginBeforeTheDeadline) {
+  ExpectModelledDeadline<RiccatiSettings, RiccatiNmpcSolver>(NmpcConfig{}.riccati, 1.0, 1);
+  ExpectModelledDeadline<IpoptSettings, IpoptNmpcSolver>(NmpcConfig{}.ipopt, 1.0, 1);
 }
 
 TEST(ComputeLatency, WithoutAModelTheSolveTimeIsMeasured) {

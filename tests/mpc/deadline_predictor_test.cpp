@@ -33,7 +33,7 @@ TEST(DeadlinePredictor, StopsBeforeAnIterationWhoseEndAndFinishWouldMissTheDeadl
   // last.
   DeadlinePredictor p;
   RunSolve(p, 4.2, 3.0, 0.5);
-  EXPECT_NEAR(p.finish_ms(), 0.5, 1e-12);
+  EXPECT_NEAR(p.finish_ms(), 0.5, 1e-12);  // the first solve sets the mean
   EXPECT_NEAR(p.longest_iteration_ms(), 3.0, 1e-12);
   // After 3 iterations elapsed = 13.2 ms; a 4th would end at 16.2 + 0.5 = 16.7 ms > 16.67 ms: stop at 3. The
   // average-cost rule (13.2 + 13.2 / 4 = 16.5 ms) went on and ended late.
@@ -51,13 +51,18 @@ TEST(DeadlinePredictor, TheFirstIterationIsPredictedFromThePreviousSolve) {
   EXPECT_EQ(RunSolve(p, 12.0, 5.0, 0.0), 0);
 }
 
-TEST(DeadlinePredictor, AStallInTheFinishFadesOverAboutFiftySolves) {
+TEST(DeadlinePredictor, TheFinishIsARunningMeanSoOneStallDoesNotCutTheFollowingSolves) {
+  // The decomposition NMPC on the VM: 0.1 ms setup, 0.13 ms iterations, 0.05 ms after the last; 20 at most.
   DeadlinePredictor p;
-  RunSolve(p, 1.0, 1.0, 5.0);
-  EXPECT_NEAR(p.finish_ms(), 5.0, 1e-12);
-  for (int i = 0; i < 50; ++i) RunSolve(p, 1.0, 1.0, 0.2);
-  EXPECT_NEAR(p.finish_ms(), 5.0 * std::pow(DeadlinePredictor::kFinishDecay, 50), 1e-9);
-  EXPECT_GT(p.finish_ms(), 0.2);
+  for (int i = 0; i < 20; ++i) EXPECT_EQ(RunSolve(p, 0.1, 0.13, 0.05, 20), 20);
+  // One solve is preempted for 20 ms after its last iteration (the VM stalls like that a few times a run).
+  RunSolve(p, 0.1, 0.13, 20.0, 20);
+  EXPECT_LT(p.finish_ms(), 2.2);  // 0.05 + 0.1 · (20 − 0.05)
+  // The next solve still runs all its iterations: a decaying maximum (the first version) cut it, and every
+  // solve for about a second after, to one iteration, whose iterate was invalid.
+  EXPECT_EQ(RunSolve(p, 0.1, 0.13, 0.05, 20), 20);
+  for (int i = 0; i < 100; ++i) RunSolve(p, 0.1, 0.13, 0.05, 20);  // the stall's share: 20 · 0.9^101 ms
+  EXPECT_NEAR(p.finish_ms(), 0.05, 0.001);
 }
 
 TEST(DeadlinePredictor, WithATimeModelTheModelledEndDecidesAndNothingIsLearned) {

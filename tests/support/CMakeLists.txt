@@ -6,3 +6,6 @@ target_link_libraries(locomanip_test_support PUBLIC GTest::gtest)
 target_compile_definitions(locomanip_test_support PRIVATE LOCOMANIP_BIN_DIR="${CMAKE_BINARY_DIR}/bin"
                            LOCOMANIP_SOURCE_DIR="${CMAKE_SOURCE_DIR}" LOCOMANIP_TEST_DIR="${CMAKE_BINARY_DIR}/tests")
 locomanip_target_defaults(locomanip_test_support)
+
+# The guard's self-test: it sees an Eigen dynamic temporary and every function of the C allocator.
+locomanip_add_gtest(alloc_guard_test SOURCES alloc_guard_test.cpp LIBS Eigen3::Eigen)

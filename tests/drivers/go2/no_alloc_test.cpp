@@ -1,6 +1,6 @@
 // Claims about allocation on the hot paths, after warm-up: our code (CRC, checks, conversions, Write, Take*,
 // WaitForData) performs no operator-new allocation; measured at the C level by interposing malloc for this
-// binary, Cyclone DDS 0.10.2 does not allocate on the calling thread in dds_take or dds_waitset_wait, but
+// binary (tests/support/alloc_guard.hpp), Cyclone DDS 0.10.2 does not allocate on the calling thread in dds_take or dds_waitset_wait, but
 // dds_write allocates 2 blocks per sample (a 256-byte serdata and a 4 KiB serialisation buffer grown by
 // realloc in dds_stream_write_sampleLE), freed when the sample leaves the writer history. That figure is
 // pinned here so that a change in either direction is noticed (README.md "Allocation"). Cyclone's own threads
@@ -16,50 +16,20 @@
 #include "drivers/go2/dds_link.hpp"
 #include "drivers/go2/idl_convert.hpp"
 
-// C-level allocation counter: every malloc/calloc/realloc made on a thread while counting is on, whoever the
-// caller (libddsc included, since the executable's definitions take precedence). Forwarded to glibc.
-extern "C" {
-void* __libc_malloc(std::size_t);
-void* __libc_calloc(std::size_t, std::size_t);
-void* __libc_realloc(void*, std::size_t);
-void __libc_free(void*);
-}
-namespace {
-__attribute__((tls_model("initial-exec"))) thread_local std::size_t t_c_allocs = 0;
-}
-extern "C" {
-void* malloc(std::size_t n) {
-  ++t_c_allocs;
-  return __libc_malloc(n);
-}
-void* calloc(std::size_t n, std::size_t s) {
-  ++t_c_allocs;
-  return __libc_calloc(n, s);
-}
-void* realloc(void* p, std::size_t n) {
-  ++t_c_allocs;
-  return __libc_realloc(p, n);
-}
-void free(void* p) {
-  __libc_free(p);
-}
-}
-
 namespace locomanip::go2 {
 namespace {
 
 using namespace std::chrono_literals;
 
-// Counts both kinds of allocation on this thread inside a scope.
+// Counts both kinds of allocation on this thread inside a scope (the shared guard interposes malloc for every
+// test binary, libddsc's calls included: tests/support/alloc_guard.hpp).
 class Counted {
  public:
-  Counted() : c_start_(t_c_allocs) {}
-  std::size_t cxx() const { return guard_.allocations(); }
-  std::size_t c() const { return t_c_allocs - c_start_; }
+  std::size_t cxx() const { return guard_.cxx_allocations(); }
+  std::size_t c() const { return guard_.c_allocations(); }
 
  private:
   locomanip::test::AllocationGuard guard_;
-  std::size_t c_start_;
 };
 
 Go2DdsConfig Loopback(uint32_t domain) {
@@ -69,8 +39,10 @@ Go2DdsConfig Loopback(uint32_t domain) {
 }
 
 TEST(Go2NoAlloc, InterposedMallocIsSeen) {
+  if (!locomanip::test::AllocationGuard::c_level_counting()) GTEST_SKIP() << "the sanitizer owns malloc";
   Counted n;
   void* p = std::malloc(16);
+  asm volatile("" : : "g"(p) : "memory");  // or the compiler may elide the malloc/free pair
   std::free(p);
   EXPECT_EQ(n.c(), 1u);
 }

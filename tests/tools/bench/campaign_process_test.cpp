@@ -43,12 +43,13 @@ TEST_F(ChildRunTest, ExitCodeCommandAndLogAreRecorded) {
   ChildRun c;
   const std::string run = Run("ok");
   ResetDirectory(run);
-  ASSERT_TRUE(c.Start({"/bin/sh", "-c", "echo hello; exit 3"}, run, "ctest_child_ok", -1, -1));
+  ASSERT_TRUE(c.Start({"/bin/sh", "-c", "sleep 0.2; echo hello; exit 3"}, run, "ctest_child_ok", -1, -1));
   EXPECT_EQ(Reap(c, 30, 30), 3);
   EXPECT_FALSE(c.timed_out());
-  EXPECT_EQ(ReadFile(run + "/command.txt"), "/bin/sh -c echo hello; exit 3\n");
+  EXPECT_EQ(ReadFile(run + "/command.txt"), "/bin/sh -c sleep 0.2; echo hello; exit 3\n");
   EXPECT_EQ(ReadFile(run + "/run.log"), "hello\n");
-  EXPECT_GE(c.wall_s(), 0.0);
+  // The child slept 0.2 s before exiting: its wall time is at least that (a lower bound, whatever the load).
+  EXPECT_GE(c.wall_s(), 0.2);
 }
 
 TEST_F(ChildRunTest, MissingProgramExits127) {

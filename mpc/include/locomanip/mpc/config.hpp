@@ -64,6 +64,9 @@ struct IpoptSettings {
   // Validity of a returned iterate.
   double max_constraint_violation = 1e-3;  // above this (unscaled, max-norm) a solution is never valid
   double deadline_ms = 0.0;                // > 0: stop before exceeding it (predicted from the iteration cost)
+  // The time cap stops this much before deadline_ms (deadline_predictor.hpp): headroom for the machine's
+  // jitter and the cycle's work around the solve. A solve is late (invalid) only past deadline_ms itself.
+  double time_cap_margin_ms = 1.0;
   SolveTimeModel time_model;               // enabled: the deadline and solve_ms use the modelled time
 };
 
@@ -79,6 +82,9 @@ struct RiccatiSettings {
   bool warm_start = true;
   double max_constraint_violation = 1e-3;  // validity bound, as IpoptSettings
   double deadline_ms = 0.0;                // > 0: stop before exceeding it (predicted from the iteration cost)
+  // The time cap stops this much before deadline_ms (deadline_predictor.hpp): headroom for the machine's
+  // jitter and the cycle's work around the solve. A solve is late (invalid) only past deadline_ms itself.
+  double time_cap_margin_ms = 1.0;
   SolveTimeModel time_model;               // enabled: the deadline and solve_ms use the modelled time
   // > 0: an iterate whose KKT error E is below this (and that converges fast: riccati_solver.hpp) takes a
   // simplified Newton step on the previous factorisation instead of a new Hessian and factorisation. 0: off.

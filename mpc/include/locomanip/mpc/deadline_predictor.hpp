@@ -9,8 +9,12 @@
 // (tools/bench/README.md, "Lockstep vs wall"). This predictor counts what the next iteration can really cost
 // and what follows it:
 //   next_end = elapsed + longest iteration (this solve's, or the previous solve's before the first one)
-//            + finish (the time from the last iteration to the solve's return, learned from past solves as a
-//              slowly decaying maximum).
+//            + finish (the time from the last iteration to the solve's return: a running mean over past
+//              solves, exponential with weight kFinishWeight)
+// and the solver stops when next_end lies beyond the deadline less its margin (time_cap_margin_ms).
+// The finish is a mean, not a maximum, on purpose: a first version kept a slowly decaying maximum, and one
+// 20 ms stall of the VM then cut every following solve to a single iteration for about a second, so the
+// plans went invalid and the robot fell (decomposition seeds 16 and 19 on the wall clock, 2026-12-24).
 // With a time model (lockstep clock, SolveTimeModel) the next end is the model's own, constant + per
 // iteration × (iterations + 1): the model has no finish time apart from its constant.
 //
@@ -25,8 +29,9 @@ namespace locomanip::mpc {
 
 class DeadlinePredictor {
  public:
-  // Forgetting factor of the learned finish time per solve: a one-off stall fades over ~50 solves.
-  static constexpr double kFinishDecay = 0.98;
+  // Weight of the newest solve in the running mean of the finish time: a one-off stall of S ms adds S / 10
+  // to the next prediction and fades over ~20 solves.
+  static constexpr double kFinishWeight = 0.1;
 
   // Before a solve.
   void BeginSolve() noexcept {
@@ -47,7 +52,9 @@ class DeadlinePredictor {
   // After the solve returned, `total_ms` after it began (wall clock only; a modelled solve learns nothing).
   void EndSolve(double total_ms) noexcept {
     if (last_elapsed_ms_ < 0.0) return;
-    finish_ms_ = std::max(total_ms - last_elapsed_ms_, kFinishDecay * finish_ms_);
+    const double finish = std::max(0.0, total_ms - last_elapsed_ms_);
+    finish_ms_ = have_finish_ ? finish_ms_ + kFinishWeight * (finish - finish_ms_) : finish;
+    have_finish_ = true;
   }
   double finish_ms() const noexcept { return finish_ms_; }
   double longest_iteration_ms() const noexcept {
@@ -59,6 +66,7 @@ class DeadlinePredictor {
   double previous_longest_ms_ = 0.0;  // the last solve's longest iteration
   double last_elapsed_ms_ = -1.0;     // elapsed at the last StopBeforeNext of this solve (−1: none)
   double finish_ms_ = 0.0;
+  bool have_finish_ = false;
 };
 
 }  // namespace locomanip::mpc

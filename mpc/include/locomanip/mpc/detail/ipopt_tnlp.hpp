@@ -43,6 +43,7 @@ struct IpoptSolveState {
   Ipopt::SolverReturn solver_return = Ipopt::UNASSIGNED;
   bool finalized = false;
   double deadline_ms = 0.0;  // ≤ 0: none
+  double time_cap_margin_ms = 0.0;  // the time cap stops this much before the deadline
   SolveTimeModel time_model;  // enabled: the deadline is judged on the modelled time
   DeadlinePredictor predictor;  // the time cap; it learns across solves (deadline_predictor.hpp)
   bool stopped_by_deadline = false;
@@ -134,7 +135,8 @@ class ProblemTnlp : public Ipopt::TNLP {
       // Time cap: stop when the next iteration and the work after it would end beyond the deadline (measured
       // on the wall clock, modelled with a time model; deadline_predictor.hpp).
       const double elapsed = IpoptMs(IpoptClock::now() - state.t_start);
-      if (state.predictor.StopBeforeNext(elapsed, iter, state.deadline_ms, state.time_model)) {
+      if (state.predictor.StopBeforeNext(elapsed, iter, state.deadline_ms - state.time_cap_margin_ms,
+                                         state.time_model)) {
         state.stopped_by_deadline = true;
         return false;
       }
