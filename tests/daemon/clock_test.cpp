@@ -65,6 +65,21 @@ struct OrderEvent {
   int64_t who;  // rank * 100 + id
 };
 
+// Waits (a hang bound of 60 s) until `count` participants of the stack's clock are registered and parked in
+// their first WaitUntil (next_due set), instead of sleeping for a time that a loaded machine may exceed: a
+// participant that is not waiting yet when time starts would begin on a later grid instant.
+bool WaitForParked(const std::string& stack, std::size_t count) {
+  const int64_t give_up = MonotonicNowNs() + 60'000'000'000;
+  for (;;) {
+    std::size_t parked = 0;
+    for (const auto& p : InspectLockstepClock(stack, nullptr, nullptr, nullptr))
+      if (p.next_due_ns != INT64_MAX) ++parked;
+    if (parked >= count) return true;
+    if (MonotonicNowNs() > give_up) return false;
+    usleep(1000);
+  }
+}
+
 // Participants in three processes (500 Hz, 1 kHz, 60 Hz) log the time of every cycle into their own ring; with
 // the master advancing 1 ms per step each must run exactly at its due times — the 60 Hz one at the first step at
 // or after k/60 s.
@@ -101,9 +116,7 @@ TEST(LockstepClock, EveryParticipantRunsExactlyAtItsDueTimes) {
                                                                  ipc::RingStartAt::kOldestRetained));
   {
     LockstepMaster master(stack.name());
-    ASSERT_TRUE(master.WaitForParticipants(3, 5'000'000'000LL));
-    // Let every participant reach its first WaitUntil before time starts.
-    usleep(100'000);
+    ASSERT_TRUE(WaitForParked(stack.name(), 3));
     for (int64_t t = 0; t <= 100'000'000; t += 1'000'000) ASSERT_TRUE(master.AdvanceTo(t));
   }
   for (pid_t p : kids) {
@@ -161,8 +174,7 @@ TEST(LockstepClock, HigherRankSeesWhatLowerRankWroteAtTheSameInstant) {
   }
   {
     LockstepMaster master(stack.name());
-    ASSERT_TRUE(master.WaitForParticipants(2, 5'000'000'000LL));
-    usleep(100'000);
+    ASSERT_TRUE(WaitForParked(stack.name(), 2));
     for (int64_t t = 0; t <= 50'000'000; t += 1'000'000) ASSERT_TRUE(master.AdvanceTo(t));
   }
   int status;
@@ -193,7 +205,11 @@ TEST(LockstepClock, ParticipantStartedBeforeTheMasterWaitsForItsFirstAdvance) {
     _exit(0);
   }
   ipc::RingReader<OrderEvent> log(stack.name(), "early", 1024, ipc::RingStartAt::kOldestRetained);
-  usleep(300'000);  // the participant has registered and reached its first WaitUntil long before the master
+  // The participant has registered and reached its first WaitUntil before any master exists (checked, not
+  // assumed); then it gets every chance to run a cycle early (a bug would show here; a correct clock never
+  // runs one, however long this lasts).
+  ASSERT_TRUE(WaitForParked(stack.name(), 1));
+  usleep(100'000);
   OrderEvent e;
   EXPECT_FALSE(log.TryRead(&e)) << "a cycle ran at t = " << e.sim_time << " before any master existed";
   int64_t master_created = 0;
@@ -201,7 +217,7 @@ TEST(LockstepClock, ParticipantStartedBeforeTheMasterWaitsForItsFirstAdvance) {
   {
     LockstepMaster master(stack.name());
     master_created = MonotonicNowNs();
-    ASSERT_TRUE(master.WaitForParticipants(1, 5'000'000'000LL));
+    ASSERT_TRUE(master.WaitForParticipants(1, 60'000'000'000LL));
     for (int64_t t = 0; t <= 5'000'000; t += 1'000'000) ASSERT_TRUE(master.AdvanceTo(t));
   }
   int status;
@@ -214,27 +230,69 @@ TEST(LockstepClock, ParticipantStartedBeforeTheMasterWaitsForItsFirstAdvance) {
   EXPECT_EQ(times, (std::vector<int64_t>{0, 1'000'000, 2'000'000, 3'000'000, 4'000'000, 5'000'000}));
 }
 
+// A participant that stops (SIGSTOP) in a cycle is evicted after the 200 ms bound and time goes on without
+// it. The bound is wall time, so on a loaded machine a participant that is merely slow may be evicted too (it
+// then re-joins at the next instant, PeriodicLoop counts it): the count asserted is the one that follows from
+// the protocol whatever the schedule — the stop's eviction plus those the participant itself saw before it —
+// and the wait is bounded below (it waited the eviction bound, not forever), never above.
 TEST(LockstepClock, StalledParticipantIsEvictedAndTimeGoesOn) {
   test::TestStack stack;
+  int report[2];
+  ASSERT_EQ(pipe(report), 0);
   pid_t p = fork();
   if (p == 0) {
+    close(report[0]);
     LockstepClock clock(stack.name(), "staller", 1'000'000, 0);
     PeriodicLoop loop(clock, 1'000'000);
     loop.Run([&](const CycleInfo& c) {
-      if (c.now_ns == 5'000'000) raise(SIGSTOP);
+      if (c.now_ns >= 5'000'000) {  // its first cycle at or after 5 ms, whatever it missed before
+        const uint64_t seen = loop.evictions();
+        if (write(report[1], &seen, sizeof(seen)) != static_cast<ssize_t>(sizeof(seen))) _exit(3);
+        raise(SIGSTOP);
+      }
       return CycleAction::kContinue;
     });
     _exit(0);
   }
+  close(report[1]);
+  struct Killer {
+    pid_t pid;
+    ~Killer() {
+      kill(pid, SIGKILL);
+      waitpid(pid, nullptr, 0);
+    }
+  } killer{p};
   LockstepMaster master(stack.name(), 0, 200'000'000);
-  ASSERT_TRUE(master.WaitForParticipants(1, 5'000'000'000LL));
-  usleep(50'000);
+  ASSERT_TRUE(WaitForParked(stack.name(), 1));
   const int64_t t0 = MonotonicNowNs();
-  for (int64_t t = 0; t <= 20'000'000; t += 1'000'000) ASSERT_TRUE(master.AdvanceTo(t));
-  EXPECT_EQ(master.evictions(), 1u);
+  const int64_t give_up = t0 + 60'000'000'000;  // a hang bound
+  bool stopped = false;
+  int64_t t = 0;
+  // Time goes on until the participant has stopped and 20 instants beyond; a participant evicted for slowness
+  // before 5 ms re-joins on a later instant and stops there.
+  for (int64_t stopped_at = -1;
+       (stopped_at < 0 || t <= stopped_at + 20'000'000) && MonotonicNowNs() < give_up; t += 1'000'000) {
+    ASSERT_TRUE(master.AdvanceTo(t));
+    if (!stopped) {
+      int status = 0;
+      stopped = waitpid(p, &status, WUNTRACED | WNOHANG) == p && WIFSTOPPED(status);
+      if (stopped) stopped_at = t;
+    }
+  }
+  ASSERT_TRUE(stopped) << "the participant never reached its stop";
+  uint64_t seen_before_stop = 0;
+  ASSERT_EQ(read(report[0], &seen_before_stop, sizeof(seen_before_stop)),
+            static_cast<ssize_t>(sizeof(seen_before_stop)));
+  close(report[0]);
+  std::printf(
+      "[ stats    ] evictions %llu (%llu before the stop), time went on to %.0f ms in %.0f ms of wall time\n",
+      static_cast<unsigned long long>(master.evictions()), static_cast<unsigned long long>(seen_before_stop),
+      static_cast<double>(t) * 1e-6, static_cast<double>(MonotonicNowNs() - t0) * 1e-6);
+  EXPECT_EQ(master.evictions(), 1 + seen_before_stop);
+  bool evicted = false;
+  for (const auto& info : master.Participants()) evicted = evicted || (info.pid == p && info.evicted);
+  EXPECT_TRUE(evicted) << "a stopped participant cannot re-join: it stays evicted";
   EXPECT_GE(MonotonicNowNs() - t0, 200'000'000);  // it waited the eviction bound, not forever
-  kill(p, SIGKILL);
-  waitpid(p, nullptr, 0);
 }
 
 TEST(LockstepClock, DeadParticipantIsDroppedWithoutWaitingForEviction) {
@@ -249,9 +307,9 @@ TEST(LockstepClock, DeadParticipantIsDroppedWithoutWaitingForEviction) {
     });
     _exit(0);
   }
+  // The eviction bound (60 s) only bounds a hang: a death is noticed by liveness, never by waiting that long.
   LockstepMaster master(stack.name(), 0, 60'000'000'000LL);
-  ASSERT_TRUE(master.WaitForParticipants(1, 5'000'000'000LL));
-  usleep(50'000);
+  ASSERT_TRUE(WaitForParked(stack.name(), 1));
   for (int64_t t = 0; t <= 10'000'000; t += 1'000'000) ASSERT_TRUE(master.AdvanceTo(t));
   EXPECT_EQ(master.evictions(), 0u);
   waitpid(p, nullptr, 0);

@@ -4,6 +4,10 @@
 // policy: a setting that cannot be applied is fatal with --rt-strict and a warning without.
 #include <gtest/gtest.h>
 
+#include <signal.h>
+#include <sys/wait.h>
+
+#include <cstdio>
 #include <fstream>
 
 #include "read_file.hpp"
@@ -12,12 +16,15 @@
 namespace locomanip::test {
 namespace {
 
-
+// On the lockstep clock the run itself depends on no timing; the supervisor's wall-clock verdicts are set to
+// bound only a real hang (hang: 60 s without progress, eviction from the clock: 60 s), so that a worker
+// slowed down by a loaded machine is neither killed nor evicted and the summary's final mode and "faulted" do
+// not depend on the load.
 TEST(RunCommand, LockstepRunArmsRunsForTheDurationAndWritesTheSummary) {
   StackHarness h(R"(stack: {stack}
 mode: simulation
 clock: lockstep
-supervisor: {startup_timeout_s: 10, auto_arm: false}
+supervisor: {startup_timeout_s: 60, auto_arm: false, hang_timeout_s: 60, evict_after_s: 60}
 processes:
   - name: clock
     executable: {bin}/locomanip-clock
@@ -91,10 +98,13 @@ TEST(RealtimeSetup, SimulationProcessWarnsAndRuns) {
   ipc::UnlinkStack("rtwarn" + std::to_string(getpid()));
 }
 
+// `health --watch` redraws the screen every interval until SIGINT. How many frames a fixed wall time holds
+// depends on the load, so the watch is interrupted once it has drawn three (a hang bound of 60 s), and must
+// then end.
 TEST(HealthCli, WatchRefreshesUntilInterrupted) {
   StackHarness h(R"(stack: {stack}
 mode: simulation
-supervisor: {startup_timeout_s: 10}
+supervisor: {startup_timeout_s: 30, hang_timeout_s: 10.0}
 processes:
   - name: only
     executable: {test_bin}/fake_process
@@ -102,12 +112,39 @@ processes:
 )");
   h.Start();
   ASSERT_TRUE(
-      h.WaitFor([](const auto& s) { return s.running && s.status.mode == ipc::SafetyMode::kStandby; }, 15));
-  auto r = RunShell("timeout -s INT 1.2 " + h.Cli("health --watch --interval 0.2"));
-  size_t frames = 0;
-  for (size_t at = 0; (at = r.output.find("\033[H\033[2J", at)) != std::string::npos; ++at) ++frames;
-  EXPECT_GE(frames, 3u) << r.output;
-  EXPECT_NE(r.output.find("only"), std::string::npos);
+      h.WaitFor([](const auto& s) { return s.running && s.status.mode == ipc::SafetyMode::kStandby; }, 60));
+  const std::string out = "/tmp/locomanip_watch_" + h.stack() + ".txt";
+  const std::string cmd = "exec " + h.Cli("health --watch --interval 0.2") + " > " + out + " 2>&1";
+  const pid_t watch = fork();
+  ASSERT_GE(watch, 0);
+  if (watch == 0) {
+    execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  auto frames_in = [](const std::string& text) {
+    size_t frames = 0;
+    for (size_t at = 0; (at = text.find("\033[H\033[2J", at)) != std::string::npos; ++at) ++frames;
+    return frames;
+  };
+  std::string text;
+  for (const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+       frames_in(text = ReadFile(out)) < 3 && std::chrono::steady_clock::now() < give_up;)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  kill(watch, SIGINT);
+  int status = 0;
+  bool ended = false;
+  for (const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+       !(ended = waitpid(watch, &status, WNOHANG) == watch) && std::chrono::steady_clock::now() < give_up;)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  if (!ended) {
+    kill(watch, SIGKILL);
+    waitpid(watch, nullptr, 0);
+  }
+  text = ReadFile(out);
+  std::remove(out.c_str());
+  EXPECT_GE(frames_in(text), 3u) << text;
+  EXPECT_TRUE(ended) << "the watch did not end on SIGINT";
+  EXPECT_NE(text.find("only"), std::string::npos);
 }
 
 }  // namespace

@@ -11,6 +11,7 @@
 #include <cmath>
 #include <thread>
 
+#include "deployment_edit.hpp"
 #include "ipc/latest_channel.hpp"
 #include "ipc/messages/estimate.hpp"
 #include "ipc/messages/plan.hpp"
@@ -33,7 +34,10 @@ const ipc::NamedCounter* FindCounter(const ipc::ProcessHealth& h, const char* na
 
 TEST(NmpcProcess, EstimateTracksTruthAndValidPlansCarryTheWeightAtSixtyHertz) {
   const int domain = 100 + static_cast<int>((getpid() + 37) % 100);
-  StackHarness h(SimulatedStandDeployment(domain, 60, R"(  - name: estimator
+  // Lockstep: the supervisor's wall-clock verdicts (hang, eviction, start-up, the gates' supervisor
+  // staleness) only bound a hang, so that the final mode asserted below, RUNNING, does not depend on the load
+  // (deployment_edit.hpp).
+  StackHarness h(WithoutWallClockVerdicts(SimulatedStandDeployment(domain, 120, R"(  - name: estimator
     executable: {bin}/locomanip-estimator
     rate_hz: 500
     rank: 1
@@ -42,9 +46,10 @@ TEST(NmpcProcess, EstimateTracksTruthAndValidPlansCarryTheWeightAtSixtyHertz) {
     rate_hz: 60
     rank: 2
     critical: false
-)"));
+)"),
+                                          {"go2-driver", "kinova-driver", "stand"}));
   h.Start();
-  ASSERT_TRUE(h.WaitFor([](const auto& s) { return s.running; }, 60)) << h.Log();
+  ASSERT_TRUE(h.WaitFor([](const auto& s) { return s.running; }, 120)) << h.Log();
   ipc::LatestReader<ipc::SimTruth> truth(h.stack(), "sim.truth");
   ipc::LatestReader<ipc::BaseEstimate> estimate(h.stack(), "estimate");
   ipc::LatestReader<ipc::NmpcPlan> plans(h.stack(), "nmpc.plan");
@@ -120,7 +125,7 @@ TEST(NmpcProcess, EstimateTracksTruthAndValidPlansCarryTheWeightAtSixtyHertz) {
   ipc::ProcessHealth nh{};
   const bool have_health = nmpc_health.Read(&nh);
   tools::StackSnapshot s;
-  h.WaitFor([](const auto& snap) { return snap.running; }, 5, &s);
+  h.WaitFor([](const auto& snap) { return snap.running; }, 60, &s);
 
   const double rate = last_seq > first_seq ? (last_seq - first_seq) / ((last_stamp - first_stamp) * 1e-9) : 0.0;
   std::printf("estimate vs sim.truth, t = %.0f..%.0f s (%d samples): height error max %.4f m, RMS %.4f m; "
@@ -162,6 +167,8 @@ TEST(NmpcProcess, EstimateTracksTruthAndValidPlansCarryTheWeightAtSixtyHertz) {
   EXPECT_NEAR(min_grf, weight, 0.2 * weight);
   EXPECT_NEAR(max_grf, weight, 0.2 * weight);
   EXPECT_TRUE(have_health);
+  // No fault all along: with the wall-clock verdicts bounding only a hang, nothing but a real failure can
+  // leave RUNNING (the NMPC is not critical: even its death would not).
   EXPECT_EQ(s.status.mode, ipc::SafetyMode::kRunning) << s.status.reason;
 }
 

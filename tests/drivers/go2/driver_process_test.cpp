@@ -1,17 +1,32 @@
-// The Go2 driver process as the robot would see it, against a test that plays both the robot (rt/lowstate over
-// real Cyclone DDS on loopback, reading rt/lowcmd) and the stack (supervisor.status, go2.command in shared
-// memory). Claims: fresh, armed commands pass through (clamped); a stale command and a stack that is not armed
-// both give the driver's own damping (kp = 0, kd > 0) whatever the controller writes; the robot state arrives on
-// go2.state; every sample the driver sends carries a valid CRC.
+// The Go2 driver process as the robot would see it, against a test that plays both the robot (rt/lowstate
+// over real Cyclone DDS on loopback, reading rt/lowcmd) and the stack (supervisor.status, go2.command in
+// shared memory). Claims: fresh, armed commands pass through (clamped); a stale command and a stack that is
+// not armed both give the driver's own damping (kp = 0, kd > 0) whatever the controller writes; the robot
+// state arrives on go2.state; every sample the driver sends carries a valid CRC.
+//
+// Only what the output gate guarantees under any scheduling is asserted (tests/README.md): the test's threads
+// and the driver may each be descheduled for hundreds of ms on a loaded machine (platform.md), and the gate
+// is right to damp when that makes a command older than its 20 ms timeout. So every command carries its
+// sequence number (in dq, which the gate passes through unchanged) and the test records when it published
+// each one; a LowCmd then says which command it passed, and the claims become ones about causality, not about
+// a window of wall time:
+//   - armed and fresh: every damping between two passed commands is explained by a gap of more than the
+//     timeout in the command (or status) stream around it, never spurious;
+//   - command stops: the last command passes at most timeout / period + 1 times, then only damping;
+//   - not armed: commands published once the driver has reported "not-armed" never pass.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdlib>
+#include <string>
 #include <thread>
+#include <utility>
+#include <vector>
 
 #include "daemon/runtime/clock.hpp"
 #include "drivers/go2/crc.hpp"
@@ -24,8 +39,18 @@
 namespace locomanip::go2 {
 namespace {
 
-struct Tally {
-  int active = 0, damping = 0, other = 0;
+using namespace std::chrono_literals;
+
+constexpr int64_t kCommandTimeoutNs = 20'000'000;  // --command-timeout-ms 20
+constexpr int64_t kDriverPeriodNs = 2'000'000;     // the driver's 500 Hz
+constexpr float kPhase3Q = 0.7f;                   // q of the commands published while not armed
+
+// One LowCmd the driver sent, as the robot received it.
+struct Sent {
+  enum Kind { kActive, kDamping, kOther } kind;
+  uint32_t seq;  // the passed command's sequence number (kActive)
+  float q;
+  int phase;  // the test phase when it was received
 };
 
 TEST(Go2DriverProcess, PassesArmedFreshCommandsAndDampsOnStaleCommandsOrWhenNotArmed) {
@@ -35,12 +60,16 @@ TEST(Go2DriverProcess, PassesArmedFreshCommandsAndDampsOnStaleCommandsOrWhenNotA
   ipc::LatestWriter<ipc::SupervisorStatus> status(stack, "supervisor.status");
   ipc::LatestWriter<ipc::Go2Command> command(stack, "go2.command");
   ipc::LatestReader<ipc::Go2State> state(stack, "go2.state");
+  ipc::LatestReader<ipc::ProcessHealth> driver_health(stack, "health.go2-driver");
 
   Go2DdsConfig dds;
   dds.domain_id = static_cast<uint32_t>(domain);
   Go2DdsParticipant participant(dds);
   LowStateWriter lowstate(participant);
-  LowCmdReader lowcmd(participant);
+  ReaderOptions ropt = DefaultReaderOptions<LowCmdImage>();
+  ropt.reliability = Reliability::kReliable;  // in order; nothing assumed about how many arrive
+  ropt.history_depth = 256;
+  LowCmdReader lowcmd(participant, ropt);
 
   const pid_t driver = fork();
   if (driver == 0) {
@@ -50,83 +79,195 @@ TEST(Go2DriverProcess, PassesArmedFreshCommandsAndDampsOnStaleCommandsOrWhenNotA
           "--command-timeout-ms", "20", "--damping-kd", "2.5", nullptr);
     _exit(127);
   }
+  struct Reaper {  // never leave the driver running, whatever assertion returns early
+    pid_t pid;
+    ~Reaper() {
+      if (pid > 0) {
+        kill(pid, SIGKILL);
+        waitpid(pid, nullptr, 0);
+      }
+    }
+  } reaper{driver};
 
-  std::atomic<int> phase{0};  // 0: armed + fresh, 1: command stops, 2: fresh but not armed, 3: done
+  // Phases: 0 armed + fresh commands, 1 commands stop, 2 not armed (no commands), 3 not armed + fresh
+  // commands.
+  std::atomic<int> phase{0}, phase_seen{-1};
   std::atomic<bool> stop{false};
+  constexpr uint32_t kMaxSeq = 1 << 18;
+  std::vector<int64_t> published_ns(kMaxSeq, 0);  // written by the robot thread before last_seq
+  std::atomic<int64_t> last_seq{-1};
   std::thread robot([&] {
     LowStateImage img{};
-    uint32_t tick = 0;
+    uint32_t tick = 0, seq = 0;
     while (!stop) {
+      const int p = phase.load();  // one read per iteration: status and command of the same phase
       img.tick = tick++;
       for (int i = 0; i < 12; ++i) img.motor_state[i].q = 0.1f * static_cast<float>(i);
       lowstate.Write(img);
       ipc::SupervisorStatus s{};
-      s.mode = phase == 2 ? ipc::SafetyMode::kDamping : ipc::SafetyMode::kRunning;
+      s.mode = p >= 2 ? ipc::SafetyMode::kDamping : ipc::SafetyMode::kRunning;
       status.Publish(s, runtime::MonotonicNowNs());
-      if (phase != 1) {
+      if ((p == 0 || p == 3) && seq < kMaxSeq) {
         ipc::Go2Command c{};
         c.mode = ipc::LegCommandMode::kActive;
         for (int i = 0; i < 12; ++i) {
-          c.q[i] = 0.5f;
+          c.q[i] = p == 3 ? kPhase3Q : 0.5f;
+          c.dq[i] = static_cast<float>(seq);  // exact in a float below 2^24
           c.kp[i] = 33.f;
           c.kd[i] = 1.5f;
           c.tau[i] = 100.f;  // beyond every motor's limit: must be clamped
         }
-        command.Publish(c, runtime::MonotonicNowNs());
+        const int64_t t = runtime::MonotonicNowNs();
+        published_ns[seq] = t;
+        command.Publish(c, t);
+        last_seq.store(seq++, std::memory_order_release);
       }
+      phase_seen.store(p);
       std::this_thread::sleep_for(std::chrono::milliseconds(2));
     }
   });
+  struct Joiner {
+    std::atomic<bool>& stop;
+    std::thread& t;
+    ~Joiner() {
+      stop = true;
+      if (t.joinable()) t.join();
+    }
+  } joiner{stop, robot};
 
-  Tally tally[3];
+  std::vector<Sent> sent;
+  sent.reserve(1 << 16);
   float max_tau = 0;
-  int bad_crc = 0;
-  auto collect = [&](int p, double seconds, double settle) {
-    const auto start = std::chrono::steady_clock::now();
-    while (std::chrono::steady_clock::now() - start < std::chrono::duration<double>(seconds)) {
-      if (!lowcmd.WaitForData(std::chrono::milliseconds(50))) continue;
-      const bool counting = std::chrono::steady_clock::now() - start > std::chrono::duration<double>(settle);
+  // Takes LowCmds until `done()` holds; false if it did not within the deadline (a hang bound, not a timing
+  // claim).
+  auto collect = [&](const auto& done, std::chrono::seconds deadline) {
+    const auto give_up = std::chrono::steady_clock::now() + deadline;
+    while (!done()) {
+      if (std::chrono::steady_clock::now() > give_up) return false;
+      if (!lowcmd.WaitForData(50ms)) continue;
       lowcmd.TakeEach([&](const LowCmdImage& cmd) {
-        if (!counting) return;
         const MotorCmdImage& m = cmd.motor_cmd[0];
+        Sent e{Sent::kOther, 0, m.q, phase.load()};
         if (m.kp == 33.f && m.kd == 1.5f) {
-          ++tally[p].active;
+          e.kind = Sent::kActive;
+          e.seq = static_cast<uint32_t>(m.dq);
           max_tau = std::max(max_tau, cmd.motor_cmd[2].tau);
         } else if (m.kp == 0.f && m.kd == 2.5f && m.tau == 0.f) {
-          ++tally[p].damping;
-        } else {
-          ++tally[p].other;
+          e.kind = Sent::kDamping;
         }
+        sent.push_back(e);
       });
     }
+    return true;
   };
-  collect(0, 1.5, 0.5);  // the first 0.5 s: DDS discovery
+  auto count = [&](Sent::Kind kind, int in_phase) {
+    return std::count_if(sent.begin(), sent.end(),
+                         [&](const Sent& e) { return e.kind == kind && e.phase == in_phase; });
+  };
+
+  // 0. Armed and fresh: 250 passed commands (DDS discovery included in the deadline).
+  ASSERT_TRUE(collect([&] { return count(Sent::kActive, 0) >= 250; }, 60s)) << "commands never passed";
+  const std::size_t phase0_end = sent.size();
+  // 1. The command stops. The last command is the last one published before the robot thread saw phase 1.
   phase = 1;
-  collect(1, 0.5, 0.1);  // 20 ms timeout: after 100 ms every command is damping
+  while (phase_seen.load() != 1) std::this_thread::sleep_for(1ms);
+  const int64_t last_fresh = last_seq.load(std::memory_order_acquire);
+  ASSERT_TRUE(collect([&] { return count(Sent::kDamping, 1) >= 100; }, 60s))
+      << "no damping after the command stopped";
+  // 2. Not armed; commands resume only once the driver has reported it is not armed, so every one it reads is
+  //    read in a cycle after that one, whose status check can only find DAMPING.
   phase = 2;
-  collect(2, 0.5, 0.1);
+  bool driver_saw_not_armed = false;
+  for (const auto give_up = std::chrono::steady_clock::now() + 60s;
+       !driver_saw_not_armed && std::chrono::steady_clock::now() < give_up;) {
+    ipc::ProcessHealth h{};
+    driver_saw_not_armed = driver_health.Read(&h) && std::string(h.status_text) == "not-armed";
+    bool once = false;  // meanwhile, one round of taking what the driver sends
+    if (!driver_saw_not_armed) collect([&] { return std::exchange(once, true); }, 10s);
+  }
+  ASSERT_TRUE(driver_saw_not_armed) << "the driver never reported not-armed";
   phase = 3;
+  while (phase_seen.load() != 3) std::this_thread::sleep_for(1ms);
+  const std::size_t phase3_start = sent.size();
+  ASSERT_TRUE(collect(
+      [&] {
+        return std::count_if(sent.begin() + static_cast<std::ptrdiff_t>(phase3_start), sent.end(),
+                             [](const Sent& e) { return e.kind == Sent::kDamping; }) >= 100;
+      },
+      60s));
   ipc::Go2State st{};
-  const bool got_state = state.Read(&st);
+  bool got_state = false;
+  for (const auto give_up = std::chrono::steady_clock::now() + 30s;
+       !(got_state = state.Read(&st)) && std::chrono::steady_clock::now() < give_up;)
+    std::this_thread::sleep_for(10ms);
   stop = true;
   robot.join();
   kill(driver, SIGTERM);
   int status_code = 0;
   waitpid(driver, &status_code, 0);
-  bad_crc = static_cast<int>(lowcmd.counters().bad_crc);
+  reaper.pid = -1;
+  const int bad_crc = static_cast<int>(lowcmd.counters().bad_crc);
   ipc::UnlinkStack(stack);
 
-  std::printf("armed+fresh: %d active, %d damping | stale command: %d active, %d damping | not armed: %d active, "
-              "%d damping | max calf tau sent %.2f N·m\n",
-              tally[0].active, tally[0].damping, tally[1].active, tally[1].damping, tally[2].active,
-              tally[2].damping, max_tau);
-  EXPECT_GT(tally[0].active, 200) << "about 500 commands/s must pass while armed and fresh";
-  EXPECT_EQ(tally[0].damping, 0);
-  EXPECT_EQ(tally[1].active, 0) << "a stale command must never reach the motors";
-  EXPECT_GT(tally[1].damping, 100);
-  EXPECT_EQ(tally[2].active, 0) << "nothing passes while the stack is not armed";
-  EXPECT_GT(tally[2].damping, 100);
-  EXPECT_EQ(tally[0].other + tally[1].other + tally[2].other, 0);
+  // Armed and fresh: a damping between passed commands a and b (in the order sent, which reliable DDS keeps)
+  // comes from a cycle that found the command or the status stale. Stale command: the cycle read seq s with
+  // a <= s < b, and nothing was published for more than the timeout after s. Stale status: no status for 200
+  // ms, so a command gap of more than 100 ms next to a status read between a and b. Either way some gap
+  // between consecutive publications of seqs a-1 .. b+2 exceeds the command timeout.
+  auto max_gap_ns = [&](int64_t from, int64_t to) {
+    int64_t gap = 0;
+    for (int64_t s = std::max<int64_t>(from, 0); s < std::min<int64_t>(to, last_fresh); ++s)
+      gap = std::max(
+          gap, published_ns[static_cast<std::size_t>(s + 1)] - published_ns[static_cast<std::size_t>(s)]);
+    return gap;
+  };
+  int unexplained = 0, explained = 0, before_first = 0;
+  bool actives_in_order = true;
+  int64_t prev_active = -1;
+  for (std::size_t i = 0; i < phase0_end; ++i) {
+    if (sent[i].kind == Sent::kActive) {
+      actives_in_order = actives_in_order && static_cast<int64_t>(sent[i].seq) >= prev_active;
+      prev_active = sent[i].seq;
+      continue;
+    }
+    if (sent[i].kind != Sent::kDamping) continue;
+    if (prev_active < 0) {  // before the first command reached the driver (start-up, discovery)
+      ++before_first;
+      continue;
+    }
+    std::size_t next = i + 1;
+    while (next < phase0_end && sent[next].kind != Sent::kActive) ++next;
+    if (next == phase0_end) continue;  // after the last passed command: judged with phase 1
+    if (max_gap_ns(prev_active - 1, static_cast<int64_t>(sent[next].seq) + 2) > kCommandTimeoutNs) {
+      ++explained;
+    } else {
+      ++unexplained;
+    }
+  }
+  // Command stopped: the cycles that can pass the last command are the one that first read it and those due
+  // within the timeout after its publication (every later cycle is due after it was published), 20 / 2 + 1.
+  const auto last_passes = std::count_if(sent.begin(), sent.end(), [&](const Sent& e) {
+    return e.kind == Sent::kActive && static_cast<int64_t>(e.seq) == last_fresh;
+  });
+  const auto passed_later = std::count_if(sent.begin(), sent.end(), [&](const Sent& e) {
+    return e.kind == Sent::kActive && (static_cast<int64_t>(e.seq) > last_fresh || e.q == kPhase3Q);
+  });
+  const auto others =
+      std::count_if(sent.begin(), sent.end(), [](const Sent& e) { return e.kind == Sent::kOther; });
+
+  std::printf(
+      "armed+fresh: %ld passed, %d damping before the first command, %d damping explained by a publication "
+      "gap > 20 ms, %d unexplained | stale command: the last one passed %ld time(s), then %ld damping | "
+      "not armed: %ld passed, %ld damping | max calf tau sent %.2f N·m\n",
+      static_cast<long>(count(Sent::kActive, 0)), before_first, explained, unexplained,
+      static_cast<long>(last_passes), static_cast<long>(count(Sent::kDamping, 1)),
+      static_cast<long>(passed_later), static_cast<long>(count(Sent::kDamping, 3)), max_tau);
+  EXPECT_EQ(unexplained, 0) << "the gate damped a fresh command while armed";
+  EXPECT_TRUE(actives_in_order) << "passed commands arrived out of order";
+  EXPECT_LE(last_passes, kCommandTimeoutNs / kDriverPeriodNs + 1)
+      << "a stale command must never reach the motors";
+  EXPECT_EQ(passed_later, 0) << "nothing passes while the stack is not armed";
+  EXPECT_EQ(others, 0) << "every LowCmd is the controller's command or the driver's damping";
   EXPECT_FLOAT_EQ(max_tau, 45.43f) << "calf torque clamped to its limit (go2.md §3.2)";
   EXPECT_EQ(bad_crc, 0);
   ASSERT_TRUE(got_state);

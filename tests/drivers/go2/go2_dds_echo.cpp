@@ -1,6 +1,6 @@
 // go2_dds_echo: the far end of the Go2 link for multi-process tests, in a process of its own.
 //
-//   go2_dds_echo --domain N [--iface lo] [--seconds S] [--reliable] [--mode MODE] [--count N]
+//   go2_dds_echo --domain N [--iface lo] [--seconds S] [--reliable] [--history N] [--mode MODE] [--count N]
 //
 // MODE echo (default): plays the simulator. Takes every LowCmd on rt/lowcmd and answers each accepted one
 // with a
@@ -11,6 +11,10 @@
 // each
 //   carrying its index in `reserve`.
 // MODE inject-short-typed | inject-short-untyped | inject-raw: sends N impostor samples (impostor.hpp).
+//
+// --history N (echo): KEEP_LAST depth of the LowCmd reader and of the LowState writer (default: those of
+// ReaderOptions and WriterOptions); with --reliable and a depth above the samples ever in flight, nothing is
+// lost.
 //
 // On exit it prints one line of counters to stdout, e.g.
 //   echo taken=1250 accepted=1250 bad_crc=0 bad_head=0 bad_level_flag=0 non_finite=0 written=1250 ...
@@ -45,13 +49,16 @@ struct Args {
   bool reliable = false;
   std::string mode = "echo";
   uint32_t count = 50;
+  uint32_t history = 0;  // 0: the library defaults
 };
 
 int Echo(Go2DdsParticipant& pp, const Args& a) {
   ReaderOptions ropt;
   if (a.reliable) ropt.reliability = Reliability::kReliable;
+  WriterOptions wopt;
+  if (a.history > 0) ropt.history_depth = wopt.history_depth = a.history;
   LowCmdReader reader(pp, ropt);
-  LowStateWriter writer(pp);
+  LowStateWriter writer(pp, wopt);
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(a.seconds);
   uint32_t tick = 0;
   LowStateImage state{};
@@ -153,13 +160,15 @@ bool Parse(int argc, char** argv, Args* a) {
     const char* v = nullptr;
     if (k == "--reliable") {
       a->reliable = true;
-    } else if ((k == "--domain" || k == "--iface" || k == "--seconds" || k == "--mode" || k == "--count") &&
+    } else if ((k == "--domain" || k == "--iface" || k == "--seconds" || k == "--mode" || k == "--count" ||
+                k == "--history") &&
                (v = value()) != nullptr) {
       if (k == "--domain") a->domain = static_cast<uint32_t>(std::strtoul(v, nullptr, 10));
       if (k == "--iface") a->iface = v;
       if (k == "--seconds") a->seconds = std::strtod(v, nullptr);
       if (k == "--mode") a->mode = v;
       if (k == "--count") a->count = static_cast<uint32_t>(std::strtoul(v, nullptr, 10));
+      if (k == "--history") a->history = static_cast<uint32_t>(std::strtoul(v, nullptr, 10));
     } else {
       std::fprintf(stderr, "go2_dds_echo: bad argument '%s'\n", k.c_str());
       return false;

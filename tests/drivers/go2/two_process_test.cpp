@@ -1,8 +1,9 @@
 // Claims about the link between two real processes over Cyclone DDS on loopback (UDP through the kernel, not
 // Cyclone's in-process shortcut): a 500 Hz command stream answered sample for sample by go2_dds_echo arrives
-// in order with (nearly) no loss for 2.5 s; malformed frames from another process are counted per kind and
-// dropped; and impostor layouts are refused by Cyclone or caught by the CRC. Counts are asserted with
-// generous margins and timings only printed (platform.md: hypervisor outliers of several ms).
+// in order and intact, and with reliable QoS (histories deeper than anything in flight) without any loss;
+// malformed frames from another process are counted per kind and dropped; and impostor layouts are refused by
+// Cyclone or caught by the CRC. Only what holds under any scheduling is asserted; rates, round-trip times and
+// best-effort loss are printed (platform.md: hypervisor outliers of several ms; tests/README.md).
 #include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
@@ -143,27 +144,46 @@ void PrintTo(const RoundTripCase& c, std::ostream* os) {
 
 class Go2TwoProcess : public ::testing::TestWithParam<RoundTripCase> {};
 
-TEST_P(Go2TwoProcess, CommandsAt500HzAreEchoedInOrderWithNearlyNoLoss) {
+// A reliable path with histories deeper than anything ever in flight loses nothing, whatever the scheduling:
+// every command the writer accepted is echoed, every echo arrives, in order. With best-effort QoS a process
+// descheduled for a few ms under load (platform.md; a loaded CI run lost 14 %) drops samples by design, so
+// for it only the structural claims hold: what arrives is in sending order, once each, intact. The rate and
+// the round-trip times are benchmark figures: printed and recorded as properties, never asserted.
+TEST_P(Go2TwoProcess, CommandStreamIsEchoedInOrderIntactAndLosslessOverReliableQos) {
   const RoundTripCase& tc = GetParam();
+  // Deep enough for every sample of the run (1250 commands + the warm-up) to wait in a history: only a stall
+  // of seconds, a hang, could overwrite one. Reliable writes wait for room (back-pressure) instead of
+  // failing.
+  constexpr uint32_t kDeep = 1024;
   Go2DdsParticipant pp(Loopback(tc.domain));
   ReaderOptions ropt = DefaultReaderOptions<LowStateImage>();
   ropt.checks.head_and_level = true;  // go2_dds_echo stamps FE EF / LOWLEVEL
-  if (tc.reliable) ropt.reliability = Reliability::kReliable;
+  WriterOptions wopt;
+  if (tc.reliable) {
+    ropt.reliability = Reliability::kReliable;
+    ropt.history_depth = kDeep;
+    wopt.history_depth = kDeep;
+    wopt.max_blocking = std::chrono::seconds(2);
+  }
   LowStateReader reader(pp, ropt);
-  LowCmdWriter writer(pp);
+  LowCmdWriter writer(pp, wopt);
 
-  std::vector<std::string> args = {"--domain", std::to_string(tc.domain), "--seconds", "30"};
-  if (tc.reliable) args.push_back("--reliable");
+  std::vector<std::string> args = {"--domain", std::to_string(tc.domain), "--seconds", "120"};
+  if (tc.reliable) args.insert(args.end(), {"--reliable", "--history", std::to_string(kDeep)});
   Helper echo(args);
   ASSERT_TRUE(echo.started());
-  ASSERT_TRUE(writer.WaitForReaders(1, 10s)) << "echo's LowCmd reader never matched";
-  ASSERT_TRUE(reader.WaitForWriters(1, 10s)) << "echo's LowState writer never matched";
-  std::this_thread::sleep_for(300ms);  // both ends of both matches established
+  ASSERT_TRUE(writer.WaitForReaders(1, 30s)) << "echo's LowCmd reader never matched";
+  ASSERT_TRUE(reader.WaitForWriters(1, 30s)) << "echo's LowState writer never matched";
 
-  // Receiver thread: blocks on the waitset, takes every LowState.
+  // Receiver thread: blocks on the waitset, takes every LowState. Warm-up echoes (reserve >= kWarmUp) prove
+  // that both directions are matched at both ends before the measured stream starts (instead of a sleep).
+  constexpr uint32_t kCount = 1250;
+  constexpr uint32_t kWarmUp = 1'000'000;
   std::atomic<bool> stop{false};
+  std::atomic<uint32_t> warm_up_echoes{0}, stream_echoes{0};
   std::vector<uint32_t> echoed_seq;
   std::vector<double> rtt_us;
+  uint32_t content_mismatches = 0;
   echoed_seq.reserve(4096);
   rtt_us.reserve(4096);
   std::thread rx([&] {
@@ -171,20 +191,52 @@ TEST_P(Go2TwoProcess, CommandsAt500HzAreEchoedInOrderWithNearlyNoLoss) {
       if (!reader.WaitForData(100ms)) continue;
       const int64_t now = NowNs();
       reader.TakeEach([&](const LowStateImage& s) {
+        if (s.reserve >= kWarmUp) {
+          ++warm_up_echoes;
+          return;
+        }
         echoed_seq.push_back(s.reserve);
+        if (s.motor_state[FR_1].q != static_cast<float>(s.reserve)) ++content_mismatches;
         const int64_t sent = static_cast<int64_t>(static_cast<uint64_t>(s.sn[0]) | (uint64_t{s.sn[1]} << 32));
         rtt_us.push_back(static_cast<double>(now - sent) * 1e-3);
+        ++stream_echoes;
       });
     }
   });
+  struct Joiner {  // stop the receiver whatever assertion returns early
+    std::atomic<bool>& stop;
+    LowStateReader& reader;
+    std::thread& rx;
+    ~Joiner() {
+      stop = true;
+      reader.Wake();
+      if (rx.joinable()) rx.join();
+    }
+  } joiner{stop, reader, rx};
+
+  LowCmdImage cmd = CanonicalLowCmd();
+  const auto stamp = [&](LowCmdImage* c) {
+    const uint64_t now = static_cast<uint64_t>(NowNs());
+    c->sn[0] = static_cast<uint32_t>(now);
+    c->sn[1] = static_cast<uint32_t>(now >> 32);
+  };
+  uint32_t warm_ups = 0;
+  const auto warm_up_deadline = std::chrono::steady_clock::now() + 60s;  // a hang bound
+  while (warm_up_echoes.load() == 0 && std::chrono::steady_clock::now() < warm_up_deadline) {
+    cmd.reserve = kWarmUp + warm_ups++;
+    stamp(&cmd);
+    writer.Write(cmd);
+    std::this_thread::sleep_for(10ms);
+  }
+  ASSERT_GT(warm_up_echoes.load(), 0u) << "no round trip within 60 s";
 
   // 500 Hz for 2.5 s on an absolute-time sleep (catches up after a late wake-up instead of drifting).
-  constexpr uint32_t kCount = 1250;
   constexpr int64_t kPeriodNs = 2'000'000;
   timespec next;
   clock_gettime(CLOCK_MONOTONIC, &next);
   const int64_t t_start = NowNs();
-  LowCmdImage cmd = CanonicalLowCmd();
+  std::vector<bool> written(kCount, false);
+  uint32_t writes_ok = 0;
   for (uint32_t i = 0; i < kCount; ++i) {
     next.tv_nsec += kPeriodNs;
     while (next.tv_nsec >= 1'000'000'000) {
@@ -194,35 +246,46 @@ TEST_P(Go2TwoProcess, CommandsAt500HzAreEchoedInOrderWithNearlyNoLoss) {
     clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
     cmd.reserve = i;
     cmd.motor_cmd[FR_1].q = static_cast<float>(i);
-    const uint64_t now = static_cast<uint64_t>(NowNs());
-    cmd.sn[0] = static_cast<uint32_t>(now);
-    cmd.sn[1] = static_cast<uint32_t>(now >> 32);
-    writer.Write(cmd);
+    stamp(&cmd);
+    if (writer.Write(cmd)) {
+      written[i] = true;
+      ++writes_ok;
+    }
   }
   const double send_seconds = static_cast<double>(NowNs() - t_start) * 1e-9;
-  std::this_thread::sleep_for(500ms);  // stragglers
+  // Reliable: wait for every echo (a hang bound of 60 s). Best effort: stragglers.
+  if (tc.reliable) {
+    const auto deadline = std::chrono::steady_clock::now() + 60s;
+    while (stream_echoes.load() < writes_ok && std::chrono::steady_clock::now() < deadline)
+      std::this_thread::sleep_for(10ms);
+  } else {
+    std::this_thread::sleep_for(500ms);
+  }
   stop = true;
   reader.Wake();
   rx.join();
   echo.Terminate();
-  ASSERT_EQ(echo.Wait(10s), 0) << echo.output();
+  ASSERT_EQ(echo.Wait(30s), 0) << echo.output();
   auto e = echo.Values();
 
   const WireCounters& c = reader.counters();
-  const uint64_t lost_cmd = kCount - e["accepted"];
-  const uint64_t lost_total = kCount - c.accepted;
-  bool in_order = std::is_sorted(echoed_seq.begin(), echoed_seq.end()) &&
-                  std::adjacent_find(echoed_seq.begin(), echoed_seq.end()) == echoed_seq.end();
+  const uint64_t lost_total = kCount - echoed_seq.size();
+  const bool in_order = std::is_sorted(echoed_seq.begin(), echoed_seq.end()) &&
+                        std::adjacent_find(echoed_seq.begin(), echoed_seq.end()) == echoed_seq.end();
+  bool only_written = true;
+  for (uint32_t s : echoed_seq) only_written = only_written && s < kCount && written[s];
   std::printf(
-      "[%s] sent %u LowCmd in %.3f s (%.1f Hz); echo accepted %llu (lost %llu); LowState accepted %llu "
-      "(lost end-to-end %llu), tick gaps %llu (missing %llu), dds_sample_lost %llu\n"
+      "[%s] %u warm-up command(s); sent %u LowCmd in %.3f s (%.1f Hz), %u accepted by the writer; echo "
+      "accepted "
+      "%llu (warm-ups included); stream echoes %zu (lost end-to-end %llu), tick gaps %llu (missing %llu), "
+      "dds_sample_lost %llu, echo write errors %llu\n"
       "[%s] round trip us: p50 %.0f  p90 %.0f  p99 %.0f  max %.0f\n",
-      tc.name, kCount, send_seconds, kCount / send_seconds, static_cast<unsigned long long>(e["accepted"]),
-      static_cast<unsigned long long>(lost_cmd), static_cast<unsigned long long>(c.accepted),
+      tc.name, warm_ups, kCount, send_seconds, kCount / send_seconds, writes_ok,
+      static_cast<unsigned long long>(e["accepted"]), echoed_seq.size(),
       static_cast<unsigned long long>(lost_total), static_cast<unsigned long long>(c.tick_gaps),
       static_cast<unsigned long long>(c.ticks_missing), static_cast<unsigned long long>(c.dds_sample_lost),
-      tc.name, Percentile(rtt_us, 0.5), Percentile(rtt_us, 0.9), Percentile(rtt_us, 0.99),
-      Percentile(rtt_us, 1.0));
+      static_cast<unsigned long long>(e["write_errors"]), tc.name, Percentile(rtt_us, 0.5),
+      Percentile(rtt_us, 0.9), Percentile(rtt_us, 0.99), Percentile(rtt_us, 1.0));
   RecordProperty("send_hz", std::to_string(kCount / send_seconds));
   RecordProperty("lost_end_to_end", std::to_string(lost_total));
   RecordProperty("rtt_p50_us", std::to_string(Percentile(rtt_us, 0.5)));
@@ -232,17 +295,21 @@ TEST_P(Go2TwoProcess, CommandsAt500HzAreEchoedInOrderWithNearlyNoLoss) {
   EXPECT_EQ(e["bad_crc"] + e["bad_head"] + e["bad_level_flag"] + e["non_finite"], 0u) << echo.output();
   EXPECT_EQ(c.bad_crc + c.bad_head + c.bad_level_flag + c.non_finite, 0u);
   EXPECT_EQ(c.tick_backwards, 0u);
-  // Loss on loopback is typically 0, but with best-effort QoS and keep-last readers a process descheduled for a
-  // few ms under load (platform.md; a loaded CI run lost 14 %) drops samples by design: only "most arrive" is
-  // asserted, the figures are printed above and recorded as properties.
-  EXPECT_GE(e["accepted"], kCount / 2) << echo.output();
-  EXPECT_GE(c.accepted, kCount / 2);
-  EXPECT_LE(c.ticks_missing, kCount / 2);
-  // Every accepted state carries the echo of a distinct command, in sending order.
-  EXPECT_EQ(echoed_seq.size(), c.accepted);
+  // Every accepted state is the echo of a distinct command the writer accepted, in sending order, intact.
+  EXPECT_EQ(echoed_seq.size() + warm_up_echoes.load(), c.accepted);
   EXPECT_TRUE(in_order);
-  // The sender kept roughly its rate (absolute-time sleeps; only a sanity bound).
-  EXPECT_GT(kCount / send_seconds, 250.0);
+  EXPECT_TRUE(only_written);
+  EXPECT_EQ(content_mismatches, 0u);
+  EXPECT_LE(e["accepted"], uint64_t{kCount} + warm_ups);
+  if (tc.reliable) {
+    // No loss on the reliable path: every command the writer accepted came back, and no LowState is missing
+    // after the first one received (the ticks count every command the echo accepted, warm-ups included).
+    EXPECT_EQ(writes_ok, kCount) << "a reliable write waited 2 s for room: the echo hung";
+    EXPECT_EQ(echoed_seq.size(), writes_ok);
+    EXPECT_EQ(e["write_errors"], 0u) << echo.output();
+    EXPECT_EQ(c.tick_gaps, 0u);
+    EXPECT_EQ(c.ticks_missing, 0u);
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Qos, Go2TwoProcess,
@@ -320,7 +387,11 @@ TEST(Go2TwoProcessFaults, ShorterLayoutWithoutTypeInformationMatchesButCycloneDr
 TEST(Go2TwoProcessFaults, RightSizedGarbageArrivesAndIsRejectedByOurChecks) {
   const ImpostorResult r = RunImpostor(66, "inject-raw");
   EXPECT_EQ(r.injector.at("matched"), 1u);
-  EXPECT_GE(r.reader.taken, 40u) << "best effort on loopback: nearly all 50 arrive";
+  // Best effort: how many of the 50 arrive depends on when the reader's side of the match completes and on
+  // the scheduler (on an idle loopback, all); that they arrive at all, and that every one is rejected, does
+  // not.
+  EXPECT_GE(r.reader.taken, 1u) << "right-sized garbage passes Cyclone's own checks";
+  EXPECT_LE(r.reader.taken, 50u);
   EXPECT_EQ(r.reader.accepted, 0u);
   EXPECT_EQ(r.reader.bad_crc + r.reader.bad_head + r.reader.bad_level_flag + r.reader.non_finite,
             r.reader.taken);

@@ -1,20 +1,34 @@
 // Claim: the master and the actuator emulator, in two real processes joined by the stand-in datagram CAN link
 // (identical can_frame bytes to SocketCAN), complete the torque-mode handshake and then exchange commands and
-// feedback at 500 Hz with no sequence gaps; after the commands stop, the emulator's 200 ms watchdog has put
-// every joint into safe hold. Only statistics with generous bounds are asserted: the VM has millisecond
-// hiccups (platform.md), so no deadline is.
+// feedback with nothing lost and nothing out of sequence in either direction; after the commands stop, the
+// emulator's command watchdog puts every joint into safe hold.
+//
+// Only what the protocol and the link guarantee under any scheduling is asserted (tests/README.md: behaviour,
+// never timing). Either process may be descheduled for hundreds of milliseconds on a loaded machine
+// (platform.md), so:
+//   - the link is made lossless by construction: the test's sends wait for room in the socket instead of
+//     dropping (back-pressure), and the master's send buffer is a quarter of the emulator's, so the
+//     emulator's replies (one per frame received) can never fill its own buffer; then every count is exact;
+//   - every deadline only bounds a hang (the handshake's retry budget, the wait for safe hold);
+//   - what depends on timing is counted and printed, not asserted: the cycle rate, how many cycles the
+//     handshake took, the on-time/late split of the feedback, re-entries after a stall longer than the 200 ms
+//     watchdog. Their exact values on a deterministic schedule are
+//     tests/drivers/kinova/protocol_sim_test.cpp's.
 #include <fcntl.h>
 #include <gtest/gtest.h>
 #include <poll.h>
 #include <signal.h>
+#include <sys/socket.h>
 #include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
 
+#include <array>
 #include <cmath>
 #include <map>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "drivers/kinova/arm_master.hpp"
 #include "drivers/kinova/codec.hpp"
@@ -66,23 +80,87 @@ std::map<std::string, double> ParseStats(const std::string& text) {
   return stats;
 }
 
-// Drain the link into a batch without waiting.
-void Drain(DatagramCanTransport& link, FrameBatch* rx) {
-  rx->Clear();
-  can_frame f;
-  while (rx->count < FrameBatch::kCapacity) {
-    const TransportStatus s = link.Receive(&f, std::chrono::nanoseconds(0));
-    if (s == TransportStatus::kNoFrame || s == TransportStatus::kError) break;
-    if (s == TransportStatus::kOk) rx->Push(f);
+// The test's side of the link: sends that wait for room instead of dropping, and every frame received, so
+// that nothing the emulator sends goes uncounted.
+class ReliableEnd {
+ public:
+  explicit ReliableEnd(DatagramCanTransport& link) : link_(link) {}
+
+  // Sends `f`, waiting (poll POLLOUT) while the socket's send buffer is full. A hang bound only: false after
+  // 10 s.
+  bool Send(const can_frame& f) {
+    const int64_t give_up = NowNs() + 10'000'000'000;
+    for (;;) {
+      const TransportStatus s = link_.Send(f);
+      if (s == TransportStatus::kOk) return true;
+      if (s != TransportStatus::kWouldBlock || NowNs() > give_up) {
+        ++send_failures;
+        return false;
+      }
+      ++send_waits;
+      pollfd p{link_.fd(), POLLOUT, 0};
+      poll(&p, 1, 100);
+    }
   }
-}
+
+  // Everything queued now (without waiting), in arrival order.
+  const std::vector<can_frame>& DrainAll() {
+    rx_.clear();
+    can_frame f;
+    for (;;) {
+      const TransportStatus s = link_.Receive(&f, std::chrono::nanoseconds(0));
+      if (s == TransportStatus::kOk) {
+        rx_.push_back(f);
+      } else if (s != TransportStatus::kMalformed) {
+        break;
+      }
+    }
+    return rx_;
+  }
+
+  uint64_t send_waits = 0, send_failures = 0;
+
+ private:
+  DatagramCanTransport& link_;
+  std::vector<can_frame> rx_;
+};
+
+// Feedback frames the test read itself (outside ArmCanMaster::Step), and each joint's mode in the newest one.
+struct FeedbackTally {
+  uint64_t joint = 0, finger = 0;
+  std::array<JointMode, kNumJoints> last_mode{};
+  void Count(const std::vector<can_frame>& frames) {
+    for (const can_frame& f : frames) {
+      Message m;
+      if (Decode(f, Receiver::kMaster, &m) != CodecStatus::kOk) continue;
+      if (m.function == Function::kJointFeedback) {
+        ++joint;
+        last_mode[static_cast<std::size_t>(JointIndex(m.address))] = m.joint_feedback.mode;
+      } else if (m.function == Function::kFingerFeedback) {
+        ++finger;
+      }
+    }
+  }
+};
 
 TEST(KinovaTwoProcess,
-     StandInDatagramTransport_HandshakeAnd500HzExchangeBetweenTwoProcessesThenEmulatorWatchdog) {
+     StandInDatagramTransport_HandshakeAndLosslessExchangeBetweenTwoProcessesThenEmulatorWatchdog) {
   const std::string name = "twoproc-" + std::to_string(getpid());
   const std::string dir = "/tmp";
   DatagramCanTransport link =
       DatagramCanTransport::Open(DatagramCanConfig::ForLink(name, LinkEnd::kMaster, dir));
+  // The emulator answers every frame it receives with at most one frame, so the replies it has in flight are
+  // at most the master's frames in flight plus one cycle's worth: with the master's send buffer a quarter of
+  // the emulator's (same 16-byte datagrams), the emulator's sends can never find its buffer full.
+  int default_sndbuf = 0, sndbuf = 0;
+  socklen_t len = sizeof(int);
+  ASSERT_EQ(getsockopt(link.fd(), SOL_SOCKET, SO_SNDBUF, &default_sndbuf, &len), 0);
+  const int request = default_sndbuf / 8;  // the kernel doubles the value set
+  ASSERT_EQ(setsockopt(link.fd(), SOL_SOCKET, SO_SNDBUF, &request, sizeof(request)), 0);
+  len = sizeof(int);
+  ASSERT_EQ(getsockopt(link.fd(), SOL_SOCKET, SO_SNDBUF, &sndbuf, &len), 0);
+  ASSERT_LE(sndbuf, default_sndbuf / 2) << "the master's send buffer must stay well below the emulator's";
+  ReliableEnd end(link);
 
   int out_pipe[2];
   ASSERT_EQ(pipe2(out_pipe, O_CLOEXEC), 0);
@@ -105,67 +183,90 @@ TEST(KinovaTwoProcess,
       }
     }
   } reaper{child};
-  ASSERT_TRUE(ReadUntil(out_pipe[0], "ready\n", 10'000, &child_out)) << "helper did not start: " << child_out;
+  ASSERT_TRUE(ReadUntil(out_pipe[0], "ready\n", 30'000, &child_out)) << "helper did not start: " << child_out;
 
-  ArmCanMaster master;
+  // The retry budget of the handshake (20 resends 10 ms apart) is a wall-clock bound, right for the robot and
+  // tested on a deterministic schedule in protocol_sim_test; here the budget only bounds a hang (60 s).
+  ArmCanMasterConfig config;
+  config.max_retries = 6000;
+  ArmCanMaster master(config);
   ArmInput input;
   input.finger_target = {0.7, 0.7, 0.7};
-  FrameBatch rx, tx;
+  FrameBatch tx;
+  FeedbackTally outside;  // feedback frames read after the master's last Step
   constexpr int64_t kPeriod = 2'000'000;
-  constexpr int kCycles = 1500;  // 3 s of 500 Hz after the handshake
-  int64_t t = NowNs();
-  const int64_t t_start = t;
-  master.Start(t);
-  int cycles_to_running = -1, running_cycles = 0;
-  uint64_t commands_at_running = 0;
-  for (int cycle = 0; running_cycles < kCycles && cycle < 5000; ++cycle) {
-    t += kPeriod;
-    SleepUntil(t);
+  constexpr int kCycles = 1500;  // 3 s of 500 Hz once running
+  const int64_t t_start = NowNs();
+  const int64_t give_up = t_start + 120'000'000'000;  // a hang bound, not a timing claim
+  int64_t due = t_start;
+  master.Start(t_start);
+  int cycles = 0, cycles_to_running = -1, running_cycles = 0, cycles_after_running = 0;
+  uint64_t skipped_periods = 0, commands_at_running = 0;
+  while (running_cycles < kCycles && NowNs() < give_up) {
+    // Phase-keeping like runtime::PeriodicLoop: a late wake-up skips the missed periods instead of bursting.
+    due += kPeriod;
+    if (NowNs() > due) {
+      const int64_t missed = (NowNs() - due) / kPeriod + 1;
+      skipped_periods += static_cast<uint64_t>(missed);
+      due += missed * kPeriod;
+    }
+    SleepUntil(due);
     const int64_t now = NowNs();
-    Drain(link, &rx);
+    const std::vector<can_frame>& rx = end.DrainAll();
     input.stamp_ns = now;
     for (int j = 0; j < kNumJoints; ++j)
       input.tau[static_cast<std::size_t>(j)] = 0.3 * std::sin(2.0 * M_PI * (now - t_start) * 1e-9 + j);
-    const MasterPhase phase = master.Step(now, input, rx.view(), &tx);
+    const MasterPhase phase = master.Step(now, input, rx, &tx);
+    ++cycles;
+    ASSERT_NE(phase, MasterPhase::kFailed) << "handshake failed";
+    ASSERT_NE(phase, MasterPhase::kFault) << "an actuator faulted";
+    if (cycles_to_running >= 0) ++cycles_after_running;
     if (phase == MasterPhase::kRunning) {
       if (cycles_to_running < 0) {
-        cycles_to_running = cycle;
+        cycles_to_running = cycles;
         commands_at_running = master.counters().commands_sent;
       }
       ++running_cycles;
     }
-    ASSERT_NE(phase, MasterPhase::kFailed) << "handshake failed";
-    for (const can_frame& f : tx.view()) (void)link.Send(f);
+    for (const can_frame& f : tx.view()) ASSERT_TRUE(end.Send(f)) << "the link is lost";
   }
   const int64_t t_end = NowNs();
   ASSERT_GE(cycles_to_running, 0) << "never reached kRunning";
+  ASSERT_EQ(running_cycles, kCycles) << "the exchange did not complete within the hang bound";
 
-  // Stop commanding for 300 ms (> the 200 ms actuator watchdog), then ask each joint for its feedback.
-  const int64_t silent_from = NowNs();
-  while (NowNs() - silent_from < 300'000'000) {
-    Drain(link, &rx);
-    SleepUntil(NowNs() + kPeriod);
-  }
-  Drain(link, &rx);
-  for (uint8_t a : kJointAddress) {
-    can_frame f;
-    ASSERT_EQ(EncodeGetFeedback(a, &f), CodecStatus::kOk);
-    ASSERT_EQ(link.Send(f), TransportStatus::kOk);
-  }
-  int safe_hold = 0, replies = 0;
-  const int64_t wait_until = NowNs() + 2'000'000'000;
-  while (replies < kNumJoints && NowNs() < wait_until) {
-    can_frame f;
-    if (link.Receive(&f, std::chrono::milliseconds(50)) != TransportStatus::kOk) continue;
-    Message m;
-    if (Decode(f, Receiver::kMaster, &m) != CodecStatus::kOk || m.function != Function::kJointFeedback)
-      continue;
-    ++replies;
-    if (m.joint_feedback.mode == JointMode::kSafeHold) ++safe_hold;
+  // Stop commanding and ask each joint for its feedback, round after round, until every joint answers that it
+  // is in safe hold. The watchdog counts 200 ms from when the emulator *processed* the last command, which a
+  // stalled emulator does late, so no fixed silence is assumed: the rounds repeat until the outcome (a hang
+  // bound of 30 s). Each round ends with a get-feedback to finger 0: its reply is a finger feedback frame,
+  // the (finger commands + k)-th one for round k (every finger command is answered by exactly one, in order
+  // on the link), so the joint frames before it are this round's answers (or older ones).
+  SleepUntil(NowNs() + 250'000'000);
+  const uint64_t finger_replies_to_commands = master.counters().finger_commands_sent;
+  int rounds = 0;
+  bool all_safe_hold = false;
+  const int64_t hold_give_up = NowNs() + 30'000'000'000;
+  while (!all_safe_hold && NowNs() < hold_give_up) {
+    ++rounds;
+    for (uint8_t a : kJointAddress) {
+      can_frame f;
+      ASSERT_EQ(EncodeGetFeedback(a, &f), CodecStatus::kOk);
+      ASSERT_TRUE(end.Send(f));
+    }
+    can_frame marker;
+    ASSERT_EQ(EncodeGetFeedback(kFingerAddress[0], &marker), CodecStatus::kOk);
+    ASSERT_TRUE(end.Send(marker));
+    const uint64_t round_done = finger_replies_to_commands + static_cast<uint64_t>(rounds);
+    while (master.counters().finger_feedback + outside.finger < round_done && NowNs() < hold_give_up) {
+      outside.Count(end.DrainAll());
+      SleepUntil(NowNs() + 5'000'000);
+    }
+    all_safe_hold = true;
+    for (JointMode m : outside.last_mode) all_safe_hold = all_safe_hold && m == JointMode::kSafeHold;
+    if (!all_safe_hold) SleepUntil(NowNs() + 50'000'000);
   }
 
   ASSERT_EQ(kill(child, SIGTERM), 0);
-  ReadUntil(out_pipe[0], "finger0_target=", 10'000, &child_out);
+  ReadUntil(out_pipe[0], "finger0_target=", 30'000, &child_out);
   ReadUntil(out_pipe[0], "\n@@eof", 2'000, &child_out);  // read to EOF
   int status = 0;
   ASSERT_EQ(waitpid(child, &status, 0), child);
@@ -173,52 +274,74 @@ TEST(KinovaTwoProcess,
   close(out_pipe[0]);
   ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << child_out;
   const auto emu = ParseStats(child_out);
+  outside.Count(end.DrainAll());  // whatever the emulator sent last (its datagrams outlive it in our queue)
 
   const MasterCounters& c = master.counters();
   const double seconds = (t_end - t_start) * 1e-9;
   const uint64_t run_commands = c.commands_sent - commands_at_running;
+  uint64_t step_joint_feedback = 0;
+  for (int j = 0; j < kNumJoints; ++j) step_joint_feedback += master.joint(j).feedback_count;
+  const double rate = cycles / (seconds > 0 ? seconds : 1.0);
   std::printf(
-      "[ stats    ] handshake %d cycles; %.2f s; commands %llu (%.0f/s per joint); on time %llu, late %llu, "
-      "missing at next cycle %llu; emulator received %.0f, seq gaps %.0f, sent feedback %.0f\n",
-      cycles_to_running, seconds, static_cast<unsigned long long>(c.commands_sent),
-      run_commands / 4.0 / (running_cycles * kPeriod * 1e-9),
-      static_cast<unsigned long long>(c.feedback_on_time), static_cast<unsigned long long>(c.feedback_late),
-      static_cast<unsigned long long>(c.feedback_missing), emu.at("commands_received"), emu.at("seq_gaps"),
-      emu.at("feedback_sent"));
+      "[ stats    ] handshake %d cycles; %d cycles in %.2f s (%.0f Hz), %llu periods skipped; commands %llu; "
+      "on time %llu, late %llu, missing at next cycle %llu; feedback timeouts %llu, actuator dropouts %llu; "
+      "send waits %llu; emulator received %.0f, seq gaps %.0f, sent feedback %.0f, watchdog trips %.0f; "
+      "safe hold after %d round(s)\n",
+      cycles_to_running, cycles, seconds, rate, static_cast<unsigned long long>(skipped_periods),
+      static_cast<unsigned long long>(c.commands_sent), static_cast<unsigned long long>(c.feedback_on_time),
+      static_cast<unsigned long long>(c.feedback_late), static_cast<unsigned long long>(c.feedback_missing),
+      static_cast<unsigned long long>(c.feedback_timeouts),
+      static_cast<unsigned long long>(c.actuator_dropouts), static_cast<unsigned long long>(end.send_waits),
+      emu.at("commands_received"), emu.at("seq_gaps"), emu.at("feedback_sent"), emu.at("watchdog_trips"),
+      rounds);
+  // Timing is a benchmark figure here, never a pass criterion.
+  RecordProperty("cycle_rate_hz", std::to_string(rate));
+  RecordProperty("handshake_cycles", std::to_string(cycles_to_running));
+  RecordProperty("feedback_on_time", std::to_string(c.feedback_on_time));
 
-  // Handshake: every joint entered torque mode (again, if a long hiccup made the master re-enter a joint).
+  // Handshake: every joint entered torque mode (again, after a stall beyond the watchdog made the master
+  // re-enter it).
   EXPECT_GE(emu.at("mode_switch_accepted"), 4.0);
-  EXPECT_LT(cycles_to_running, 500);
-  // Exchange: one command per joint per cycle, all of them delivered, in sequence.
-  // (A hiccup longer than the actuators' 200 ms watchdog makes the master re-enter a joint: its handshake frames
-  // are commands too.)
-  if (c.actuator_dropouts == 0) {
-    EXPECT_EQ(run_commands, 4u * (kCycles - 1));
-  }
-  EXPECT_GE(run_commands, 4u * (kCycles - 1));
+  // Exchange: from the first running cycle on, every joint is in kTorque or re-entering (kSwitch) — no fault,
+  // no failure (asserted above) — and each such joint gets exactly one command per Step: exactly 4 per cycle,
+  // whatever the schedule.
+  EXPECT_EQ(run_commands, 4u * static_cast<uint64_t>(cycles_after_running));
+  // Lossless and in sequence in the master → emulator direction: every frame was sent (back-pressure, no
+  // drop).
+  EXPECT_EQ(end.send_failures, 0u);
   EXPECT_EQ(emu.at("commands_received"), static_cast<double>(c.commands_sent));
   EXPECT_EQ(emu.at("seq_gaps"), 0.0);
+  EXPECT_EQ(emu.at("seq_repeats"), 0.0);
   EXPECT_EQ(emu.at("frames_rejected"), 0.0);
-  EXPECT_EQ(emu.at("send_failures"), 0.0);
+  EXPECT_EQ(emu.at("receive_malformed"), 0.0);
   EXPECT_EQ(c.frames_rejected, 0u);
-  // Feedback: every command is answered by its own frame (request/reply), and the emulator answered every
-  // command it received. Whether an answer makes it by the next 2 ms cycle depends on the scheduler (either
-  // process may be descheduled for milliseconds under load, platform.md), so the on-time/late split is a
-  // printed statistic, not an assertion: after a hiccup several answers arrive in one drain, and the per-cycle
-  // classification of the older ones is schedule-dependent by design.
-  uint64_t feedback_frames = 0;
-  for (int j = 0; j < kNumJoints; ++j) feedback_frames += master.joint(j).feedback_count;
-  EXPECT_GE(feedback_frames + 4 * 8, c.commands_sent);  // the last few cycles' answers arrive after the loop
-  EXPECT_GE(emu.at("feedback_sent"), emu.at("commands_received"));
-  EXPECT_GT(c.feedback_on_time, 0u);  // the echo matching works at all
-  // Rate: 500 Hz nominal; assert only that the loop ran at a few hundred Hz on average.
-  EXPECT_GT(running_cycles / (seconds > 0 ? seconds : 1.0), 250.0);
+  EXPECT_EQ(link.counters().receive_malformed, 0u);
+  // Lossless in the emulator → master direction: its sends never failed (buffer sizing above), and every
+  // feedback frame it sent was read, by the master's Steps or after them.
+  EXPECT_EQ(emu.at("send_failures"), 0.0);
+  EXPECT_EQ(static_cast<double>(step_joint_feedback + c.finger_feedback + outside.joint + outside.finger),
+            emu.at("feedback_sent"));
+  // Request/reply: every command and every finger command is answered by its own feedback frame.
+  EXPECT_GE(emu.at("feedback_sent"), emu.at("commands_received") + emu.at("finger_commands"));
+  // The master classifies each command once, at the next Step: answered on time or missing (a later answer
+  // is counted late); only the last Step's commands (at most 4) are still outstanding.
+  EXPECT_LE(c.feedback_on_time + c.feedback_missing, c.commands_sent);
+  EXPECT_GE(c.feedback_on_time + c.feedback_missing + 4, c.commands_sent);
   EXPECT_NEAR(emu.at("finger0_target"), 0.7, 1e-3);
   EXPECT_GT(emu.at("finger_commands"), 0.0);
-  // After 300 ms without commands every joint is in safe hold.
-  EXPECT_EQ(replies, kNumJoints);
-  EXPECT_EQ(safe_hold, kNumJoints);
-  EXPECT_EQ(emu.at("watchdog_trips"), 4.0);
+  EXPECT_EQ(emu.at("finger_commands"), static_cast<double>(c.finger_commands_sent));
+  // After the commands stopped, every joint reports safe hold, which only the watchdog enters: each joint
+  // tripped at least once, and at most once per entry into torque mode. Without a re-entry (no dropout, no
+  // feedback timeout) each joint entered torque mode exactly once, so exactly 4 trips.
+  EXPECT_TRUE(all_safe_hold) << "joint modes " << static_cast<int>(outside.last_mode[0]) << " "
+                             << static_cast<int>(outside.last_mode[1]) << " "
+                             << static_cast<int>(outside.last_mode[2]) << " "
+                             << static_cast<int>(outside.last_mode[3]) << " after " << rounds << " rounds";
+  EXPECT_GE(emu.at("watchdog_trips"), 4.0);
+  EXPECT_LE(emu.at("watchdog_trips"), emu.at("mode_switch_accepted"));
+  if (c.actuator_dropouts == 0 && c.feedback_timeouts == 0) {
+    EXPECT_EQ(emu.at("watchdog_trips"), 4.0);
+  }
 }
 
 }  // namespace

@@ -25,6 +25,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -180,17 +181,32 @@ TEST(WallReplay, WallClockRecordingReplaysWithinTheStatedToleranceAndControllerC
     // latest-value channel's first publications can still be overwritten before a late poll reads them (seen:
     // seq 4, 4 ms after the arming): that delays the replayed stand-up like an arming lag, so it must stay
     // within the 50 ms the tolerance is stated for.
+    //
+    // Both delays are wall-clock facts of the recording run: a loaded machine can make either exceed 50 ms
+    // (platform.md: stalls of hundreds of ms). The tolerance is a guarantee only within 50 ms, so beyond it
+    // the comparison is reported, not judged (the changes below must fail whatever the delay: they are still
+    // judged).
+    double begins_s = 0;
     std::istringstream lines(r.output);
     for (std::string line; std::getline(lines, line);) {
       const auto at = line.find(" begins ");
       if (at == std::string::npos || line.find(" s after the stack was armed") == std::string::npos) continue;
-      EXPECT_LE(std::strtod(line.c_str() + at + 8, nullptr), 0.05) << r.output << context;
+      begins_s = std::max(begins_s, std::strtod(line.c_str() + at + 8, nullptr));
     }
-    EXPECT_EQ(r.exit_code, 0) << r.output << context;
-    EXPECT_NE(r.output.find("MATCH: every output within the tolerance"), std::string::npos) << r.output;
+    RecordProperty("arming_lag_ms", std::to_string(lag_ms));
+    RecordProperty("inputs_begin_after_arming_ms", std::to_string(begins_s * 1e3));
+    if (lag_ms > 50.0 || begins_s > 0.05) {
+      std::printf(
+          "[ note     ] not judged: the recording's arming lag %.1f ms / inputs beginning %.1f ms after the "
+          "arming exceed the 50 ms the tolerance is stated for; the replay said:\n%s\n",
+          lag_ms, begins_s * 1e3, r.output.c_str());
+    } else {
+      EXPECT_EQ(r.exit_code, 0) << r.output << context;
+      EXPECT_NE(r.output.find("MATCH: every output within the tolerance"), std::string::npos) << r.output;
+      EXPECT_NE(r.output.find("OK   go2.command: "), std::string::npos) << r.output;
+      EXPECT_NE(r.output.find("OK   arm.command: "), std::string::npos) << r.output;
+    }
     EXPECT_NE(r.output.find("of wall-clock recording"), std::string::npos) << r.output;
-    EXPECT_NE(r.output.find("OK   go2.command: "), std::string::npos) << r.output;
-    EXPECT_NE(r.output.find("OK   arm.command: "), std::string::npos) << r.output;
   }
   // Each change below fails the comparison and names go2.command and the field it changes.
   const struct {

@@ -13,7 +13,9 @@
 
 #include "daemon/runtime/lockstep_clock.hpp"
 #include "drivers/go2/constants.hpp"
+#include "drivers/go2/crc.hpp"
 #include "drivers/go2/dds_link.hpp"
+#include "drivers/go2/frame.hpp"
 #include "locomanip/model/description.hpp"
 #include "sim_test_support.hpp"
 
@@ -27,8 +29,10 @@ using test::TestStack;
 
 std::array<double, 12> Nominal() { return model::LoadRobotDescription(model::DefaultRobotDescriptionPath()).nominal.leg_q; }
 
-// The driver's side of one lockstep run. `command(t_ns, &cmd)` fills the command of the cycle at t and returns
-// false to send nothing. Returns the ticks seen and the LowStates (one per cycle).
+// The driver's side of one lockstep run. `command(t_ns, &cmd)` fills the command of the cycle at t and
+// returns false to send nothing, or, with `reject_when_silent`, a frame with a broken CRC (taken by the
+// simulator, so its wall-clock wait for the cycle's LowCmd ends at once, and rejected, so it is no command).
+// Returns the ticks seen and the LowStates (one per cycle).
 struct DriverRun {
   std::vector<go2::LowStateImage> states;
   uint64_t cycles = 0;
@@ -38,7 +42,7 @@ struct DriverRun {
 
 template <class CommandFn>
 DriverRun RunDriver(const std::string& stack, uint32_t domain, const std::string& name, int64_t period_ns,
-                    CommandFn command) {
+                    CommandFn command, bool reject_when_silent = false) {
   DriverRun run;
   go2::Go2DdsConfig config;
   config.domain_id = domain;
@@ -60,7 +64,7 @@ DriverRun RunDriver(const std::string& stack, uint32_t domain, const std::string
     ++run.cycles;
     // The simulator published LowState(t) before advancing to t; it may still be in flight on loopback.
     const uint32_t want = static_cast<uint32_t>(t / 1'000'000);
-    const int64_t deadline = runtime::MonotonicNowNs() + 2'000'000'000;
+    const int64_t deadline = runtime::MonotonicNowNs() + 30'000'000'000;  // a hang bound
     while ((!have || latest.tick < want) && runtime::MonotonicNowNs() < deadline) {
       reader.WaitForData(std::chrono::milliseconds(50));
       reader.TakeEach([&](const go2::LowStateImage& s) {
@@ -71,7 +75,14 @@ DriverRun RunDriver(const std::string& stack, uint32_t domain, const std::string
     if (!have || latest.tick != want) run.tick_mismatch = true;
     run.states.push_back(latest);
     go2::LowCmdImage cmd = go2::CanonicalLowCmd();
-    if (command(t, &cmd)) writer.Write(cmd);
+    if (command(t, &cmd)) {
+      writer.Write(cmd);
+    } else if (reject_when_silent) {
+      go2::StampHead(&cmd);
+      go2::StampCrc(&cmd);
+      cmd.crc ^= 0x1u;
+      writer.WriteUnchecked(cmd);
+    }
   }
   run.bad_states = reader.counters().bad_crc + reader.counters().bad_head + reader.counters().bad_level_flag;
   return run;
@@ -82,26 +93,48 @@ TEST(SimLockstep, CommandTimeoutFallsToDampingExactlyInSimulatedTime) {
   const std::string scenario =
       test::WriteTempFile("hung_to.yaml", "name: hung\nbase: fixed\ninitial: {base_position_m: [0, 0, 0.6]}\n");
   const std::string summary = test::TestDir() + "/sim_to_summary.json";
-  SimProcess sim({"--stack", stack.name(), "--clock", "lockstep", "--lockstep-participants", "1", "--dds-domain",
-                  "84", "--scenario", scenario, "--duration", "0.3", "--go2-driver-name", "drv",
-                  "--lockstep-command-wait", "0.02", "--command-timeout", "0.05", "--summary-json", summary, "--quiet"},
+  SimProcess sim({"--stack",
+                  stack.name(),
+                  "--clock",
+                  "lockstep",
+                  "--lockstep-participants",
+                  "1",
+                  "--dds-domain",
+                  "84",
+                  "--scenario",
+                  scenario,
+                  "--duration",
+                  "0.3",
+                  "--go2-driver-name",
+                  "drv",
+                  "--lockstep-command-wait",
+                  "30",
+                  "--command-timeout",
+                  "0.05",
+                  "--summary-json",
+                  summary,
+                  "--quiet"},
                  "sim_to");
   const std::array<double, 12> nominal = Nominal();
   constexpr int64_t kLastCommandNs = 199'000'000;
-  const DriverRun run = RunDriver(stack.name(), 84, "drv", 1'000'000, [&](int64_t t, go2::LowCmdImage* c) {
-    if (t > kLastCommandNs) return false;
-    for (int i = 0; i < 12; ++i) {
-      c->motor_cmd[i].q = static_cast<float>(nominal[static_cast<std::size_t>(i)]);
-      c->motor_cmd[i].dq = 0;
-      c->motor_cmd[i].kp = 30;
-      c->motor_cmd[i].kd = 1;
-    }
-    // Motor 0 (FR hip): a pure feed-forward torque, so LowState's tau_est reads exactly 5 while commanded.
-    c->motor_cmd[0].q = go2::kPosStopF;
-    c->motor_cmd[0].dq = go2::kVelStopF;
-    c->motor_cmd[0].tau = 5.0f;
-    return true;
-  });
+  const DriverRun run = RunDriver(
+      stack.name(), 84, "drv", 1'000'000,
+      [&](int64_t t, go2::LowCmdImage* c) {
+        if (t > kLastCommandNs) return false;
+        for (int i = 0; i < 12; ++i) {
+          c->motor_cmd[i].q = static_cast<float>(nominal[static_cast<std::size_t>(i)]);
+          c->motor_cmd[i].dq = 0;
+          c->motor_cmd[i].kp = 30;
+          c->motor_cmd[i].kd = 1;
+        }
+        // Motor 0 (FR hip): a pure feed-forward torque, so LowState's tau_est reads exactly 5 while
+        // commanded.
+        c->motor_cmd[0].q = go2::kPosStopF;
+        c->motor_cmd[0].dq = go2::kVelStopF;
+        c->motor_cmd[0].tau = 5.0f;
+        return true;
+      },
+      /*reject_when_silent=*/true);
   ASSERT_EQ(sim.Wait(), 0) << sim.output();
   EXPECT_FALSE(run.tick_mismatch);
   ASSERT_GT(run.states.size(), 280u);
@@ -119,8 +152,12 @@ TEST(SimLockstep, CommandTimeoutFallsToDampingExactlyInSimulatedTime) {
   const auto s = ReadSummary(summary);
   EXPECT_EQ(Num(s, "command_timeouts_to_damping"), 1);
   EXPECT_EQ(Num(s, "lowcmd_accepted"), 200);
-  // The cycles without a command (200 .. 299 ms) each waited once for one.
-  EXPECT_EQ(Num(s, "lockstep_cmd_timeouts"), 100);
+  // The cycles without a command (200 .. 299 ms) sent a rejected frame instead: counted, never applied, and
+  // the simulator never had to give up waiting (its wall-clock wait, 30 s here, only bounds a hang: with
+  // silent cycles and a short wait, a late frame on a loaded machine would have been counted as missing and
+  // applied a step late).
+  EXPECT_EQ(Num(s, "lowcmd_bad_crc"), 100);
+  EXPECT_EQ(Num(s, "lockstep_cmd_timeouts"), 0);
 }
 
 // A scripted driver: a standing PD command with a slow sway of the thighs, a pure function of t.

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "deployment_edit.hpp"
 #include "ipc/latest_channel.hpp"
 #include "ipc/messages/robot.hpp"
 #include "locomanip/model/algorithms.hpp"
@@ -36,11 +37,15 @@ double StanceHeight(const std::array<double, 12>& q_legs) {
 
 TEST(StandChain, RobotStandsUpAndHoldsTheKinematicHeightWithinOneCentimetreForTenSeconds) {
   const int domain = 100 + static_cast<int>(getpid() % 100);
-  StackHarness h(SimulatedStandDeployment(domain, 30));
+  // Lockstep: the run is a function of simulated time; the supervisor's wall-clock verdicts (hang, eviction,
+  // start-up, the gates' supervisor staleness) only bound a hang, so that the final mode asserted below,
+  // RUNNING, and the stand-up itself do not depend on the machine's load (deployment_edit.hpp).
+  StackHarness h(WithoutWallClockVerdicts(SimulatedStandDeployment(domain, 120),
+                                          {"go2-driver", "kinova-driver", "stand"}));
   h.Start();
   // Attach once the supervisor has published its status (its start-up reclaim of stale segments is over) and
   // before the stack is armed, when simulated time starts, so the lying start is seen.
-  ASSERT_TRUE(h.WaitFor([](const auto& s) { return s.running; }, 30)) << h.Log();
+  ASSERT_TRUE(h.WaitFor([](const auto& s) { return s.running; }, 120)) << h.Log();
   ipc::LatestReader<ipc::SimTruth> truth(h.stack(), "sim.truth");
   const double expected = StanceHeight({0, 0.9, -1.8, 0, 0.9, -1.8, 0, 0.9, -1.8, 0, 0.9, -1.8});
   double zmin = 1e9, zmax = -1e9, start_z = 0, max_tilt = 0;
@@ -70,7 +75,7 @@ TEST(StandChain, RobotStandsUpAndHoldsTheKinematicHeightWithinOneCentimetreForTe
     if (t.sim_time_s >= 14.0) break;
   }
   tools::StackSnapshot s;
-  h.WaitFor([](const auto& snap) { return snap.running; }, 5, &s);
+  h.WaitFor([](const auto& snap) { return snap.running; }, 60, &s);
   std::printf("stance height: expected %.4f m (kinematics), held %.4f .. %.4f m over t = 4..14 s (%d samples), "
               "start %.4f m, max |roll|,|pitch| %.4f rad, final mode %s\n",
               expected, zmin, zmax, samples, start_z, max_tilt, ipc::ToString(s.status.mode));
@@ -81,6 +86,8 @@ TEST(StandChain, RobotStandsUpAndHoldsTheKinematicHeightWithinOneCentimetreForTe
   EXPECT_NEAR(zmax, expected, 0.01);
   EXPECT_LT(max_tilt, 0.05);
   EXPECT_FALSE(body_contact);
+  // No fault all along: with the wall-clock verdicts bounding only a hang, nothing but a real failure (a
+  // crash, a process reporting a fault, a stale channel in simulated time) can leave RUNNING.
   EXPECT_EQ(s.status.mode, ipc::SafetyMode::kRunning) << s.status.reason;
 }
 
