@@ -44,11 +44,17 @@ TEST(DeadlinePredictor, StopsBeforeAnIterationWhoseEndAndFinishWouldMissTheDeadl
   EXPECT_EQ(RunSolve(p, 3.0, 3.0, 0.5), 4);  // 12 + 3 + 0.5 = 15.5 ms
 }
 
-TEST(DeadlinePredictor, TheFirstIterationIsPredictedFromThePreviousSolve) {
+TEST(DeadlinePredictor, TheFirstIterationAlwaysRunsSoOneSlowSolveCannotLatchTheCapAtZero) {
   DeadlinePredictor p;
-  RunSolve(p, 2.0, 5.0, 0.0);  // learns 5 ms iterations
-  // Setup alone took 12 ms: one more 5 ms iteration would end at 17 ms, so none is started.
-  EXPECT_EQ(RunSolve(p, 12.0, 5.0, 0.0), 0);
+  // A start-up solve on a stalled machine: 20 ms iterations.
+  RunSolve(p, 2.0, 20.0, 0.0, 1);
+  EXPECT_NEAR(p.longest_iteration_ms(), 20.0, 1e-12);
+  // The next solve on a quiet machine still runs its first iteration (predicted from the last solve it would
+  // have ended at 22 ms and never started: the cap latched at zero iterations), measures 3 ms, and goes on.
+  EXPECT_EQ(RunSolve(p, 2.0, 3.0, 0.0), 4);  // 2 + 4 · 3 = 14 ms; a 5th would end at 17 ms
+  EXPECT_NEAR(p.longest_iteration_ms(), 3.0, 1e-12);
+  // Only a setup that has already passed the deadline stops before any iteration.
+  EXPECT_EQ(RunSolve(p, 17.0, 3.0, 0.0), 0);
 }
 
 TEST(DeadlinePredictor, TheFinishIsARunningMeanSoOneStallDoesNotCutTheFollowingSolves) {

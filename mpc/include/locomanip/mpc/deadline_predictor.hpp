@@ -46,6 +46,10 @@ class DeadlinePredictor {
     if (iter > 0 && last_elapsed_ms_ >= 0.0)
       longest_ms_ = std::max(longest_ms_, elapsed_ms - last_elapsed_ms_);
     last_elapsed_ms_ = elapsed_ms;
+    // The first iteration always runs unless the deadline has already passed: a solve stopped before any
+    // iteration measures none, so a single slow one (a stalled machine at start-up) would otherwise keep every
+    // later solve at zero iterations for good (seen: the baseline on the wall clock, seed 17, 2026-12-24).
+    if (iter == 0) return elapsed_ms > deadline_ms;
     const double iteration = longest_ms_ > 0.0 ? longest_ms_ : previous_longest_ms_;
     return elapsed_ms + iteration + finish_ms_ > deadline_ms;
   }
