@@ -148,7 +148,7 @@ void IpoptDriver::Solve(const Ipopt::SmartPtr<Ipopt::TNLP>& tnlp, IpoptSolveStat
     }
   }
   const double wall_ms = IpoptMs(IpoptClock::now() - st.t_start);
-  if (!st.time_model.enabled) st.predictor.EndSolve(wall_ms);
+  st.predictor.EndSolve(wall_ms);  // learns only after a measured time cap (deadline_predictor.hpp)
   info.solve_ms = st.time_model.enabled ? st.time_model.Ms(info.iterations) : wall_ms;
   FinishSolveInfo(s.deadline_ms, info);
 }

@@ -869,7 +869,7 @@ const SolveInfo& RiccatiNmpcSolver::Solve(const Solution* warm, Solution& out) n
   }
   mark(Phase::kFinish);
   const double wall_ms = Ms(Clock::now() - t0);
-  if (!m.set.time_model.enabled && m.set.deadline_ms > 0.0) m.predictor.EndSolve(wall_ms);
+  m.predictor.EndSolve(wall_ms);  // learns only after a measured time cap (deadline_predictor.hpp)
   info.solve_ms = m.set.time_model.enabled ? m.set.time_model.Ms(info.iterations) : wall_ms;
   FinishSolveInfo(m.set.deadline_ms, info);
   return info;

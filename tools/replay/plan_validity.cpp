@@ -8,11 +8,11 @@
 
 namespace locomanip::replay {
 
-PlanValidity CountPlanValidity(const std::vector<RecordedMessage>& plans) {
+PlanValidity CountPlanValidity(const std::vector<RecordedMessage>& plans, int64_t from_ns, int64_t to_ns) {
   PlanValidity v;
   double iterations = 0.0;
   for (const RecordedMessage& m : plans) {
-    if (m.bytes.size() != sizeof(ipc::NmpcPlan)) continue;
+    if (m.bytes.size() != sizeof(ipc::NmpcPlan) || m.stamp_ns < from_ns || m.stamp_ns > to_ns) continue;
     // Only the header fields are needed; copy them out of the byte string (no aliasing of a std::string).
     uint8_t status = 0, valid = 0;
     uint16_t iters = 0;

@@ -6,6 +6,7 @@
 // (tools/bench/README.md, "Lockstep vs wall").
 #pragma once
 
+#include <cstdint>
 #include <map>
 #include <string>
 #include <vector>
@@ -22,8 +23,10 @@ struct PlanValidity {
   double ValidFraction() const { return plans > 0 ? static_cast<double>(valid) / plans : 0.0; }
 };
 
-// Counts the messages of an nmpc.plan channel (each exactly sizeof(ipc::NmpcPlan) bytes; others are skipped).
-PlanValidity CountPlanValidity(const std::vector<RecordedMessage>& plans);
+// Counts the messages of an nmpc.plan channel stamped within [from_ns, to_ns] (each exactly
+// sizeof(ipc::NmpcPlan) bytes; others are skipped).
+PlanValidity CountPlanValidity(const std::vector<RecordedMessage>& plans, int64_t from_ns = INT64_MIN,
+                               int64_t to_ns = INT64_MAX);
 
 // "plans 83, valid 12 (14.5 %), mean iterations 2.9, statuses time_capped:12 constraint_violation:71".
 std::string Describe(const PlanValidity& v);

@@ -165,10 +165,8 @@ int main(int argc, char** argv) {
   if (auto replayed = r.replayed.find("nmpc.plan"); replayed != r.replayed.end()) {
     const auto recorded = r.recording.channels.find("nmpc.plan");
     if (recorded != r.recording.channels.end()) {
-      std::vector<replay::RecordedMessage> window;
-      for (const auto& m : recorded->second.messages)
-        if (m.stamp_ns >= r.from_ns && m.stamp_ns <= r.to_ns) window.push_back(m);  // the replayed window
-      std::printf("  nmpc.plan recorded: %s\n", replay::Describe(replay::CountPlanValidity(window)).c_str());
+      const replay::PlanValidity v = replay::CountPlanValidity(recorded->second.messages, r.from_ns, r.to_ns);
+      std::printf("  nmpc.plan recorded: %s\n", replay::Describe(v).c_str());  // the replayed window only
     }
     std::printf("  nmpc.plan replayed: %s\n", replay::Describe(replay::CountPlanValidity(replayed->second)).c_str());
   }

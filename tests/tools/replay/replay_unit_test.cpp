@@ -146,6 +146,9 @@ TEST(PlanValidity, CountsValidPlansStatusesAndIterationsAndSkipsForeignSizes) {
   EXPECT_NE(text.find("valid 1 (25.0 %)"), std::string::npos) << text;
   EXPECT_NE(text.find("constraint_violation:2"), std::string::npos) << text;
   EXPECT_NE(text.find("late:1"), std::string::npos) << text;
+  // Only the messages stamped within the window count (every one here is stamped 0).
+  EXPECT_EQ(CountPlanValidity(plans, 1, 10).plans, 0);
+  EXPECT_EQ(CountPlanValidity(plans, 0, 0).plans, 4);
 }
 
 }  // namespace

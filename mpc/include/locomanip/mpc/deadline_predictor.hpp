@@ -53,7 +53,8 @@ class DeadlinePredictor {
     const double iteration = longest_ms_ > 0.0 ? longest_ms_ : previous_longest_ms_;
     return elapsed_ms + iteration + finish_ms_ > deadline_ms;
   }
-  // After the solve returned, `total_ms` after it began (wall clock only; a modelled solve learns nothing).
+  // After the solve returned, `total_ms` after it began. A no-op unless this solve's time cap was judged on
+  // measured times: with a time model, or without a deadline, StopBeforeNext recorded no elapsed time.
   void EndSolve(double total_ms) noexcept {
     if (last_elapsed_ms_ < 0.0) return;
     const double finish = std::max(0.0, total_ms - last_elapsed_ms_);
