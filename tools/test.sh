@@ -5,19 +5,23 @@
 #     build CPU (AVX2 and AVX-512 round differently) and a result must not depend on it;
 #   - (--sanitize only, for now) build the ipc, daemon and driver tests with AddressSanitizer +
 #     UndefinedBehaviorSanitizer or with ThreadSanitizer and run them; a report from any process (the test or a
-#     child it started) fails the stage.
-#   tools/test.sh                      native and portable
+#     child it started) fails the stage;
+#   - build the libFuzzer targets (clang-14, tests/fuzz) and run each over its corpus, regression inputs
+#     included, plus a few seconds of fuzzing (tools/fuzz.sh smoke); any finding fails the stage.
+#   tools/test.sh                      native, portable and fuzz smoke
 #   tools/test.sh --native             the native build and the whole suite only
 #   tools/test.sh --portable           the portable numerics stage only
+#   tools/test.sh --fuzz [SECONDS]     the fuzz smoke only (default 5 s of fuzzing per target)
 #   tools/test.sh --sanitize address   ASan + UBSan stage only (build-asan/)
 #   tools/test.sh --sanitize thread    TSan stage only (build-tsan/)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 stage="${1:-all}"
 sanitizer="${2:-}"
-usage() { echo "usage: tools/test.sh [--native | --portable | --sanitize address|thread]" >&2; exit 2; }
+usage() { echo "usage: tools/test.sh [--native | --portable | --fuzz [SECONDS] | --sanitize address|thread]" >&2; exit 2; }
 case "$stage" in
   all|--native|--portable) [[ -z "$sanitizer" ]] || usage ;;
+  --fuzz) [[ -z "$sanitizer" || "$sanitizer" =~ ^[0-9]+$ ]] || usage ;;
   --sanitize) [[ "$sanitizer" == address || "$sanitizer" == thread ]] || usage ;;
   *) usage ;;
 esac
@@ -90,4 +94,10 @@ sanitize_stage() {
 }
 if [[ "$stage" == --sanitize ]]; then
   sanitize_stage "$sanitizer"
+fi
+
+if [[ "$stage" == all || "$stage" == --fuzz ]]; then
+  # Seconds of fuzzing per target after its corpus: a smoke, not a campaign (tests/fuzz/README.md for those).
+  bash tools/fuzz.sh build
+  bash tools/fuzz.sh smoke "${sanitizer:-5}"
 fi

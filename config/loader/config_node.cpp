@@ -48,6 +48,17 @@ void ConfigNode::Fail(const std::string& problem, const std::string& expected) c
                     "; expected " + expected);
 }
 
+std::string ConfigNode::KeyText(const YAML::Node& key) const {
+  if (!key.IsScalar()) {
+    std::string where = file_;
+    const int l = key.Mark().line >= 0 ? key.Mark().line + 1 : line();
+    if (l > 0) where += ":" + std::to_string(l);
+    throw ConfigError(where + ": " + (path_.empty() ? std::string("(top level)") : path_) +
+                      ": a key is not a plain name (a list, a mapping or null); expected keys that are names");
+  }
+  return key.Scalar();
+}
+
 bool ConfigNode::Has(const std::string& key) const { return node_.IsMap() && node_[key].IsDefined(); }
 
 ConfigNode ConfigNode::Required(const std::string& key) const {
@@ -82,7 +93,7 @@ std::vector<ConfigNode> ConfigNode::Items() const {
 std::vector<std::string> ConfigNode::Keys() const {
   if (!node_.IsMap()) Fail("value " + ValueText() + " is not a mapping", "a mapping");
   std::vector<std::string> out;
-  for (auto it = node_.begin(); it != node_.end(); ++it) out.push_back(it->first.as<std::string>());
+  for (auto it = node_.begin(); it != node_.end(); ++it) out.push_back(KeyText(it->first));
   return out;
 }
 
@@ -185,7 +196,7 @@ void ConfigNode::Allow(std::initializer_list<const char*> keys) const {
 void ConfigNode::CheckNoUnknownKeys() const {
   if (!node_.IsMap()) return;
   for (auto it = node_.begin(); it != node_.end(); ++it) {
-    const std::string key = it->first.as<std::string>();
+    const std::string key = KeyText(it->first);
     if (read_keys_.count(key) == 0) {
       std::string known;
       for (const auto& k : read_keys_) known += (known.empty() ? "" : ", ") + k;

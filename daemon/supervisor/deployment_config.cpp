@@ -29,6 +29,10 @@ runtime::RtSettings ParseRt(const ConfigNode& n, bool strict) {
 
 using Variables = std::map<std::string, std::string>;
 
+// A substituted value longer than this is refused: each default may use the earlier ones, so without a bound 30
+// lines of `variables:` doubled to 16 GiB (found by fuzzing). Paths and arguments are far shorter.
+constexpr std::size_t kMaxSubstitutedLength = 1u << 16;
+
 // Replaces ${name} by its value; an undeclared name is an error at that key.
 std::string Substitute(const ConfigNode& where, const std::string& text, const Variables& vars) {
   std::string out;
@@ -48,6 +52,10 @@ std::string Substitute(const ConfigNode& where, const std::string& text, const V
       for (const auto& [k, v] : vars) known += (known.empty() ? "" : ", ") + k;
       where.Fail("variable ${" + name + "} is not declared", "one of the variables: section's names (" + known + ")");
     }
+    if (out.size() + (open - i) + it->second.size() > kMaxSubstitutedLength)
+      where.Fail("substituting ${" + name + "} makes the value longer than " +
+                     std::to_string(kMaxSubstitutedLength) + " characters",
+                 "a value that expands to a path or an argument");
     out += text.substr(i, open - i) + it->second;
     i = close + 1;
   }

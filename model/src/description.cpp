@@ -61,7 +61,9 @@ class Reader {
   void OnlyKeys(const Field& f, std::initializer_list<const char*> allowed) const {
     ExpectMap(f);
     for (const auto& kv : f.node) {
-      const std::string key = kv.first.as<std::string>();
+      // A list or mapping as a key would throw yaml-cpp's TypedBadConversion past every caller.
+      if (!kv.first.IsScalar()) Fail(Field{kv.first, f.path}, "a key that is not a plain name", "keys that are names");
+      const std::string key = kv.first.Scalar();
       bool ok = false;
       for (const char* a : allowed) ok = ok || key == a;
       if (!ok) {

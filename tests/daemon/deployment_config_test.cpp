@@ -112,6 +112,23 @@ TEST(DeploymentConfig, UndeclaredVariableIsRefusedAtItsKey) {
   EXPECT_NE(e.find("processes[1].args[1]: variable ${scenery} is not declared"), std::string::npos) << e;
 }
 
+TEST(DeploymentConfig, AVariableThatExpandsWithoutBoundIsRefusedAtItsKey) {
+  // Each default may use the earlier ones: doubling 30 times would be 16 GiB (found by fuzzing).
+  std::string vars = "variables:\n  a0: \"xxxxxxxxxxxxxxxx\"\n";
+  for (int i = 1; i < 30; ++i)
+    vars += "  a" + std::to_string(i) + ": \"${a" + std::to_string(i - 1) + "}${a" + std::to_string(i - 1) + "}\"\n";
+  const auto e = ErrorOf(Replace(kGood, "variables:\n  scenario: flat.yaml\n", vars + "  scenario: flat.yaml\n"));
+  EXPECT_NE(e.find("variables.a13: substituting ${a12} makes the value longer than 65536 characters"),
+            std::string::npos)
+      << e;
+}
+
+TEST(DeploymentConfig, AKeyThatIsAListIsAConfigErrorWithItsLine) {
+  // yaml-cpp's own conversion error escaped every caller and aborted the supervisor (found by fuzzing).
+  const auto e = ErrorOf(Replace(kGood, "mode: simulation\n", "mode: simulation\n? [a, b]\n: 1\n"));
+  EXPECT_NE(e.find("cfg/test.yaml:3: (top level): a key is not a plain name"), std::string::npos) << e;
+}
+
 TEST(DeploymentConfig, OverrideOfUnknownVariableIsRefused) {
   const auto e = ErrorOf(kGood, {{"sceanrio", "x"}});
   EXPECT_NE(e.find("--var sceanrio=x: the file declares no variable 'sceanrio'"), std::string::npos) << e;

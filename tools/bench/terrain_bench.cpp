@@ -377,6 +377,16 @@ std::optional<Series> ReadSeries(const std::string& path, std::string* error) {
 
 namespace {
 
+// Counts read from files are whole numbers a double holds exactly: converting anything larger (or negative, or not
+// finite) to int64_t is undefined behaviour (found by fuzzing), so a line with one is refused, and sums saturate at
+// the bound so that what is written reads back.
+constexpr double kMaxExactCount = 9007199254740992.0;  // 2^53
+bool IsWholeCount(double v) { return std::isfinite(v) && v >= 0 && v <= kMaxExactCount; }
+int64_t AddCounts(int64_t a, int64_t b) {
+  constexpr auto kMax = static_cast<int64_t>(kMaxExactCount);
+  return b <= 0 ? a : a >= kMax - b ? kMax : a + b;
+}
+
 int64_t DeadlineHits(const std::string& counts) {
   // "code:count,..." of mpc::SolveStatus: 3 = time-capped, 8 = late.
   int64_t hits = 0;
@@ -388,7 +398,7 @@ int64_t DeadlineHits(const std::string& counts) {
     int64_t code = 0, n = 0;
     if (ParseInt(Trim(part.substr(0, colon)), &code) && ParseInt(Trim(part.substr(colon + 1)), &n) &&
         (code == 3 || code == 8))
-      hits += n;
+      hits = AddCounts(hits, n);
   }
   return hits;
 }
@@ -575,7 +585,7 @@ std::optional<Episode> EpisodeFromJson(const std::string& line, std::string* err
   }
   Episode e;
   const double seed = Number(j, "seed");
-  if (!std::isfinite(seed) || seed < 0) {
+  if (!IsWholeCount(seed)) {
     if (error) *error = "bad seed";
     return std::nullopt;
   }
@@ -605,7 +615,12 @@ std::optional<Episode> EpisodeFromJson(const std::string& line, std::string* err
   e.nmpc_solve_ms_max = Number(j, "nmpc_solve_ms_max");
   e.nmpc_plans = Number(j, "nmpc_plans");
   e.nmpc_valid_fraction = Number(j, "nmpc_valid_fraction");
-  e.nmpc_deadline_hits = static_cast<int64_t>(Number(j, "nmpc_deadline_hits", 0));
+  const double deadline_hits = Number(j, "nmpc_deadline_hits", 0);
+  if (!IsWholeCount(deadline_hits)) {
+    if (error) *error = "bad nmpc_deadline_hits";
+    return std::nullopt;
+  }
+  e.nmpc_deadline_hits = static_cast<int64_t>(deadline_hits);
   e.nmpc_status_counts = Text(j, "nmpc_status_counts");
   e.faulted = Bool(j, "faulted");
   e.fault_reason = Text(j, "fault_reason");
@@ -681,7 +696,7 @@ ControllerSummary Summarize(const std::string& controller, const std::vector<Epi
       pitch = std::isfinite(pitch) ? std::max(pitch, e.max_abs_pitch_rad) : e.max_abs_pitch_rad;
     if (std::isfinite(e.nmpc_solve_ms_max))
       solve_max = std::isfinite(solve_max) ? std::max(solve_max, e.nmpc_solve_ms_max) : e.nmpc_solve_ms_max;
-    s.nmpc_deadline_hits += e.nmpc_deadline_hits;
+    s.nmpc_deadline_hits = AddCounts(s.nmpc_deadline_hits, e.nmpc_deadline_hits);
     if (std::isfinite(e.wall_time_s)) s.wall_time_s_total += e.wall_time_s;
   }
   if (s.episodes == 0) return s;

@@ -171,6 +171,8 @@ class JsonParser {
             p_ += 2;
             uint32_t lo = 0;
             if (!Hex4(&lo)) return false;
+            // A high surrogate pairs only with a low one; anything else made a code point out of range.
+            if (lo < 0xDC00 || lo > 0xDFFF) return Fail("invalid surrogate pair");
             cp = 0x10000 + ((cp - 0xD800) << 10) + (lo - 0xDC00);
           }
           Utf8(cp, out);

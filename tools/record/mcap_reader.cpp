@@ -17,7 +17,7 @@ namespace {
 
 constexpr uint64_t kFooterRecordSize = kRecordPrefix + 8 + 8 + 4;
 constexpr uint64_t kDataEndRecordSize = kRecordPrefix + 4;
-constexpr uint64_t kMaxChunkUncompressed = 1ull << 31;  // sanity bound on a chunk's claimed size
+constexpr uint64_t kMaxChunkUncompressed = 1ull << 28;  // sanity bound on a chunk's claimed size (writers use ~1 MB)
 
 std::string Hex32(uint32_t v) {
   char b[16];
@@ -50,7 +50,10 @@ bool ZstdDecompress(std::string_view in, uint64_t expected, std::string* out, st
     return false;
   }
   ZSTD_initDStream(ds);
-  out->resize(static_cast<std::size_t>(expected));
+  // The output grows with what the frame really yields, up to `expected`: sizing it to the header's claim first
+  // let a 2 KB damaged file cost gigabytes before decompression had produced a byte (found by fuzzing).
+  constexpr uint64_t kInitialOutput = 1u << 16;
+  out->resize(static_cast<std::size_t>(std::min<uint64_t>(expected, std::max<uint64_t>(kInitialOutput, 4 * in.size()))));
   ZSTD_inBuffer ib{in.data(), in.size(), 0};
   ZSTD_outBuffer ob{out->data(), out->size(), 0};
   bool ok = true;
@@ -62,6 +65,12 @@ bool ZstdDecompress(std::string_view in, uint64_t expected, std::string* out, st
       break;
     }
     if (r == 0) break;  // frame complete
+    if (ob.pos == ob.size && ob.size < expected) {
+      out->resize(static_cast<std::size_t>(std::min<uint64_t>(expected, 2 * ob.size)));
+      ob.dst = out->data();
+      ob.size = out->size();
+      continue;
+    }
     if (ob.pos == ob.size) {
       // Output full but the frame is not finished: more data than the chunk header claims.
       char probe[1];
@@ -398,6 +407,9 @@ uint64_t McapReader::ReadAll(const std::function<void(const MessageView&)>& on_m
         Error(pos, "the record walk stepped over the indexed chunk at byte " + std::to_string(skipped) +
                        " (a damaged record length); going back to it");
         pos = skipped;
+        // Once only: when the index points at a record that is not a Chunk, the walk passes `skipped` again
+        // without visiting it, and going back a second time loops forever (found by fuzzing).
+        ++next_ci;
       }
     }
     if (pos >= end) {

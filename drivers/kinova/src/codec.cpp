@@ -369,6 +369,8 @@ CodecStatus Encode(const Message& message, can_frame* frame) noexcept {
 CodecStatus Decode(const can_frame& frame, Receiver receiver, Message* message) noexcept {
   if (frame.can_id & CAN_ERR_FLAG) return CodecStatus::kErrorFrame;
   if (frame.can_id & (CAN_EFF_FLAG | CAN_RTR_FLAG)) return CodecStatus::kFrameFormat;
+  // A standard frame's identifier is 11 bits: anything above them is a malformed frame, not one of ours.
+  if (frame.can_id & CAN_EFF_MASK & ~CAN_SFF_MASK) return CodecStatus::kFrameFormat;
   const uint32_t id = frame.can_id & CAN_SFF_MASK;
   const auto function = static_cast<Function>(id >> kFunctionShift);
   const auto address = static_cast<uint8_t>(id & kAddressMask);

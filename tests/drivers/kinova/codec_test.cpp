@@ -265,6 +265,9 @@ TEST(KinovaCodec, BadFramesAreRejectedAndCountedPerKind) {
   can_frame extended = f;
   extended.can_id |= CAN_EFF_FLAG;
   EXPECT_EQ(decode(extended, Receiver::kDevice), CodecStatus::kFrameFormat);
+  can_frame wide_id = f;  // identifier bits above the 11 of a standard frame, without the extended flag
+  wide_id.can_id |= 1u << 11;
+  EXPECT_EQ(decode(wide_id, Receiver::kDevice), CodecStatus::kFrameFormat);
   can_frame rtr = f;
   rtr.can_id |= CAN_RTR_FLAG;
   EXPECT_EQ(decode(rtr, Receiver::kDevice), CodecStatus::kFrameFormat);
@@ -307,14 +310,14 @@ TEST(KinovaCodec, BadFramesAreRejectedAndCountedPerKind) {
   EXPECT_EQ(stats.count(CodecStatus::kWrongDlc), 2u);
   EXPECT_EQ(stats.count(CodecStatus::kUnknownFunction), 1u);
   EXPECT_EQ(stats.count(CodecStatus::kBadAddress), 1u);
-  EXPECT_EQ(stats.count(CodecStatus::kFrameFormat), 2u);
+  EXPECT_EQ(stats.count(CodecStatus::kFrameFormat), 3u);
   EXPECT_EQ(stats.count(CodecStatus::kErrorFrame), 1u);
   EXPECT_EQ(stats.count(CodecStatus::kWrongDirection), 1u);
   EXPECT_EQ(stats.count(CodecStatus::kReservedNonZero), 1u);
   EXPECT_EQ(stats.count(CodecStatus::kBadField), 1u);
   EXPECT_EQ(stats.count(CodecStatus::kNotFinite), 1u);
   EXPECT_EQ(stats.count(CodecStatus::kOutOfRange), 2u);
-  EXPECT_EQ(stats.rejected(), 13u);
+  EXPECT_EQ(stats.rejected(), 14u);
   EXPECT_EQ(stats.warning[static_cast<std::size_t>(CodecStatus::kBadAddress)].last_can_id,
             CanId(Function::kTorqueCommand, 0x14));
 }

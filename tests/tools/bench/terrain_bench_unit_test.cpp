@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <set>
 #include <stdexcept>
 
@@ -198,6 +199,34 @@ TEST(TerrainBenchEpisode, LineRoundTripKeepsTheSimulatorsDigits) {
   EXPECT_EQ(back->run_dir, e->run_dir);
   EXPECT_EQ(EpisodeToJson(*back), line);
   EXPECT_FALSE(EpisodeFromJson(line.substr(0, line.size() / 2), &error));  // a line cut by a crash
+}
+
+TEST(TerrainBenchEpisode, DamagedCountsAreRefusedOrSaturateNeverOverflow) {
+  // Found by fuzzing: converting an out-of-range double to int64_t, and summing status counts, were undefined.
+  std::string error;
+  const Series path = Path();
+  auto e = ClassifyEpisode(
+      12, "decomposition", kSpec,
+      Sim(R"(10.5, "fell": false, "nmpc_status_counts": "3:9223372036854775807,8:9223372036854775807,8:-5"})"), {},
+      &path, &error);
+  ASSERT_TRUE(e) << error;
+  EXPECT_EQ(e->nmpc_deadline_hits, int64_t{1} << 53);  // saturated where a double still counts exactly
+  const std::string line = EpisodeToJson(*e);
+  for (const auto& [from, to] : std::vector<std::pair<std::string, std::string>>{
+           {"\"seed\":12", "\"seed\":1e300"},
+           {"\"seed\":12", "\"seed\":-1"},
+           {"\"seed\":12", "\"seed\":1.5e19"}}) {
+    std::string bad = line;
+    bad.replace(bad.find(from), from.size(), to);
+    EXPECT_FALSE(EpisodeFromJson(bad, &error)) << bad;
+    EXPECT_EQ(error, "bad seed");
+  }
+  std::string bad = line;
+  const std::string hits = "\"nmpc_deadline_hits\":" + std::to_string(e->nmpc_deadline_hits);
+  ASSERT_NE(bad.find(hits), std::string::npos) << line;
+  bad.replace(bad.find(hits), hits.size(), "\"nmpc_deadline_hits\":1e300");
+  EXPECT_FALSE(EpisodeFromJson(bad, &error));
+  EXPECT_EQ(error, "bad nmpc_deadline_hits");
 }
 
 TEST(TerrainBenchSummary, RateIntervalCurveAndFailures) {

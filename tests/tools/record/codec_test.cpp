@@ -192,5 +192,14 @@ TEST(Codec, DecodeNamesTheOffendingField) {
   EXPECT_NE(error.find("offset"), std::string::npos);
 }
 
+TEST(Codec, AHighSurrogatePairsOnlyWithALowOne) {
+  // Found by fuzzing: "\ud800\u0041" was accepted and made a code point out of range.
+  JsonValue v;
+  std::string error;
+  ASSERT_TRUE(JsonValue::Parse(R"(["\ud83d\ude00"])", &v, &error)) << error;
+  EXPECT_FALSE(JsonValue::Parse(R"(["\ud800\u0041"])", &v, &error));
+  EXPECT_NE(error.find("invalid surrogate pair"), std::string::npos) << error;
+}
+
 }  // namespace
 }  // namespace locomanip::record

@@ -1,8 +1,10 @@
 // MCAP writer → reader: every record type round-trips with its CRCs; truncated, corrupted and foreign files
 // give clear errors while everything readable before the damage is still delivered.
 #include <gtest/gtest.h>
+#include <sys/resource.h>
 #include <unistd.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -316,6 +318,46 @@ TEST_F(McapTest, CorruptedRecordLengthResumesAtTheNextIndexedChunk) {
   EXPECT_EQ(read.size(), written.size());
   EXPECT_NE(r.errors().front().find("byte " + std::to_string(victim.offset)), std::string::npos)
       << r.errors().front();
+}
+
+TEST_F(McapTest, AnIndexPointingAtARecordThatIsNotAChunkIsGoneBackToOnce) {
+  // Found by fuzzing: the walk went back to such an "indexed chunk" forever, its errors growing ~50 MB/s.
+  const std::string path = std::string(std::getenv("LOCOMANIP_SOURCE_DIR")) +
+                           "/tests/fuzz/corpus/fuzz_mcap_reader/regress-hang-chunk-index-at-channel.mcap";
+  ASSERT_TRUE(fs::exists(path)) << path;
+  McapReader r(path);
+  ReadAllMessages(r);
+  EXPECT_FALSE(r.intact());
+  EXPECT_LT(r.errors().size(), 20u);
+  std::size_t went_back = 0;
+  for (const auto& e : r.errors()) went_back += e.find("going back to it") != std::string::npos;
+  EXPECT_EQ(went_back, 1u);
+}
+
+TEST_F(McapTest, AChunksClaimedSizeCostsNoMemoryUntilDecompressionProducesIt) {
+  // Found by fuzzing: the output was sized to the header's claim first, so a 2 KB file cost gigabytes.
+  const std::string path = Path("good.mcap");
+  WriteSample(path, Compression::kZstd, 1u << 20, 30);  // one chunk
+  McapReader good(path);
+  ReadAllMessages(good);
+  ASSERT_EQ(good.chunks().size(), 1u);
+  std::string bytes = Slurp(path);
+  // Chunk: opcode, length (8), message start and end time (8 + 8), then uncompressed_size (8): claim 200 MB.
+  const std::size_t size_at = good.chunks()[0].offset + 1 + 8 + 16;
+  const uint64_t claim = 200ull << 20;
+  for (int i = 0; i < 8; ++i) bytes[size_at + i] = static_cast<char>((claim >> (8 * i)) & 0xFF);
+  const std::string bad_path = Path("bad.mcap");
+  Spit(bad_path, bytes);
+  rusage before{};
+  ::getrusage(RUSAGE_SELF, &before);
+  McapReader r(bad_path);
+  EXPECT_TRUE(ReadAllMessages(r).empty());
+  rusage after{};
+  ::getrusage(RUSAGE_SELF, &after);
+  EXPECT_LT(after.ru_maxrss - before.ru_maxrss, 50 * 1024) << "peak RSS grew by " << after.ru_maxrss - before.ru_maxrss
+                                                          << " KiB";
+  ASSERT_FALSE(r.errors().empty());
+  EXPECT_NE(r.errors().front().find("uncompressed_size says 209715200"), std::string::npos) << r.errors().front();
 }
 
 TEST_F(McapTest, CorruptedSummaryFallsBackToLinearScan) {

@@ -1,0 +1,4 @@
+mode: simulation
+? [a, b]
+: 1
+processes: []

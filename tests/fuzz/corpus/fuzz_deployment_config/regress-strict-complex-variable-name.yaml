@@ -1,0 +1,5 @@
+variables:
+  ? [x]
+  : 1
+mode: simulation
+processes: []

@@ -1,0 +1,102 @@
+# Simulation deployment: the whole stack on one machine against the MuJoCo simulator, on the lockstep clock
+# (deterministic, faster than real time). `locomanip run` uses this file by default;
+# `locomanip supervisor --config config/sim.yaml` runs it until SIGTERM. Variables can be set with
+# `locomanip run --scenario F --seed N --record-video F` or `--var NAME=VALUE`.
+stack: main
+mode: simulation          # real-time settings that fail are warnings, not errors
+clock: lockstep
+variables:
+  scenario: ${config_dir}/scenarios/trot_blocks.yaml  # lying start, the paper's random blocks over 10 m along +x
+  teleop: ${config_dir}/teleop/trot_forward.yaml      # references: stand 3 s, ramp to 0.5 m/s, hold until 30 s
+  seed: "0"
+  # The world the stack meets (config/worlds/: ideal | realistic; `locomanip run --world`): compute latency on the
+  # lockstep clock, sensor noise and delay, actuator limits and lag, terrain friction draws.
+  world: ${config_dir}/worlds/ideal.yaml
+  out_dir: out/run
+  video: ""
+  dds_domain: "1"          # DDS domain of the simulated robot (parallel runs need one each)
+  nmpc_iterations: "20"    # solver iterations per NMPC cycle (Riccati IPM: ~0.8 ms each; Ipopt: ~14 ms)
+  wbc_dump: ""             # file for the WBC's QP inputs (locomanip bench wbc records a trot with it); "" = off
+  controller: wbc          # the leg controller process locomanip-<controller>: wbc (NMPC + WBC) | stand
+  nmpc: nmpc               # the NMPC process locomanip-<nmpc>: nmpc (decomposition) | nmpc-kinocentroidal (baseline)
+  arm_pd_config: ""        # WBC arm joint PD gains (the arm_pd section of this file, e.g. kinocentroidal.yaml); "" = none
+  gait: trot               # contact schedule of estimator, NMPC and WBC: trot | stand
+  gait_start: "3.0"        # s of clock time: all feet stand before (stand-up takes 2 s after arming)
+supervisor:
+  rate_hz: 100
+  startup_timeout_s: 30
+  hang_timeout_s: 2.0
+  rate_tolerance: 0.25
+  rate_grace_s: 2
+  auto_arm: true           # in simulation the stack arms itself; on the robot arming is an operator action
+  evict_after_s: 5
+processes:
+  # The simulator is the robot (Unitree SDK2 DDS on domain 1 over lo, the arm's CAN frames over the stand-in link)
+  # and owns simulated time.
+  - name: sim
+    executable: locomanip-sim
+    rate_hz: 1000
+    clock_master: true
+    args: ["--scenario", "${scenario}", "--seed", "${seed}", "--out-dir", "${out_dir}", "--duration", "0",
+           "--dds-domain", "${dds_domain}",
+           "--record-video", "${video}", "--world", "${world}"]
+  - name: go2-driver
+    executable: locomanip-go2-driver
+    rate_hz: 500
+    rank: 0
+    # Supervisor staleness bound of the output gates: 3 s here, as this VM stalls processes for hundreds of ms
+    # under load (platform.md) and a simulated robot that damps for it falls; the robot deployment keeps 200 ms.
+    args: ["--domain", "${dds_domain}", "--interface", "lo", "--check-head", "--supervisor-timeout-ms", "3000"]
+    channels:
+      - {name: go2.state, max_age_ms: 100}   # generous: this VM has ms-long hiccups (platform.md)
+  - name: kinova-driver
+    executable: locomanip-kinova-driver
+    rate_hz: 500
+    rank: 0
+    args: ["--transport", "datagram", "--supervisor-timeout-ms", "3000"]
+    channels:
+      - {name: arm.state, max_age_ms: 100}
+  # References (ipc::Reference on "reference") from a scripted trajectory; `--source joystick` or `remote` for a
+  # DualShock 4 or the Go2's own remote (tools/teleop/README.md). Rank 1: it runs before the NMPC in each step.
+  - name: teleop
+    executable: locomanip-teleop
+    rate_hz: 50
+    rank: 1
+    critical: false
+    args: ["--source", "script", "--script", "${teleop}"]
+  # Base state estimator: go2.state → estimate (ipc/messages/estimate.hpp), with the contact schedule the NMPC
+  # and the WBC use (same gait, same start time, timing from config/nmpc.yaml).
+  - name: estimator
+    executable: locomanip-estimator
+    rate_hz: 500
+    rank: 1
+    args: ["--gait", "${gait}", "--gait-start-s", "${gait_start}"]
+    channels:
+      # 100 ms as the others: at 20 ms a wall-clock run over blocks faulted on a 20.6 ms old estimate (a VM stall);
+      # the WBC itself holds a safe stance after 20 ms without one (locomanip-wbc --estimate-timeout-ms).
+      - {name: estimate, max_age_ms: 100}
+  # The NMPC: estimate + arm.state + reference → nmpc.plan (ipc/messages/plan.hpp). Not critical: when it dies or
+  # its plans go stale the WBC tracks the last plan for a bounded time and then holds a safe stance (wbc/README.md)
+  # while the supervisor restarts it. Rate: on the lockstep clock simulated time waits for its solve (Riccati ~2–4 ms of wall time, Ipopt ~20 ms),
+  # so its achieved rate in simulated time is exactly 60 Hz and the supervisor's rate_tolerance holds; on the wall
+  # clock a solve longer than the period skips cycles (the rate check would then flag it: non-critical, a warning).
+  # On the lockstep clock it has no wall-clock deadline (determinism), only the iteration cap (${nmpc_iterations}),
+  # unless the world models compute latency: then the modelled solve time decides the deadline (one period) and
+  # when the plan becomes visible (mpc/process/compute_latency.hpp).
+  - name: nmpc
+    executable: locomanip-${nmpc}
+    rate_hz: 60
+    rank: 2
+    critical: false
+    args: ["--gait", "${gait}", "--gait-start-s", "${gait_start}", "--max-iterations", "${nmpc_iterations}",
+           "--world", "${world}"]
+  # The leg (and arm) controller: locomanip-wbc (eq. (12) QP tracking nmpc.plan; the stand controller until a
+  # valid plan arrives) or locomanip-stand.
+  - name: controller
+    executable: locomanip-${controller}
+    rate_hz: 500
+    rank: 3
+    args: ["--gait", "${gait}", "--gait-start-s", "${gait_start}", "--supervisor-timeout-ms", "3000",
+           "--dump-inputs", "${wbc_dump}", "--arm-pd-config", "${arm_pd_config}", "--world", "${world}"]
+    channels:
+      - {name: go2.command, max_age_ms: 100}

@@ -1,0 +1,4 @@
+name: x
+terrain: flat
+? [a]
+: 1
