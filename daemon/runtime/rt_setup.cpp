@@ -53,7 +53,22 @@ RtResult SetTimerSlack(int64_t slack_ns) {
   return {false, setting, std::string("prctl(PR_SET_TIMERSLACK) failed: ") + std::strerror(errno)};
 }
 
+// Built with AddressSanitizer or ThreadSanitizer (tools/test.sh --sanitize): their allocator replaces glibc's, and
+// its mallopt always fails, so keep_heap has nothing to act on.
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+constexpr bool kSanitizerOwnsTheHeap = true;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+constexpr bool kSanitizerOwnsTheHeap = true;
+#else
+constexpr bool kSanitizerOwnsTheHeap = false;
+#endif
+#else
+constexpr bool kSanitizerOwnsTheHeap = false;
+#endif
+
 RtResult KeepHeap() {
+  if (kSanitizerOwnsTheHeap) return {true, "keep_heap", "not applicable: a sanitizer's allocator owns the heap"};
   // platform.md: page faults are expensive on this VM; keeping freed heap in the process (as RT processes do with
   // mlockall) cut an Ipopt solve's median by a third. Same effect as the GLIBC_TUNABLES it lists.
   const bool ok = mallopt(M_MMAP_THRESHOLD, 1 << 30) == 1 && mallopt(M_TRIM_THRESHOLD, -1) == 1;
