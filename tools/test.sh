@@ -3,12 +3,11 @@
 #   - build the numerics tests (model, mpc, wbc and its QP solver) again portable (-DLOCOMANIP_NATIVE=OFF,
 #     -march=x86-64-v2) and run them there too, since -march=native makes the floating-point path follow the
 #     build CPU (AVX2 and AVX-512 round differently) and a result must not depend on it;
-#   - (--sanitize only, for now) build the ipc, daemon and driver tests with AddressSanitizer +
-#     UndefinedBehaviorSanitizer or with ThreadSanitizer and run them; a report from any process (the test or a
-#     child it started) fails the stage;
+#   - build the ipc, daemon and driver tests with AddressSanitizer + UndefinedBehaviorSanitizer and again with
+#     ThreadSanitizer and run them; a report from any process (the test or a child it started) fails the stage;
 #   - build the libFuzzer targets (clang-14, tests/fuzz) and run each over its corpus, regression inputs
 #     included, plus a few seconds of fuzzing (tools/fuzz.sh smoke); any finding fails the stage.
-#   tools/test.sh                      native, portable and fuzz smoke
+#   tools/test.sh                      every stage: native, portable, both sanitizers, fuzz smoke
 #   tools/test.sh --native             the native build and the whole suite only
 #   tools/test.sh --portable           the portable numerics stage only
 #   tools/test.sh --fuzz [SECONDS]     the fuzz smoke only (default 5 s of fuzzing per target)
@@ -94,6 +93,9 @@ sanitize_stage() {
 }
 if [[ "$stage" == --sanitize ]]; then
   sanitize_stage "$sanitizer"
+elif [[ "$stage" == all ]]; then
+  sanitize_stage address
+  sanitize_stage thread
 fi
 
 if [[ "$stage" == all || "$stage" == --fuzz ]]; then

@@ -55,9 +55,11 @@ processes:
 }
 
 TEST(RunCommand, RunWhoseCriticalProcessDiesExitsNonZeroAndNamesTheFault) {
+  // The hang check is out of the way (10 s): it is not what this test is about, and on a slow machine (under
+  // ThreadSanitizer) it tripped before the exit it raced with, naming "hung" instead of the exit status.
   StackHarness h(R"(stack: {stack}
 mode: simulation
-supervisor: {startup_timeout_s: 10, auto_arm: true}
+supervisor: {startup_timeout_s: 10, auto_arm: true, hang_timeout_s: 10}
 processes:
   - name: fragile
     executable: {test_bin}/fake_process
