@@ -22,6 +22,10 @@ variables:
   arm_pd_config: ""        # WBC arm joint PD gains (the arm_pd section of this file, e.g. kinocentroidal.yaml); "" = none
   gait: trot               # contact schedule of estimator, NMPC and WBC: trot | stand
   gait_start: "3.0"        # s of clock time: all feet stand before (stand-up takes 2 s after arming)
+  # CPU affinity ("0,1"; "" = none): the NMPC and the rest of the stack. `bench terrain --clock wall` gives the NMPC
+  # a CPU of its own, as on the robot, where no simulator shares it (tools/bench/README.md).
+  nmpc_cpus: ""
+  stack_cpus: ""
 supervisor:
   rate_hz: 100
   startup_timeout_s: 30
@@ -34,6 +38,7 @@ processes:
   # The simulator is the robot (Unitree SDK2 DDS on domain 1 over lo, the arm's CAN frames over the stand-in link)
   # and owns simulated time.
   - name: sim
+    rt: {cpus: "${stack_cpus}"}
     executable: locomanip-sim
     rate_hz: 1000
     clock_master: true
@@ -41,6 +46,7 @@ processes:
            "--dds-domain", "${dds_domain}",
            "--record-video", "${video}", "--world", "${world}"]
   - name: go2-driver
+    rt: {cpus: "${stack_cpus}"}
     executable: locomanip-go2-driver
     rate_hz: 500
     rank: 0
@@ -50,6 +56,7 @@ processes:
     channels:
       - {name: go2.state, max_age_ms: 100}   # generous: this VM has ms-long hiccups (platform.md)
   - name: kinova-driver
+    rt: {cpus: "${stack_cpus}"}
     executable: locomanip-kinova-driver
     rate_hz: 500
     rank: 0
@@ -59,6 +66,7 @@ processes:
   # References (ipc::Reference on "reference") from a scripted trajectory; `--source joystick` or `remote` for a
   # DualShock 4 or the Go2's own remote (tools/teleop/README.md). Rank 1: it runs before the NMPC in each step.
   - name: teleop
+    rt: {cpus: "${stack_cpus}"}
     executable: locomanip-teleop
     rate_hz: 50
     rank: 1
@@ -67,6 +75,7 @@ processes:
   # Base state estimator: go2.state → estimate (ipc/messages/estimate.hpp), with the contact schedule the NMPC
   # and the WBC use (same gait, same start time, timing from config/nmpc.yaml).
   - name: estimator
+    rt: {cpus: "${stack_cpus}"}
     executable: locomanip-estimator
     rate_hz: 500
     rank: 1
@@ -84,6 +93,7 @@ processes:
   # unless the world models compute latency: then the modelled solve time decides the deadline (one period) and
   # when the plan becomes visible (mpc/process/compute_latency.hpp).
   - name: nmpc
+    rt: {cpus: "${nmpc_cpus}"}
     executable: locomanip-${nmpc}
     rate_hz: 60
     rank: 2
@@ -93,6 +103,7 @@ processes:
   # The leg (and arm) controller: locomanip-wbc (eq. (12) QP tracking nmpc.plan; the stand controller until a
   # valid plan arrives) or locomanip-stand.
   - name: controller
+    rt: {cpus: "${stack_cpus}"}
     executable: locomanip-${controller}
     rate_hz: 500
     rank: 3

@@ -1,5 +1,6 @@
 #include "daemon/supervisor/deployment_config.hpp"
 
+#include <cstdlib>
 #include <filesystem>
 #include <regex>
 #include <set>
@@ -12,20 +13,6 @@ namespace locomanip::daemon {
 using config::ConfigNode;
 
 namespace {
-
-runtime::RtSettings ParseRt(const ConfigNode& n, bool strict) {
-  runtime::RtSettings rt;
-  rt.strict = strict;
-  rt.lock_memory = n.GetBool("lock_memory", false);
-  rt.fifo_priority = static_cast<int>(n.GetInt("fifo_priority", 0, 0, 99));
-  if (auto cpus = n.Optional("cpus")) {
-    for (int64_t c : cpus->AsIntVector(0, 1023)) rt.cpus.push_back(static_cast<int>(c));
-  }
-  rt.timer_slack_ns = n.GetInt("timer_slack_ns", -1, -1, 10'000'000);
-  rt.keep_heap = n.GetBool("keep_heap", true);
-  n.CheckNoUnknownKeys();
-  return rt;
-}
 
 using Variables = std::map<std::string, std::string>;
 
@@ -60,6 +47,40 @@ std::string Substitute(const ConfigNode& where, const std::string& text, const V
     i = close + 1;
   }
   return out;
+}
+
+// `cpus:` is a list ([0, 1]) or a text that may use the variables ("${nmpc_cpus}"): "0,1", or "" for no
+// affinity. The text form lets one deployment run pinned or not: `bench terrain --clock wall` pins the NMPC to a
+// CPU of its own (tools/bench/README.md: unpinned, the simulator shared its core and cost the baseline
+// iterations), while the lockstep campaigns, whose episodes run in parallel, stay unpinned.
+std::vector<int> ParseCpus(const ConfigNode& n, const Variables& vars) {
+  std::vector<int> out;
+  if (n.IsSequence()) {
+    for (int64_t c : n.AsIntVector(0, 1023)) out.push_back(static_cast<int>(c));
+    return out;
+  }
+  const std::string text = Substitute(n, n.AsString(), vars);
+  std::stringstream ss(text);
+  for (std::string item; std::getline(ss, item, ',');) {
+    char* end = nullptr;
+    const long c = std::strtol(item.c_str(), &end, 10);
+    if (item.empty() || end == item.c_str() || *end != '\0' || c < 0 || c > 1023)
+      n.Fail("\"" + text + "\" is not a list of CPU numbers", "a list like [0, 1], or a text \"0,1\" (\"\": no affinity)");
+    out.push_back(static_cast<int>(c));
+  }
+  return out;
+}
+
+runtime::RtSettings ParseRt(const ConfigNode& n, bool strict, const Variables& vars) {
+  runtime::RtSettings rt;
+  rt.strict = strict;
+  rt.lock_memory = n.GetBool("lock_memory", false);
+  rt.fifo_priority = static_cast<int>(n.GetInt("fifo_priority", 0, 0, 99));
+  if (auto cpus = n.Optional("cpus")) rt.cpus = ParseCpus(*cpus, vars);
+  rt.timer_slack_ns = n.GetInt("timer_slack_ns", -1, -1, 10'000'000);
+  rt.keep_heap = n.GetBool("keep_heap", true);
+  n.CheckNoUnknownKeys();
+  return rt;
 }
 
 // `black_box:` of the supervisor section. Every latest-value channel needs (seconds + after_s)·rate slots of its
@@ -118,7 +139,7 @@ ProcessConfig ParseProcess(const ConfigNode& n, bool strict, const Variables& va
     r->CheckNoUnknownKeys();
   }
   if (auto rt = n.Optional("rt")) {
-    p.rt = ParseRt(*rt, strict);
+    p.rt = ParseRt(*rt, strict, vars);
   } else {
     p.rt.strict = strict;
   }
@@ -185,7 +206,7 @@ DeploymentConfig Parse(const ConfigNode& root, const VariableOverrides& override
     c.evict_after_s = s->GetDouble("evict_after_s", c.evict_after_s, 0.05, 600);
     if (auto bb = s->Optional("black_box")) c.black_box = ParseBlackBox(*bb, c.rate_hz, d.variables);
     if (auto rt = s->Optional("rt")) {
-      c.rt = ParseRt(*rt, strict);
+      c.rt = ParseRt(*rt, strict, d.variables);
     } else {
       c.rt.strict = strict;
     }

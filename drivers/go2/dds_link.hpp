@@ -157,8 +157,18 @@ struct ReaderOptions {
   // stream or 8 ms at 1 kHz; older ones are overwritten (and show as tick gaps).
   uint32_t history_depth = 8;
   FrameChecks checks;
-  uint32_t tick_step = 1;  // expected tick increment between consecutive LowState samples
+  uint32_t tick_step = 1;  // expected tick increment between consecutive LowState samples (TickStepForRate)
 };
+
+// LowState's tick counts milliseconds (go2.md §2: tick = round(sim time / 1 ms) in unitree_mujoco), so a stream
+// at `rate_hz` advances it by 1000 / rate_hz per sample: 1 at 1 kHz, 2 at 500 Hz. A rate that does not divide
+// 1000 alternates between two steps; the larger one is the expected step, so neither counts as a gap.
+constexpr uint32_t TickStepForRate(double rate_hz) noexcept {
+  if (!(rate_hz > 0.0) || rate_hz >= 1000.0) return 1;
+  const double ms = 1000.0 / rate_hz;
+  const auto whole = static_cast<uint32_t>(ms);
+  return static_cast<double>(whole) < ms - 1e-9 ? whole + 1 : whole;
+}
 
 // Defaults per topic. LowCmd: every check. LowState: the CRC and finiteness only, because which head and
 // level_flag the real robot puts in LowState_ is not in go2.md's sources; turn head_and_level on for our own

@@ -55,6 +55,7 @@ int main(int argc, char** argv) {
   double command_timeout_ms = 20, supervisor_timeout_ms = 200, state_timeout_ms = 20, damping_kd = 2.0;
   double lockstep_wait_ms = 2000;
   bool check_head = false;
+  double lowstate_rate_hz = 1000.0;  // the simulator publishes every physics step; unitree_mujoco up to ~1 kHz (go2.md)
   app.add_option("--domain", domain, "DDS domain: 0 on the robot, 1 for the simulator");
   app.add_option("--interface", interface, "network interface wired to the robot (\"lo\" for the simulator)");
   app.add_option("--command-timeout-ms", command_timeout_ms, "go2.command older than this → damping");
@@ -64,6 +65,9 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.0, 20.0));
   app.add_option("--lockstep-wait-ms", lockstep_wait_ms,
                  "lockstep clock: wait at most this long (wall) for the sample of the current instant");
+  app.add_option("--lowstate-rate-hz", lowstate_rate_hz,
+                 "rate at which the robot publishes rt/lowstate: sets the tick step that is not a gap")
+      ->check(CLI::Range(1.0, 10000.0));
   app.add_flag("--check-head", check_head, "also reject rt/lowstate with a wrong head/level_flag (our simulator)");
   CLI11_PARSE(app, argc, argv);
 
@@ -75,6 +79,7 @@ int main(int argc, char** argv) {
     go2::Go2DdsParticipant participant(dds);
     go2::ReaderOptions ropts = go2::DefaultReaderOptions<go2::LowStateImage>();
     ropts.checks.head_and_level = check_head;
+    ropts.tick_step = go2::TickStepForRate(lowstate_rate_hz);
     go2::LowStateReader state_in(participant, ropts);
     go2::LowCmdWriter cmd_out(participant);
 

@@ -129,6 +129,17 @@ TEST(DeploymentConfig, AKeyThatIsAListIsAConfigErrorWithItsLine) {
   EXPECT_NE(e.find("cfg/test.yaml:3: (top level): a key is not a plain name"), std::string::npos) << e;
 }
 
+TEST(DeploymentConfig, CpusAreAListOrAVariableTextThatMayBeEmpty) {
+  const std::string yaml = Replace(Replace(kGood, "  scenario: flat.yaml\n", "  scenario: flat.yaml\n  nmpc_cpus: \"\"\n"),
+                                   "rt: {fifo_priority: 80, cpus: [1]}", "rt: {fifo_priority: 80, cpus: \"${nmpc_cpus}\"}");
+  EXPECT_TRUE(ParseDeploymentConfig(yaml, "cfg/test.yaml").processes[1].rt.cpus.empty());  // "": no affinity
+  EXPECT_EQ(ParseDeploymentConfig(yaml, "cfg/test.yaml", {{"nmpc_cpus", "1,3"}}).processes[1].rt.cpus,
+            (std::vector<int>{1, 3}));
+  EXPECT_EQ(ParseDeploymentConfig(kGood, "cfg/test.yaml").processes[1].rt.cpus, (std::vector<int>{1}));
+  const auto e = ErrorOf(yaml, {{"nmpc_cpus", "1,x"}});
+  EXPECT_NE(e.find("processes[1].rt.cpus: \"1,x\" is not a list of CPU numbers"), std::string::npos) << e;
+}
+
 TEST(DeploymentConfig, OverrideOfUnknownVariableIsRefused) {
   const auto e = ErrorOf(kGood, {{"sceanrio", "x"}});
   EXPECT_NE(e.find("--var sceanrio=x: the file declares no variable 'sceanrio'"), std::string::npos) << e;

@@ -165,6 +165,7 @@ int RunMain(int argc, char** argv) {
   int jobs = 1, domain_base = 100;
   double duration = 30, success_distance = 10, episode_timeout = 0;
   bool json = false, no_plot = false, dry_run = false;
+  std::string pin = "auto";
   app.add_option("--seeds", seeds_text, "seeds: A:B (A <= seed < B), N, or a list A:B,C:D (default 0:200)");
   app.add_option("--controller", controller, "decomposition | kinocentroidal | both");
   app.add_option("--jobs,-j", jobs, "episodes in parallel (each NMPC needs about one core)")
@@ -183,6 +184,10 @@ int RunMain(int argc, char** argv) {
          "lockstep (deterministic, parallel) | wall (real time, as on the robot: one episode at a time, "
          "on a quiet machine)")
       ->check(CLI::IsMember({"lockstep", "wall"}));
+  app.add_option("--pin", pin,
+                 "auto: on the wall clock the NMPC gets the last CPU to itself and the rest of the stack the "
+                 "others (the deployment's nmpc_cpus / stack_cpus variables), as on the robot; off: no affinity")
+      ->check(CLI::IsMember({"auto", "off"}));
   app.add_option("--scenario", scenario_path, "scenario (default: <config dir>/scenarios/trot_blocks.yaml)");
   app.add_option("--teleop", teleop_path,
                  "reference script (default: the deployment's, teleop/trot_forward.yaml)");
@@ -244,10 +249,11 @@ int RunMain(int argc, char** argv) {
     }
     teleop_path = fs::canonical(teleop_path).string();
   }
-  bool has_domain_var = false;
+  bool has_domain_var = false, has_pin_vars = false;
   try {
     const auto probe = daemon::LoadDeploymentConfig(config_path);
     has_domain_var = probe.variables.count("dds_domain") != 0;
+    has_pin_vars = probe.variables.count("nmpc_cpus") != 0 && probe.variables.count("stack_cpus") != 0;
     if (!teleop_path.empty() && probe.variables.count("teleop") == 0) {
       std::fprintf(stderr, "%s: --teleop: the deployment %s has no variable 'teleop'\n", kProg,
                    config_path.c_str());
@@ -261,6 +267,21 @@ int RunMain(int argc, char** argv) {
     // Parallel wall-clock episodes share the cores and change each other's timing: that is not the robot.
     std::fprintf(stderr, "%s: --clock wall runs one episode at a time (--jobs %d ignored)\n", kProg, jobs);
     jobs = 1;
+  }
+  // Wall clock, one episode at a time: the NMPC alone on the last CPU, everything else (the simulator included)
+  // on the others. Unpinned, the simulator shared the NMPC's core in some runs and the baseline lost Ipopt
+  // iterations to it (tools/bench/README.md, "The baseline on the wall clock after the fixes").
+  std::vector<std::string> pin_args;
+  const unsigned cpus = std::thread::hardware_concurrency();
+  if (clock == "wall" && pin == "auto" && has_pin_vars && cpus >= 2) {
+    std::string stack_cpus;
+    for (unsigned c = 0; c + 1 < cpus; ++c) stack_cpus += (c ? "," : "") + std::to_string(c);
+    pin_args = {"--var", "nmpc_cpus=" + std::to_string(cpus - 1), "--var", "stack_cpus=" + stack_cpus};
+    std::fprintf(stderr, "%s: wall clock: the NMPC pinned to CPU %u, the rest of the stack to CPU %s (--pin off: none)\n",
+                 kProg, cpus - 1, stack_cpus.c_str());
+  } else if (clock == "wall" && pin == "auto") {
+    std::fprintf(stderr, "%s: wall clock unpinned: %s\n", kProg,
+                 cpus < 2 ? "one CPU" : "the deployment declares no nmpc_cpus / stack_cpus variables");
   }
   if (!has_domain_var && jobs > 1) {
     std::fprintf(stderr,
@@ -406,6 +427,7 @@ int RunMain(int argc, char** argv) {
       args.insert(args.end(), {"--world", world_file, "--clock", clock});
       if (has_domain_var) args.insert(args.end(), {"--var", "dds_domain=" + std::to_string(domain)});
       if (!teleop_path.empty()) args.insert(args.end(), {"--var", "teleop=" + teleop_path});
+      args.insert(args.end(), pin_args.begin(), pin_args.end());
       if (!j.child.Start(args, run_dir_abs, stack, domain, domain_fd)) {
         print_event(std::string(kProg) + ": fork failed: " + std::strerror(errno));
         interrupted = true;

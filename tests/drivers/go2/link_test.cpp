@@ -185,6 +185,34 @@ TEST(Go2Link, LowStateTickGapsAndRegressionsAreCounted) {
   EXPECT_EQ(n.tick_backwards, 3u);
 }
 
+TEST(Go2Link, ATickStepOfTheStreamsRateIsNotAGap) {
+  // A robot publishing LowState at 500 Hz advances its millisecond tick by 2 per sample: with the step taken from
+  // the rate that is no gap, while a lost sample still is one.
+  EXPECT_EQ(TickStepForRate(1000), 1u);
+  EXPECT_EQ(TickStepForRate(2000), 1u);
+  EXPECT_EQ(TickStepForRate(500), 2u);
+  EXPECT_EQ(TickStepForRate(300), 4u);  // steps of 3 and 4 alternate
+  EXPECT_EQ(TickStepForRate(0), 1u);
+  Go2DdsParticipant sim(Loopback(58));
+  Go2DdsParticipant driver(Loopback(58));
+  ReaderOptions opt = DefaultReaderOptions<LowStateImage>();
+  opt.history_depth = 64;
+  opt.tick_step = TickStepForRate(500);
+  LowStateReader reader(driver, opt);
+  LowStateWriter writer(sim);
+  ASSERT_TRUE(writer.WaitForReaders(1, 5s));
+  const uint32_t ticks[] = {2, 4, 6, 8, 12, 14};  // 8 -> 12: the sample of tick 10 is lost
+  for (uint32_t t : ticks) {
+    LowStateImage s = test::RandomLowState(t);
+    s.tick = t;
+    ASSERT_TRUE(writer.Write(s));
+  }
+  DrainUntil(reader, std::size(ticks), [](const LowStateImage&) {});
+  EXPECT_EQ(reader.counters().tick_gaps, 1u);
+  EXPECT_EQ(reader.counters().ticks_missing, 1u);
+  EXPECT_EQ(reader.counters().tick_backwards, 0u);
+}
+
 TEST(Go2Link, LowStateReaderByDefaultIgnoresHeadButChecksCrcAndFiniteness) {
   Go2DdsParticipant sim(Loopback(55));
   Go2DdsParticipant driver(Loopback(55));
