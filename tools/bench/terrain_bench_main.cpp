@@ -166,6 +166,7 @@ int RunMain(int argc, char** argv) {
   double duration = 30, success_distance = 10, episode_timeout = 0;
   bool json = false, no_plot = false, dry_run = false;
   std::string pin = "auto";
+  std::vector<std::string> extra_vars;
   app.add_option("--seeds", seeds_text, "seeds: A:B (A <= seed < B), N, or a list A:B,C:D (default 0:200)");
   app.add_option("--controller", controller, "decomposition | kinocentroidal | both");
   app.add_option("--jobs,-j", jobs, "episodes in parallel (each NMPC needs about one core)")
@@ -188,6 +189,9 @@ int RunMain(int argc, char** argv) {
                  "auto: on the wall clock the NMPC gets the last CPU to itself and the rest of the stack the "
                  "others (the deployment's nmpc_cpus / stack_cpus variables), as on the robot; off: no affinity")
       ->check(CLI::IsMember({"auto", "off"}));
+  app.add_option("--var", extra_vars,
+                 "NAME=VALUE: a deployment variable for every episode (e.g. nmpc_iterations=60); each run's "
+                 "command.txt records it");
   app.add_option("--scenario", scenario_path, "scenario (default: <config dir>/scenarios/trot_blocks.yaml)");
   app.add_option("--teleop", teleop_path,
                  "reference script (default: the deployment's, teleop/trot_forward.yaml)");
@@ -254,6 +258,24 @@ int RunMain(int argc, char** argv) {
     const auto probe = daemon::LoadDeploymentConfig(config_path);
     has_domain_var = probe.variables.count("dds_domain") != 0;
     has_pin_vars = probe.variables.count("nmpc_cpus") != 0 && probe.variables.count("stack_cpus") != 0;
+    // The variables this program sets itself stay its own: an override would make the campaign lie about them.
+    static const std::set<std::string> kOwn = {"seed",  "out_dir", "dds_domain", "teleop",  "controller",
+                                               "nmpc",  "gait",    "arm_pd_config", "world", "nmpc_cpus",
+                                               "stack_cpus", "scenario"};
+    for (const std::string& v : extra_vars) {
+      const auto eq = v.find('=');
+      const std::string name = v.substr(0, eq);
+      if (eq == std::string::npos || name.empty()) {
+        std::fprintf(stderr, "%s: --var %s: expected NAME=VALUE\n", kProg, v.c_str());
+        return 2;
+      }
+      if (probe.variables.count(name) == 0 || kOwn.count(name) != 0) {
+        std::fprintf(stderr, "%s: --var %s: %s\n", kProg, v.c_str(),
+                     kOwn.count(name) ? "set by bench terrain itself (use its own option)"
+                                      : ("the deployment " + config_path + " declares no such variable").c_str());
+        return 2;
+      }
+    }
     if (!teleop_path.empty() && probe.variables.count("teleop") == 0) {
       std::fprintf(stderr, "%s: --teleop: the deployment %s has no variable 'teleop'\n", kProg,
                    config_path.c_str());
@@ -428,6 +450,7 @@ int RunMain(int argc, char** argv) {
       if (has_domain_var) args.insert(args.end(), {"--var", "dds_domain=" + std::to_string(domain)});
       if (!teleop_path.empty()) args.insert(args.end(), {"--var", "teleop=" + teleop_path});
       args.insert(args.end(), pin_args.begin(), pin_args.end());
+      for (const std::string& v : extra_vars) args.insert(args.end(), {"--var", v});
       if (!j.child.Start(args, run_dir_abs, stack, domain, domain_fd)) {
         print_event(std::string(kProg) + ": fork failed: " + std::strerror(errno));
         interrupted = true;

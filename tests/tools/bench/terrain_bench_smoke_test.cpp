@@ -24,6 +24,7 @@
 #include <map>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "read_file.hpp"
@@ -117,6 +118,23 @@ TEST(TerrainBench, ControllerSelectionAndBadArguments) {
   EXPECT_NE(seeds.output.find("seeds '5:2'"), std::string::npos) << seeds.output;
   const auto shard = RunShell(Bench() + " --shard 2/2 --out " + dir.path() + "/out");
   EXPECT_EQ(shard.exit_code, 2) << shard.output;
+  // --var: a declared variable passes; one the bench sets itself, an undeclared one or no '=' is refused.
+  EXPECT_EQ(RunShell(Bench() + " --seeds 0:1 --var nmpc_iterations=30 --dry-run --out " + dir.path() + "/out").exit_code, 0);
+  for (const auto& [var, says] : std::vector<std::pair<std::string, std::string>>{
+           {"seed=3", "set by bench terrain itself"},
+           {"nope=3", "declares no such variable"},
+           {"nope", "expected NAME=VALUE"}}) {
+    const auto r = RunShell(Bench() + " --seeds 0:1 --var " + var + " --dry-run --out " + dir.path() + "/out");
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    EXPECT_NE(r.output.find(says), std::string::npos) << r.output;
+  }
+  // On the wall clock the NMPC is pinned by default (the machine has two CPUs or more) and --pin off says so.
+  const auto wall = RunShell(Bench() + " --seeds 0:1 --clock wall --dry-run --out " + dir.path() + "/out");
+  EXPECT_EQ(wall.exit_code, 0) << wall.output;
+  if (std::thread::hardware_concurrency() >= 2)
+    EXPECT_NE(wall.output.find("the NMPC pinned to CPU"), std::string::npos) << wall.output;
+  const auto off = RunShell(Bench() + " --seeds 0:1 --clock wall --pin off --dry-run --out " + dir.path() + "/out");
+  EXPECT_EQ(off.output.find("pinned"), std::string::npos) << off.output;
 }
 
 TEST(TerrainBench, SmokeCampaignResumeShardsMergeAndDeterminism) {
