@@ -57,7 +57,11 @@ bool ZstdDecompress(std::string_view in, uint64_t expected, std::string* out, st
   ZSTD_inBuffer ib{in.data(), in.size(), 0};
   ZSTD_outBuffer ob{out->data(), out->size(), 0};
   bool ok = true;
-  while (ib.pos < ib.size) {
+  // Until the frame ends, an error, or the input runs out with room left in the output (zstd then has nothing
+  // more to give: a truncated frame). A full output with the input consumed can still hold pending data, so the
+  // loop goes on growing it rather than stopping at the end of the input.
+  for (;;) {
+    const std::size_t in_before = ib.pos, out_before = ob.pos;
     const std::size_t r = ZSTD_decompressStream(ds, &ob, &ib);
     if (ZSTD_isError(r)) {
       *error = std::string("zstd: ") + ZSTD_getErrorName(r);
@@ -71,17 +75,21 @@ bool ZstdDecompress(std::string_view in, uint64_t expected, std::string* out, st
       ob.size = out->size();
       continue;
     }
-    if (ob.pos == ob.size) {
-      // Output full but the frame is not finished: more data than the chunk header claims.
-      char probe[1];
-      ZSTD_outBuffer pb{probe, 1, 0};
-      const std::size_t r2 = ZSTD_decompressStream(ds, &pb, &ib);
-      if (ZSTD_isError(r2) || pb.pos > 0) {
-        *error = "decompressed data is larger than the chunk's uncompressed_size";
-        ok = false;
-      }
-      break;
+    if (ob.pos < ob.size) {
+      // Room left: zstd stopped for want of input. At the end of the input (or without progress) a truncated
+      // frame ends here.
+      if (ib.pos == ib.size || (ib.pos == in_before && ob.pos == out_before)) break;
+      continue;
     }
+    // Output full at `expected` but the frame is not finished: more data than the chunk header claims.
+    char probe[1];
+    ZSTD_outBuffer pb{probe, 1, 0};
+    const std::size_t r2 = ZSTD_decompressStream(ds, &pb, &ib);
+    if (ZSTD_isError(r2) || pb.pos > 0) {
+      *error = "decompressed data is larger than the chunk's uncompressed_size";
+      ok = false;
+    }
+    break;
   }
   out->resize(ob.pos);
   ZSTD_freeDStream(ds);

@@ -360,6 +360,26 @@ TEST_F(McapTest, AChunksClaimedSizeCostsNoMemoryUntilDecompressionProducesIt) {
   EXPECT_NE(r.errors().front().find("uncompressed_size says 209715200"), std::string::npos) << r.errors().front();
 }
 
+TEST_F(McapTest, AHighlyCompressedChunkIsReadWholeAsItsOutputGrows) {
+  // 900 KB of one byte compress to a few hundred bytes: zstd takes the whole input in its first call and still
+  // holds most of the output, which the reader must keep draining as it grows its buffer.
+  const std::string path = Path("dense.mcap");
+  WriterOptions o;
+  o.compression = Compression::kZstd;
+  o.chunk_size = 1u << 20;
+  {
+    McapWriter w(path, o);
+    const uint16_t ch = w.AddChannel(0, "dense", "x-raw");
+    w.WriteMessage(ch, 1, 1000, 1000, std::string(900000, 'a'));
+    w.Close();
+  }
+  McapReader r(path);
+  const std::vector<Msg> read = ReadAllMessages(r);
+  ASSERT_EQ(read.size(), 1u);
+  EXPECT_EQ(read[0].data, std::string(900000, 'a'));
+  EXPECT_TRUE(r.intact()) << (r.errors().empty() ? "" : r.errors().front());
+}
+
 TEST_F(McapTest, CorruptedSummaryFallsBackToLinearScan) {
   const std::string path = Path("good.mcap");
   const std::vector<Msg> written = WriteSample(path, Compression::kZstd, 2048, 300);
