@@ -41,19 +41,20 @@ std::string ConfigNode::ValueText() const {
   return "a mapping";
 }
 
+std::string ConfigNode::Location(int line) const {
+  return line > 0 ? file_ + ":" + std::to_string(line) : file_;
+}
+
 void ConfigNode::Fail(const std::string& problem, const std::string& expected) const {
-  std::string where = file_;
-  if (line() > 0) where += ":" + std::to_string(line());
-  throw ConfigError(where + ": " + (path_.empty() ? std::string("(top level)") : path_) + ": " + problem +
-                    "; expected " + expected);
+  throw ConfigError(Location(line()) + ": " + (path_.empty() ? std::string("(top level)") : path_) + ": " +
+                    problem + "; expected " + expected);
 }
 
 std::string ConfigNode::KeyText(const YAML::Node& key) const {
   if (!key.IsScalar()) {
-    std::string where = file_;
+    // At the key's own line where yaml-cpp knows it; Fail would name the mapping's.
     const int l = key.Mark().line >= 0 ? key.Mark().line + 1 : line();
-    if (l > 0) where += ":" + std::to_string(l);
-    throw ConfigError(where + ": " + (path_.empty() ? std::string("(top level)") : path_) +
+    throw ConfigError(Location(l) + ": " + (path_.empty() ? std::string("(top level)") : path_) +
                       ": a key is not a plain name (a list, a mapping or null); expected keys that are names");
   }
   return key.Scalar();
@@ -66,9 +67,7 @@ ConfigNode ConfigNode::Required(const std::string& key) const {
   read_keys_.insert(key);
   YAML::Node child = node_[key];
   if (!child.IsDefined()) {
-    std::string where = file_;
-    if (line() > 0) where += ":" + std::to_string(line());
-    throw ConfigError(where + ": " + ChildPath(key) + ": required key is missing" +
+    throw ConfigError(Location(line()) + ": " + ChildPath(key) + ": required key is missing" +
                       (path_.empty() ? std::string("") : " in " + path_));
   }
   return ConfigNode(child, file_, ChildPath(key));
@@ -200,11 +199,8 @@ void ConfigNode::CheckNoUnknownKeys() const {
     if (read_keys_.count(key) == 0) {
       std::string known;
       for (const auto& k : read_keys_) known += (known.empty() ? "" : ", ") + k;
-      ConfigNode child(it->second, file_, ChildPath(key));
-      std::string where = file_;
       const int l = it->first.Mark().line >= 0 ? it->first.Mark().line + 1 : 0;
-      if (l > 0) where += ":" + std::to_string(l);
-      throw ConfigError(where + ": " + ChildPath(key) + ": unknown key; expected one of: " + known);
+      throw ConfigError(Location(l) + ": " + ChildPath(key) + ": unknown key; expected one of: " + known);
     }
   }
 }

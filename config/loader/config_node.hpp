@@ -74,6 +74,7 @@ class ConfigNode {
  private:
   std::string ChildPath(const std::string& key) const;
   std::string ValueText() const;
+  std::string Location(int line) const;  // "file:line", or "file" when the line is unknown (0)
   // The text of one of this mapping's keys; a key that is not a scalar is a ConfigError, not yaml-cpp's
   // TypedBadConversion (which escaped every caller and aborted the supervisor; found by fuzzing).
   std::string KeyText(const YAML::Node& key) const;
