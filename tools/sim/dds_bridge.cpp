@@ -26,6 +26,12 @@ void Rpy(const double* q, float* rpy) noexcept {
   rpy[2] = static_cast<float>(std::atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z)));
 }
 
+// A force in N as the int16 LowState.foot_force carries it (rounded, saturated).
+int16_t FootForceCounts(double force_n) noexcept {
+  constexpr double kMax = std::numeric_limits<int16_t>::max();
+  return static_cast<int16_t>(std::lround(std::clamp(force_n, -kMax, kMax)));
+}
+
 }  // namespace
 
 // 256 samples in flight: a 100 ms delay (the loader's bound) at one sample per 1 ms step needs 101.
@@ -132,6 +138,8 @@ void DdsBridge::Fill(const Physics& physics, const LegMotors& motors, int64_t no
   imu.rpy[0] = static_cast<float>(std::atan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y)));
   imu.rpy[1] = static_cast<float>(std::asin(std::clamp(2 * (w * y - z * x), -1.0, 1.0)));
   imu.rpy[2] = static_cast<float>(std::atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z)));
+  // The foot sensors (the Go2 has them; unitree_mujoco leaves them 0): the contact normal force in N, exact.
+  for (std::size_t f = 0; f < 4; ++f) s.foot_force[f] = FootForceCounts(foot_force_n_[f]);
   s.reserve = last_crc_;  // simulator diagnostic: which command the state reflects (latency measurement)
   s.tick = static_cast<uint32_t>((now_ns + 500'000) / 1'000'000);  // round(t / 1 ms), wraps after 49.7 days
 }
@@ -162,11 +170,8 @@ void DdsBridge::ApplySensors(const Physics& physics) noexcept {
     Rpy(quat, imu.rpy);
   }
   if (w.foot_rng) {
-    constexpr double kMax = std::numeric_limits<int16_t>::max();
-    for (std::size_t f = 0; f < 4; ++f) {
-      const double v = foot_force_n_[f] + w.foot_force_noise * w.foot_rng->Gaussian();
-      s.foot_force[f] = static_cast<int16_t>(std::lround(std::clamp(v, -kMax, kMax)));
-    }
+    for (std::size_t f = 0; f < 4; ++f)
+      s.foot_force[f] = FootForceCounts(foot_force_n_[f] + w.foot_force_noise * w.foot_rng->Gaussian());
   }
 }
 

@@ -8,20 +8,20 @@
 // ZYX formulas; tick = round(t / 1 ms); head FE EF, level_flag 0xFF and the CRC by the writer.
 // motor_state[i].mode echoes the last commanded mode. One addition: LowState.reserve (unused by SDK2) carries
 // the CRC of the last accepted LowCmd, so a peer can tell which command a state reflects (the benchmark's
-// round trip). Not filled (0): foot_force, bms, power, temperatures, wireless_remote.
+// round trip). Another: foot_force = the foot's contact normal force in N, rounded to int16 (the Go2 has foot
+// sensors, unitree_mujoco leaves them 0; the real robot's units are not documented, go2.md §1.6): the estimator
+// uses it for contact (wbc/estimator/README.md). Not filled (0): bms, power, temperatures, wireless_remote.
 //
 // LowCmd samples go through CheckFrame (CRC, head FE EF, level 0xFF, finite floats); rejected ones are
 // counted by kind in the reader's WireCounters and never reach the motors.
 //
-// World (EnableWorld, never called in the ideal world, which keeps the fill above byte for byte): the sensor
+// World (EnableWorld, never called in the ideal world, which sends the fill above exactly): the sensor
 // models of the world's `sensors:` section are applied to what is published —
 //   - leg encoders (world/encoder_noise.hpp) on motor_state q / dq (and their _raw copies);
 //   - IMU (world/imu_noise.hpp) on gyroscope, accelerometer and the quaternion (the board's attitude
 //   estimate),
 //     rpy recomputed from the reported quaternion; StepSensors() advances the IMU every physics step;
-//   - foot_force = the foot's contact normal force in N (rounded to int16; the real robot's units are not
-//     documented, go2.md §1.6) plus white noise of the configured σ — only when foot_force noise is
-//     configured, so the ideal world keeps sending 0;
+//   - foot_force: white noise of the configured σ added to the contact normal force;
 //   - the link (world/link_model.hpp): each filled sample is lost or arrives after delay + jitter.
 //   Publication
 //     stays on the step grid: every publication carries the newest sample that has arrived by then (a lost or

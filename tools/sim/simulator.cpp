@@ -62,7 +62,6 @@ void ActivePushes(const Scenario& s, int64_t t_ns, std::array<double, 3>* trunk,
 struct WorldModels {
   std::optional<world::FrictionDraw> frictions;
   std::optional<world::ActuatorDynamics> actuators;
-  bool foot_forces = false;  // the bridge needs the feet's contact forces of each step
 };
 
 WorldModels SetUpWorld(const config::WorldSpec& w, const model::RobotDescription& description, uint64_t seed,
@@ -90,7 +89,6 @@ WorldModels SetUpWorld(const config::WorldSpec& w, const model::RobotDescription
   const config::SensorSpec& s = w.sensors;
   if (s.imu.enabled() || s.leg_encoders.enabled() || s.foot_force_noise > 0 || s.lowstate_link.enabled())
     dds->EnableWorld(s, seed, dt_s);
-  m.foot_forces = s.foot_force_noise > 0;
   if (s.arm_encoders.enabled() || s.arm_link.enabled() || w.actuators.arm.command_delay_ms > 0)
     can->EnableWorld(s.arm_encoders, s.arm_link, w.actuators.arm.command_delay_ms, seed);
   return m;
@@ -288,10 +286,9 @@ int RunSimulator(const SimOptions& opt) {
       for (std::size_t i = 0; i < 3; ++i) push_total[i] = push_trunk[i] + push_ee[i];
       physics.SetPushes(push_trunk, push_ee);
       physics.Advance();   // x(t + dt)
-      if (world.foot_forces) {  // the contact forces of the step just taken (valid before Prepare)
-        for (int f = 0; f < 4; ++f) foot_force_n[static_cast<std::size_t>(f)] = physics.FootNormalForce(f);
-        dds.SetFootForces(foot_force_n);
-      }
+      // The foot sensors, from the contact forces of the step just taken (valid before Prepare).
+      for (int f = 0; f < 4; ++f) foot_force_n[static_cast<std::size_t>(f)] = physics.FootNormalForce(f);
+      dds.SetFootForces(foot_force_n);
       physics.Prepare();   // its kinematics, contacts and sensors
       dds.StepSensors();
       physics.StepObjects();  // grasp, latches (objects.hpp): from the next step

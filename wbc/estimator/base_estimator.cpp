@@ -97,6 +97,10 @@ void Estimator::Configure(const model::Model<double, 16>& robot, const Estimator
   if (!(options.zero_trust_height > options.full_trust_height)) {
     throw std::invalid_argument("EstimatorOptions::zero_trust_height must exceed full_trust_height");
   }
+  if (!(options.force_full_trust > options.force_zero_trust) || !std::isfinite(options.force_full_trust) ||
+      !std::isfinite(options.force_zero_trust)) {
+    throw std::invalid_argument("EstimatorOptions::force_full_trust must be finite and exceed force_zero_trust");
+  }
   if (!options.p_TImu_T.allFinite() || !std::isfinite(options.ground_height)) {
     throw std::invalid_argument("EstimatorOptions::p_TImu_T and ground_height must be finite");
   }
@@ -161,7 +165,7 @@ void Estimator::ComputeKinematics(const ipc::Go2State& s) noexcept {
   }
 }
 
-void Estimator::ComputeTrust(const ContactInput& contact) noexcept {
+void Estimator::ComputeTrust(const ContactInput& contact, const ipc::Go2State& state) noexcept {
   const double window = options_.trust_window;
   for (int leg = 0; leg < 4; ++leg) {
     scheduled_[leg] = contact.stance[leg];
@@ -179,6 +183,10 @@ void Estimator::ComputeTrust(const ContactInput& contact) noexcept {
       const double above = z_contact - options_.ground_height;
       w *= 1.0 - Smoothstep((above - options_.full_trust_height) /
                             (options_.zero_trust_height - options_.full_trust_height));
+    }
+    if (options_.foot_force_contact) {
+      w *= Smoothstep((state.foot_force[leg] - options_.force_zero_trust) /
+                      (options_.force_full_trust - options_.force_zero_trust));
     }
     trust_[leg] = w;
   }
@@ -321,7 +329,7 @@ EstimatorStatus Estimator::Update(const ipc::Go2State& state, const ContactInput
   a_W_ = R_WT_ * f_T + model_.gravity_W;
 
   ComputeKinematics(state);
-  ComputeTrust(contact);
+  ComputeTrust(contact, state);
 
   EstimatorStatus status = EstimatorStatus::kOk;
   if (!initialized_) {

@@ -1,5 +1,5 @@
 // locomanip-estimator: the base state estimator as a process (500 Hz, lockstep rank 1). Reads go2.state, runs the
-// Cheetah 3 linear KF (base_estimator.hpp) with the contact schedule — all feet in stance (standing, default) or
+// Cheetah 3 linear KF (base_estimator.hpp) with the contact schedule and the foot force sensors — all feet in stance (standing, default) or
 // the NMPC's trot schedule (mpc/gait.hpp, timing from config/nmpc.yaml so that both processes agree) with
 // `--gait trot` — and publishes ipc::BaseEstimate on "estimate" for every new Go2 sample.
 #include <CLI/CLI.hpp>
@@ -7,6 +7,8 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <string>
+#include <vector>
 
 #include "daemon/runtime/periodic_loop.hpp"
 #include "daemon/runtime/process_context.hpp"
@@ -36,13 +38,29 @@ int main(int argc, char** argv) {
   double gait_start_s = std::numeric_limits<double>::quiet_NaN();
   app.add_option("--gait-start-s", gait_start_s,
                  "clock time (s) the trot starts at, all feet standing before (default: the config's gait.start_time)");
+  // On by default: the Go2 has foot force sensors and the simulator fills LowState.foot_force in every world.
+  std::string foot_force = "on";
+  std::vector<double> force_trust = {wbc::EstimatorOptions{}.force_zero_trust,
+                                     wbc::EstimatorOptions{}.force_full_trust};
+  app.add_option("--foot-force-contact", foot_force,
+                 "cut the trust of a scheduled stance foot that its foot force sensor says is unloaded")
+      ->check(CLI::IsMember({"on", "off"}))
+      ->capture_default_str();
+  app.add_option("--foot-force-trust", force_trust,
+                 "LowState.foot_force readings (sensor units) of zero and of full trust; calibrate on the robot")
+      ->expected(2)
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
 
   try {
     runtime::ProcessContext ctx(options);
     const auto description = model::LoadRobotDescription(robot);
     wbc::Estimator estimator;
-    estimator.Configure(model::BuildRobotModel(description), wbc::EstimatorOptions{});
+    wbc::EstimatorOptions estimator_options;
+    estimator_options.foot_force_contact = foot_force == "on";
+    estimator_options.force_zero_trust = force_trust[0];
+    estimator_options.force_full_trust = force_trust[1];
+    estimator.Configure(model::BuildRobotModel(description), estimator_options);
     mpc::GaitParameters gait_parameters = mpc::LoadNmpcConfig(nmpc_config).gait;
     gait_parameters.type = gait == "trot" ? mpc::GaitType::kTrot : mpc::GaitType::kStand;
     if (std::isfinite(gait_start_s)) gait_parameters.start_time = gait_start_s;

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -434,6 +435,43 @@ TEST(BaseEstimator, KinematicContactGuessLimitsAWrongSchedule) {
   EXPECT_LT(a.v_rms, b.v_rms);
 }
 
+// The foot force sensor vetoes a scheduled stance foot that carries no load: with FR "in stance" all the time
+// (its swings look like stance to the schedule, as a late touchdown's last centimetres do) and the kinematic
+// guess off, the sensor alone brings the error back to that of the right schedule. Loads are 100 in stance and
+// 0 ± 3 in swing (the sensor's units); the force never adds a contact the schedule does not have.
+TEST(BaseEstimator, FootForceVetoesAScheduledFootInTheAir) {
+  GaitConfig c;
+  auto right = GenerateGait(ShippedRobot(), c);
+  std::mt19937 rng(7);
+  std::normal_distribution<double> noise(0.0, 3.0);
+  for (auto& s : right) {
+    for (int leg = 0; leg < 4; ++leg)
+      s.state.foot_force[leg] = static_cast<int16_t>(std::lround((s.contact.stance[leg] ? 100.0 : 0.0) + noise(rng)));
+  }
+  auto wrong = right;
+  for (auto& s : wrong) {
+    s.contact.stance[model::kFR] = true;
+    s.contact.stance_phase[model::kFR] = 0.5;
+  }
+  EstimatorOptions sensor, blind;
+  sensor.kinematic_contact_guess = blind.kinematic_contact_guess = false;
+  sensor.foot_force_contact = true;
+  const RunResult reference = RunEstimator(right, blind, c.dt);
+  const RunResult a = RunEstimator(wrong, sensor, c.dt);
+  const RunResult b = RunEstimator(wrong, blind, c.dt);
+  Report("right schedule, no sensor", reference);
+  Report("wrong schedule, foot force", a);
+  Report("wrong schedule, no foot force", b);
+  EXPECT_LT(a.v_rms, 1.1 * reference.v_rms);
+  EXPECT_GT(b.v_rms, 3.0 * reference.v_rms);
+  // A loaded foot that the schedule has in swing stays out.
+  auto loaded_swing = right;
+  for (auto& s : loaded_swing) s.state.foot_force[model::kFR] = 100;
+  const RunResult d = RunEstimator(loaded_swing, sensor, c.dt);
+  Report("right schedule, FR always loaded", d);
+  EXPECT_NEAR(d.v_rms, RunEstimator(right, sensor, c.dt).v_rms, 1e-12);
+}
+
 // On a 5.7° slope (0.1 m per m, 0.4 m climbed) the flat-ground height measurement is wrong by construction;
 // the touchdown-height reference follows the terrain and keeps the trunk height error at centimetres.
 TEST(BaseEstimator, TouchdownHeightReferenceFollowsASlope) {
@@ -558,6 +596,9 @@ TEST(BaseEstimator, ConfigureRejectsBadOptionsAndMissingFrames) {
   EstimatorOptions window;
   window.trust_window = 0.7;
   EXPECT_THROW(est.Configure(ShippedRobot(), window), std::invalid_argument);
+  EstimatorOptions force;
+  force.force_full_trust = force.force_zero_trust;
+  EXPECT_THROW(est.Configure(ShippedRobot(), force), std::invalid_argument);
   EstimatorOptions frame;
   frame.foot_frames[2] = "no_such_foot";
   EXPECT_THROW(est.Configure(ShippedRobot(), frame), std::out_of_range);
