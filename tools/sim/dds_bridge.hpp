@@ -9,8 +9,9 @@
 // motor_state[i].mode echoes the last commanded mode. One addition: LowState.reserve (unused by SDK2) carries
 // the CRC of the last accepted LowCmd, so a peer can tell which command a state reflects (the benchmark's
 // round trip). Another: foot_force = the foot's contact normal force in N, rounded to int16 (the Go2 has foot
-// sensors, unitree_mujoco leaves them 0; the real robot's units are not documented, go2.md §1.6): the estimator
-// uses it for contact (wbc/estimator/README.md). Not filled (0): bms, power, temperatures, wireless_remote.
+// sensors, unitree_mujoco leaves them 0; the real robot's units are not documented, go2.md §1.6): the
+// estimator uses it for contact (wbc/estimator/README.md). Not filled (0): bms, power, temperatures,
+// wireless_remote.
 //
 // LowCmd samples go through CheckFrame (CRC, head FE EF, level 0xFF, finite floats); rejected ones are
 // counted by kind in the reader's WireCounters and never reach the motors.

@@ -99,7 +99,8 @@ void Estimator::Configure(const model::Model<double, 16>& robot, const Estimator
   }
   if (!(options.force_full_trust > options.force_zero_trust) || !std::isfinite(options.force_full_trust) ||
       !std::isfinite(options.force_zero_trust)) {
-    throw std::invalid_argument("EstimatorOptions::force_full_trust must be finite and exceed force_zero_trust");
+    throw std::invalid_argument(
+        "EstimatorOptions::force_full_trust must be finite and exceed force_zero_trust");
   }
   if (!options.p_TImu_T.allFinite() || !std::isfinite(options.ground_height)) {
     throw std::invalid_argument("EstimatorOptions::p_TImu_T and ground_height must be finite");

@@ -91,9 +91,9 @@ struct EstimatorOptions {
   double full_trust_height = 0.02;  // m
   double zero_trust_height = 0.05;  // m
 
-  // Foot force sensor (LowState.foot_force, in the sensor's own units): a scheduled stance foot whose force is
-  // below force_full_trust loses trust, fully at or below force_zero_trust. Why: the schedule alone trusts a
-  // foot that lands late (a block's edge, a fast trot's brief flight) while it still swings down, and its
+  // Foot force sensor (LowState.foot_force, in the sensor's own units): a scheduled stance foot whose force
+  // is below force_full_trust loses trust, fully at or below force_zero_trust. Why: the schedule alone trusts
+  // a foot that lands late (a block's edge, a fast trot's brief flight) while it still swings down, and its
   // implied base velocity is then wrong by the foot's speed (measured on the realistic world, seed 79: 0.56 →
   // 1.65 m/s in 10 ms with no foot on the ground). Like the kinematic guess it never adds a contact in swing.
   // The thresholds must sit between the unloaded and the loaded reading of the robot's own sensors.
@@ -175,8 +175,8 @@ class Estimator {
   void Reset(const Eigen::Vector2d& p_xy = Eigen::Vector2d::Zero()) noexcept;
 
   // One filter step over dt seconds (the time since the previous sample) from a Go2 sample and the contact
-  // schedule. Reads imu_quat, imu_gyro, imu_acc, q, dq, and foot_force when foot_force_contact. @realtime: noexcept, no
-  // allocation.
+  // schedule. Reads imu_quat, imu_gyro, imu_acc, q, dq, and foot_force when foot_force_contact. @realtime:
+  // noexcept, no allocation.
   EstimatorStatus Update(const ipc::Go2State& state, const ContactInput& contact, double dt) noexcept;
 
   const BaseStateEstimate& estimate() const noexcept { return estimate_; }

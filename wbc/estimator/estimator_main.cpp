@@ -1,6 +1,7 @@
-// locomanip-estimator: the base state estimator as a process (500 Hz, lockstep rank 1). Reads go2.state, runs the
-// Cheetah 3 linear KF (base_estimator.hpp) with the contact schedule and the foot force sensors — all feet in stance (standing, default) or
-// the NMPC's trot schedule (mpc/gait.hpp, timing from config/nmpc.yaml so that both processes agree) with
+// locomanip-estimator: the base state estimator as a process (500 Hz, lockstep rank 1). Reads go2.state, runs
+// the Cheetah 3 linear KF (base_estimator.hpp) with the contact schedule and the foot force sensors — all
+// feet in stance (standing, default) or the NMPC's trot schedule (mpc/gait.hpp, timing from config/nmpc.yaml
+// so that both processes agree) with
 // `--gait trot` — and publishes ipc::BaseEstimate on "estimate" for every new Go2 sample.
 #include <CLI/CLI.hpp>
 
@@ -46,8 +47,9 @@ int main(int argc, char** argv) {
                  "cut the trust of a scheduled stance foot that its foot force sensor says is unloaded")
       ->check(CLI::IsMember({"on", "off"}))
       ->capture_default_str();
-  app.add_option("--foot-force-trust", force_trust,
-                 "LowState.foot_force readings (sensor units) of zero and of full trust; calibrate on the robot")
+  app.add_option(
+         "--foot-force-trust", force_trust,
+         "LowState.foot_force readings (sensor units) of zero and of full trust; calibrate on the robot")
       ->expected(2)
       ->capture_default_str();
   CLI11_PARSE(app, argc, argv);

@@ -437,8 +437,8 @@ TEST(BaseEstimator, KinematicContactGuessLimitsAWrongSchedule) {
 
 // The foot force sensor vetoes a scheduled stance foot that carries no load: with FR "in stance" all the time
 // (its swings look like stance to the schedule, as a late touchdown's last centimetres do) and the kinematic
-// guess off, the sensor alone brings the error back to that of the right schedule. Loads are 100 in stance and
-// 0 ± 3 in swing (the sensor's units); the force never adds a contact the schedule does not have.
+// guess off, the sensor alone brings the error back to that of the right schedule. Loads are 100 in stance
+// and 0 ± 3 in swing (the sensor's units); the force never adds a contact the schedule does not have.
 TEST(BaseEstimator, FootForceVetoesAScheduledFootInTheAir) {
   GaitConfig c;
   auto right = GenerateGait(ShippedRobot(), c);
@@ -446,7 +446,8 @@ TEST(BaseEstimator, FootForceVetoesAScheduledFootInTheAir) {
   std::normal_distribution<double> noise(0.0, 3.0);
   for (auto& s : right) {
     for (int leg = 0; leg < 4; ++leg)
-      s.state.foot_force[leg] = static_cast<int16_t>(std::lround((s.contact.stance[leg] ? 100.0 : 0.0) + noise(rng)));
+      s.state.foot_force[leg] =
+          static_cast<int16_t>(std::lround((s.contact.stance[leg] ? 100.0 : 0.0) + noise(rng)));
   }
   auto wrong = right;
   for (auto& s : wrong) {
