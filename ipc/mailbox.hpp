@@ -1,11 +1,19 @@
-// Request mailbox: many clients (e.g. `locomanip arm` invocations) post requests to one server (the supervisor)
-// and wait for its answer, without any lock. A fixed array of slots, each a small state machine:
+// Request mailbox: many clients (e.g. `locomanip arm` invocations) post requests to one server (the
+// supervisor) and wait for its answer, without any lock. A fixed array of slots, each a small state machine:
 //
 //   kFree --client CAS--> kClaimed --client writes request--> kPosted --server--> kAnswered --client--> kFree
 //
-// The slot's 32-bit state word holds (client pid << 2) | phase, so claiming a slot and recording who claimed it is
-// one CAS. A client killed between claim and free leaves its slot non-free; the server frees slots whose client
-// pid is dead, so a crash never exhausts the mailbox. The request and reply payloads are plain structs.
+// The slot's 32-bit state word holds (client pid << 2) | phase, so claiming a slot and recording who claimed
+// it is one CAS. A client killed between claim and free leaves its slot non-free; the server frees slots
+// whose client pid is dead, so a crash never exhausts the mailbox. The request and reply payloads are plain
+// structs.
+//
+// A call never waits beyond its timeout, not even when the server has claimed the request and then stops
+// (SIGSTOP, a hang in its handler): the client marks the slot abandoned and returns; the server frees an
+// abandoned slot after answering it. The two sides decide with seq_cst stores and loads (the client:
+// abandoned, then the state; the server: the state, then abandoned), so at least one of them sees the other's
+// write, and each frees the slot with a CAS from the exact answered word, so it is freed once and a later
+// claim is never overwritten.
 #pragma once
 
 #include <unistd.h>
@@ -35,8 +43,8 @@ static_assert(MailboxWord(4194304, kAnswered) >> 2 == 4194304, "Linux pid_max (2
 
 template <class Req, class Rep>
 struct alignas(kCacheLine) MailboxSlot {
-  std::atomic<uint32_t> state;  // MailboxWord(pid, phase); also the futex word the client sleeps on
-  uint32_t pad;
+  std::atomic<uint32_t> state;      // MailboxWord(pid, phase); also the futex word the client sleeps on
+  std::atomic<uint32_t> abandoned;  // 1: the client gave up after the server claimed the request
   Req request;
   Rep reply;
 };
@@ -81,6 +89,7 @@ class Mailbox {
         std::this_thread::sleep_for(std::chrono::milliseconds(1));
       }
     }
+    s->abandoned.store(0, std::memory_order_relaxed);  // ours alone until posted
     request.header.seq = ++calls_;
     request.header.writer_id = static_cast<uint32_t>(::getpid());
     request.header.version = Req::kVersion;
@@ -98,8 +107,14 @@ class Mailbox {
         // server never blocks between claim and answer).
         uint32_t posted = detail::MailboxWord(me, detail::kPosted);
         if (s->state.compare_exchange_strong(posted, detail::kFree, std::memory_order_acq_rel)) return std::nullopt;
-        std::this_thread::yield();
-        continue;
+        // The server holds it: leave it to the server, unless the answer is there after all.
+        s->abandoned.store(1, std::memory_order_seq_cst);
+        uint32_t answered = detail::MailboxWord(me, detail::kAnswered);
+        if (s->state.load(std::memory_order_seq_cst) == answered &&
+            s->state.compare_exchange_strong(answered, detail::MailboxWord(me, detail::kClaimed),
+                                             std::memory_order_acq_rel))
+          break;  // taken back before the server freed it: the reply is ours
+        return std::nullopt;
       }
       FutexWait(&s->state, st, std::chrono::duration_cast<std::chrono::nanoseconds>(deadline - now).count());
     }
@@ -124,8 +139,12 @@ class Mailbox {
           continue;
         s.reply = handle(s.request);
         // SYNC POINT: reply before the kAnswered phase.
-        s.state.store(detail::MailboxWord(client, detail::kAnswered), std::memory_order_release);
+        s.state.store(detail::MailboxWord(client, detail::kAnswered), std::memory_order_seq_cst);
         FutexWake(&s.state, 1);
+        if (s.abandoned.load(std::memory_order_seq_cst) != 0) {  // nobody will read it: free it (once)
+          uint32_t answered = detail::MailboxWord(client, detail::kAnswered);
+          s.state.compare_exchange_strong(answered, detail::kFree, std::memory_order_acq_rel);
+        }
         ++handled;
       } else if (st != detail::kFree && !ProcessAlive(detail::PidOf(st))) {
         s.state.compare_exchange_strong(st, detail::kFree, std::memory_order_acq_rel);

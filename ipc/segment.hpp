@@ -24,7 +24,7 @@ inline constexpr uint32_t kIpcAbiVersion = 1;                     // bump when a
 // on x86-64 and the Cortex-A cores of the Go2's computer. Correctness does not depend on it.
 inline constexpr std::size_t kCacheLine = 64;
 
-enum class SegmentKind : uint32_t { kLatest = 1, kRing = 2, kMailbox = 3, kClock = 4 };
+enum class SegmentKind : uint32_t { kLatest = 1, kRing = 2, kMailbox = 3, kClock = 4, kLatch = 5 };
 const char* ToString(SegmentKind kind) noexcept;
 
 // Rich setup-time error (the second of the three error channels).

@@ -61,7 +61,7 @@ int main(int argc, char** argv) {
     // alike.
     const config::WorldSpec world = mpc::LoadWorldSpec(common);
     auto description = model::LoadRobotDescription(robot_path);
-    if (world.actuators.arm.armature) model::SetArmArmature(description, *world.actuators.arm.armature);
+    if (const auto& j = world.actuators.arm.controller_armature()) model::SetArmArmature(description, *j);
     const mpc::NmpcRobot robot = mpc::MakeNmpcRobot(description);
     mpc::NmpcConfig config = mpc::LoadNmpcConfig(config_path);
     common.ApplyGait(config.gait);

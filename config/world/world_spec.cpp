@@ -99,13 +99,16 @@ ActuatorSpec ReadActuators(const ConfigNode& n) {
     g->CheckNoUnknownKeys();
   }
   if (auto k = n.Optional("arm")) {
-    if (auto arm = k->Optional("armature")) {
+    for (const char* key : {"armature", "model_armature"}) {
+      auto arm = k->Optional(key);
+      if (!arm) continue;
       const std::vector<double> v = arm->AsDoubleVector(4);
       for (double x : v) {
         if (!(x >= 0.0 && x <= 100.0))
           arm->Fail("an armature is outside [0, 100] kg·m²", "4 values in [0, 100]");
       }
-      a.arm.armature = std::array<double, 4>{v[0], v[1], v[2], v[3]};
+      (std::string(key) == "armature" ? a.arm.armature : a.arm.model_armature) =
+          std::array<double, 4>{v[0], v[1], v[2], v[3]};
     }
     a.arm.command_delay_ms = k->GetDouble("command_delay_ms", 0.0, 0.0, 100.0);
     k->Allow({"source"});
@@ -147,7 +150,8 @@ bool WorldSpec::ideal() const noexcept {
   return !compute.enabled() && !sensors.imu.enabled() && !sensors.leg_encoders.enabled() &&
          !sensors.arm_encoders.enabled() && sensors.foot_force_noise == 0.0 &&
          !sensors.lowstate_link.enabled() && !sensors.arm_link.enabled() && !actuators.go2.enabled() &&
-         !actuators.arm.armature && actuators.arm.command_delay_ms == 0.0 && !terrain.friction_range;
+         !actuators.arm.armature && !actuators.arm.model_armature && actuators.arm.command_delay_ms == 0.0 &&
+         !terrain.friction_range;
 }
 
 WorldSpec LoadWorld(const std::string& path) {

@@ -110,7 +110,15 @@ struct Go2ActuatorSpec {
 struct ArmActuatorSpec {
   // Reflected rotor inertia per joint, kg·m² (absent: the robot description's armature, today's 4/4/4/2).
   std::optional<std::array<double, 4>> armature;
+  // What the controllers' models assume, when it differs from the arm as built (absent: `armature`): on
+  // hardware the rotor inertia is identified, never known exactly, so the robustness sweep varies the plant's
+  // armature against a fixed model. The simulator ignores it.
+  std::optional<std::array<double, 4>> model_armature;
   double command_delay_ms = 0.0;
+  // The armature the controllers load: model_armature, else armature, else none (the description's).
+  const std::optional<std::array<double, 4>>& controller_armature() const noexcept {
+    return model_armature ? model_armature : armature;
+  }
 };
 
 struct ActuatorSpec {

@@ -80,6 +80,11 @@ RequestResult SafetyStateMachine::OnRequest(int64_t now, ipc::OperatorCommand co
   return {false, "unknown request"};
 }
 
+void SafetyStateMachine::OnEStop(int64_t now, const std::string& reason) {
+  if (mode_ == SafetyMode::kStopped || mode_ == SafetyMode::kDamping) return;
+  Enter(SafetyMode::kDamping, now, reason);
+}
+
 void SafetyStateMachine::OnStop(int64_t now, const std::string& reason) { Enter(SafetyMode::kStopped, now, reason); }
 
 }  // namespace locomanip::daemon

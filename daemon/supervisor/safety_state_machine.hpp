@@ -46,6 +46,9 @@ class SafetyStateMachine {
   // Operator requests (arm, disarm, damp, clear). `fault_active` as for OnTick.
   RequestResult OnRequest(int64_t now, ipc::OperatorCommand command, bool fault_active,
                           const std::string& active_fault_text);
+  // The stack's e-stop latch is engaged (ipc/estop_latch.hpp): DAMPING with that reason, from any mode but
+  // STOPPED; the caller reports the latch as an active fault, so clear and arm are refused while it holds.
+  void OnEStop(int64_t now, const std::string& reason);
   // Shutdown.
   void OnStop(int64_t now, const std::string& reason);
 

@@ -62,6 +62,11 @@ Supervisor::Supervisor(DeploymentConfig config, std::string bin_dir)
   status_writer_ = std::make_unique<ipc::LatestWriter<ipc::SupervisorStatus>>(stack, "supervisor.status");
   table_writer_ = std::make_unique<ipc::LatestWriter<ipc::SupervisedProcesses>>(stack, "supervisor.processes");
   requests_ = std::make_unique<ipc::Mailbox<ipc::OperatorRequest, ipc::OperatorReply>>(stack, "supervisor.requests");
+  estop_ = std::make_unique<ipc::EStopLatch>(stack);
+  estop_->ClaimOwnership();
+  if (estop_->engaged())
+    LOCOMANIP_LOG_WARN("the e-stop latch is engaged (%s): the stack stays damped until `locomanip clear`",
+                       ipc::ToString(estop_->source()));
   for (const auto& p : config_.processes) {
     Watch w;
     w.health = std::make_unique<ipc::LatestReader<ipc::ProcessHealth>>(stack, "health." + p.name);
@@ -127,6 +132,10 @@ int64_t Supervisor::StackClockNow() const {
 }
 
 bool Supervisor::FaultActive(std::string* text) const {
+  if (estop_ && estop_->engaged()) {
+    if (text) *text = EStopText();
+    return true;
+  }
   const auto& children = processes_.children();
   for (std::size_t i = 0; i < children.size(); ++i) {
     const auto& c = children[i];
@@ -283,6 +292,11 @@ void Supervisor::CheckHealth(int64_t now, int64_t now_clock) {
   }
 }
 
+std::string Supervisor::EStopText() const {
+  return std::string("e-stop latched by ") + ipc::ToString(estop_->source()) + " (pid " +
+         std::to_string(estop_->engaged_by_pid()) + "): locomanip clear releases it";
+}
+
 void Supervisor::ServeRequests(int64_t now) {
   requests_->Serve([&](const ipc::OperatorRequest& req) {
     std::string text;
@@ -355,6 +369,7 @@ void Supervisor::Cycle(int64_t now) {
     }
   }
   ServeRequests(now);
+  if (estop_->engaged()) safety_.OnEStop(now, EStopText());
   const ipc::SafetyMode before = safety_.mode();
   // OnFault (above) enters FAULT and the tick below moves on to DAMPING: FAULT before the tick is a new fault.
   const bool fault_entered = before == ipc::SafetyMode::kFault;

@@ -24,6 +24,7 @@
 #include "daemon/supervisor/safety_state_machine.hpp"
 #include "daemon/supervisor/systemd_notify.hpp"
 #include "ipc/channel_peek.hpp"
+#include "ipc/estop_latch.hpp"
 #include "ipc/latest_channel.hpp"
 #include "ipc/mailbox.hpp"
 #include "ipc/messages/system.hpp"
@@ -59,6 +60,7 @@ class Supervisor {
   void Publish(int64_t now_wall);
   int64_t StackClockNow() const;
   bool FaultActive(std::string* text) const;
+  std::string EStopText() const;
   void StepBlackBox(int64_t now_wall, bool fault_entered);
   void LogBlackBoxDump(const BlackBoxDump& d);
 
@@ -71,6 +73,7 @@ class Supervisor {
   std::unique_ptr<ipc::LatestWriter<ipc::SupervisorStatus>> status_writer_;
   std::unique_ptr<ipc::LatestWriter<ipc::SupervisedProcesses>> table_writer_;
   std::unique_ptr<ipc::Mailbox<ipc::OperatorRequest, ipc::OperatorReply>> requests_;
+  std::unique_ptr<ipc::EStopLatch> estop_;  // the supervisor-free e-stop path, read every cycle
   std::unique_ptr<BlackBox> black_box_;
   int64_t start_wall_ns_ = 0;
   bool startup_done_ = false;

@@ -9,6 +9,7 @@
 
 #include <cstdint>
 
+#include "ipc/estop_latch.hpp"
 #include "ipc/latest_channel.hpp"
 #include "ipc/messages/system.hpp"
 
@@ -21,6 +22,7 @@ enum class GateReason : uint32_t {
   kCommandStale = 3,
   kCommandSafe = 4,  // the controller itself asks for the safe mode
   kCommandInvalid = 5,
+  kEStop = 6,  // the e-stop latch is engaged (locomanip damp, a joystick or remote button)
 };
 inline const char* ToString(GateReason r) noexcept {
   switch (r) {
@@ -30,6 +32,8 @@ inline const char* ToString(GateReason r) noexcept {
     case GateReason::kCommandStale: return "command-stale";
     case GateReason::kCommandSafe: return "command-safe";
     case GateReason::kCommandInvalid: return "command-invalid";
+    case GateReason::kEStop:
+      return "e-stop";
   }
   return "?";
 }
@@ -37,14 +41,16 @@ inline const char* ToString(GateReason r) noexcept {
 class SupervisorGate {
  public:
   SupervisorGate(const std::string& stack, int64_t supervisor_timeout_ns)
-      : status_(stack, "supervisor.status"), timeout_ns_(supervisor_timeout_ns) {}
+      : status_(stack, "supervisor.status"), estop_(stack), timeout_ns_(supervisor_timeout_ns) {}
 
-  // Reads the supervisor's status; kPass when armed and fresh. `age_ns` gets the status age (-1 if none).
+  // Reads the e-stop latch and the supervisor's status; kPass when released, armed and fresh. `age_ns` gets
+  // the status age (-1 if none).
   GateReason Check(int64_t now_ns, int64_t* age_ns, ipc::Freshness* freshness) noexcept {
     ipc::SupervisorStatus s;
     const ipc::Freshness f = status_.Check(now_ns, timeout_ns_, &s);
     if (freshness) *freshness = f;
     if (age_ns) *age_ns = f == ipc::Freshness::kNoData ? -1 : now_ns - s.header.stamp_ns;
+    if (estop_.engaged()) return GateReason::kEStop;
     if (f != ipc::Freshness::kFresh) return GateReason::kSupervisorStale;
     mode_ = s.mode;
     if (s.mode != ipc::SafetyMode::kArmed && s.mode != ipc::SafetyMode::kRunning) return GateReason::kNotArmed;
@@ -54,6 +60,7 @@ class SupervisorGate {
 
  private:
   ipc::LatestReader<ipc::SupervisorStatus> status_;
+  ipc::EStopLatch estop_;
   int64_t timeout_ns_;
   ipc::SafetyMode mode_ = ipc::SafetyMode::kStarting;
 };

@@ -65,6 +65,8 @@ const char* ToString(SegmentKind kind) noexcept {
     case SegmentKind::kRing: return "ring";
     case SegmentKind::kMailbox: return "mailbox";
     case SegmentKind::kClock: return "clock";
+    case SegmentKind::kLatch:
+      return "latch";
   }
   return "unknown";
 }

@@ -74,6 +74,45 @@ processes:
   EXPECT_NE(ReadFile(out + "/summary.json").find("\"faulted\":true"), std::string::npos);
 }
 
+// --kill PROCESS@SECONDS: the named process gets a SIGKILL once, at that simulated time; the supervisor
+// restarts it (a non-critical process) and the summary lists the kill. A malformed value is an error before
+// anything runs.
+TEST(RunCommand, KillSendsASigkillAtTheGivenTimeAndTheSummaryListsIt) {
+  StackHarness h(R"(stack: {stack}
+mode: simulation
+clock: lockstep
+supervisor: {startup_timeout_s: 60, auto_arm: false, hang_timeout_s: 60, evict_after_s: 0.5}
+processes:
+  - name: clock
+    executable: {bin}/locomanip-clock
+    rate_hz: 1000
+    clock_master: true
+  - name: worker
+    executable: {test_bin}/fake_process
+    rate_hz: 500
+    critical: false
+    restart: {policy: always, backoff_s: 0.05}
+)");
+  const std::string out = "/tmp/locomanip_run_kill_" + h.stack();
+  auto r = RunShell(BinDir() + "/locomanip run --config " + h.config() +
+                    " --duration 20 --kill worker@1 --out " + out + " --summary-json " + out + "/s.json");
+  EXPECT_EQ(r.exit_code, 0) << r.output << ReadFile(out + "/stack.log");
+  EXPECT_NE(r.output.find("--kill: SIGKILL to worker (pid "), std::string::npos) << r.output;
+  const std::string json = ReadFile(out + "/s.json");
+  EXPECT_NE(json.find("\"kills\":[{\"process\":\"worker\",\"at_s\":1,\"sent\":true,\"sent_at_s\":"),
+            std::string::npos)
+      << json;
+  EXPECT_NE(json.find("\"worker\":{\"restarts\":1"), std::string::npos) << json;
+  EXPECT_NE(ReadFile(out + "/stack.log").find("killed by signal 9"), std::string::npos);
+
+  for (const char* bad : {"worker", "@1", "worker@", "worker@-1", "worker@soon"}) {
+    auto e = RunShell(BinDir() + "/locomanip run --config " + h.config() + " --duration 1 --kill " + bad +
+                      " --out " + out);
+    EXPECT_EQ(e.exit_code, 2) << bad << ": " << e.output;
+    EXPECT_NE(e.output.find("expected PROCESS@SECONDS"), std::string::npos) << bad << ": " << e.output;
+  }
+}
+
 TEST(RunCommand, BadConfigIsAnErrorBeforeAnythingStarts) {
   auto r =
       RunShell(BinDir() + "/locomanip run --config /nonexistent.yaml --duration 1 --out /tmp/locomanip_bad");

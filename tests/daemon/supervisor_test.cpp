@@ -3,6 +3,13 @@
 // limit, stale key channels, health exit codes, clean shutdown with no leaked segments.
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
+
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+
+#include "ipc/estop_latch.hpp"
 #include "ipc/latest_channel.hpp"
 #include "ipc/messages/system.hpp"
 #include "stack_harness.hpp"
@@ -68,6 +75,52 @@ TEST(Supervisor, StartsEveryProcessAndReachesStandbyThenArmsAndDampsOnRequest) {
   auto clear = RunShell(h.Cli("clear"));
   EXPECT_EQ(clear.exit_code, 0) << clear.output;
   EXPECT_NE(clear.output.find("mode STANDBY"), std::string::npos) << clear.output;
+}
+
+// The e-stop never hangs (issue #19 point 1): with the supervisor SIGSTOPped, `locomanip damp` engages the
+// stack's latch (which both drivers' gates read every cycle) and returns, instead of waiting for an answer
+// that cannot come; resumed, the supervisor goes to DAMPING naming the latch, refuses to arm while it holds,
+// and `clear` releases both. With the supervisor gone (SIGKILL), `damp` still engages the latch. The
+// wall-time bound checked is loose (2 s, a hang bound); the figure is printed.
+TEST(Supervisor, DampLatchesTheDriversAndReturnsWhenTheSupervisorIsStoppedOrGone) {
+  StackHarness h(kTwoProcesses);
+  h.Start();
+  ASSERT_TRUE(h.WaitFor([](const auto& s) { return ModeIs(s, SafetyMode::kStandby); }, 60)) << h.Log();
+  ASSERT_EQ(RunShell(h.Cli("arm")).exit_code, 0);
+  ASSERT_TRUE(h.WaitFor([](const auto& s) { return ModeIs(s, SafetyMode::kRunning); }, 60)) << h.Log();
+
+  ASSERT_EQ(kill(h.pid(), SIGSTOP), 0);
+  const auto start = std::chrono::steady_clock::now();
+  const auto damp = RunShell(h.Cli("damp"));
+  const double took_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  kill(h.pid(), SIGCONT);
+  std::printf("[ result   ] locomanip damp with the supervisor stopped: exit %d after %.0f ms\n",
+              damp.exit_code, took_ms);
+  EXPECT_EQ(damp.exit_code, 0) << damp.output;
+  EXPECT_NE(damp.output.find("e-stop latch engaged"), std::string::npos) << damp.output;
+  EXPECT_NE(damp.output.find("did not answer within 150 ms"), std::string::npos) << damp.output;
+  EXPECT_LT(took_ms, 2000.0);
+  EXPECT_TRUE(ipc::EStopLatch(h.stack()).engaged());
+
+  tools::StackSnapshot s;
+  ASSERT_TRUE(h.WaitFor([](const auto& s) { return ModeIs(s, SafetyMode::kDamping); }, 30, &s)) << h.Log();
+  EXPECT_NE(std::string(s.status.reason).find("e-stop latched by locomanip damp"), std::string::npos)
+      << s.status.reason;
+  const auto arm = RunShell(h.Cli("arm"));
+  EXPECT_EQ(arm.exit_code, 1) << "armed with the latch engaged: " << arm.output;
+  const auto clear = RunShell(h.Cli("clear"));
+  EXPECT_EQ(clear.exit_code, 0) << clear.output;
+  EXPECT_NE(clear.output.find("e-stop latch released"), std::string::npos) << clear.output;
+  EXPECT_NE(clear.output.find("mode STANDBY"), std::string::npos) << clear.output;
+  EXPECT_FALSE(ipc::EStopLatch(h.stack()).engaged());
+
+  ASSERT_EQ(kill(h.pid(), SIGKILL), 0);
+  waitpid(h.pid(), nullptr, 0);
+  const auto gone = RunShell(h.Cli("damp"));
+  EXPECT_EQ(gone.exit_code, 0) << gone.output;
+  EXPECT_NE(gone.output.find("only the latch was engaged"), std::string::npos) << gone.output;
+  EXPECT_TRUE(ipc::EStopLatch(h.stack()).engaged());
 }
 
 // The health verdict `locomanip health` prints: the exit code says what the JSON's "healthy" says (0 / 1, 2

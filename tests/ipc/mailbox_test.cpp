@@ -4,6 +4,8 @@
 #include <sys/wait.h>
 
 #include <atomic>
+#include <chrono>
+#include <cstdio>
 #include <thread>
 
 #include "ipc/messages/system.hpp"
@@ -69,6 +71,50 @@ TEST(Mailbox, CallTimesOutWhenNoServerAnswersAndFreesItsSlot) {
   Box server(stack.name(), "requests");
   EXPECT_EQ(server.Serve([](const ipc::OperatorRequest&) { return ipc::OperatorReply{}; }), 0)
       << "a timed-out call left its request posted";
+}
+
+// The e-stop's hang (issue #19): a server that has claimed the request and then stops (SIGSTOP, a handler
+// that blocks) held the client for ever. Now the call returns at its timeout, and the server frees the
+// abandoned slot when it finally answers. Behaviour, not speed: the bound checked is ten times the timeout.
+TEST(Mailbox, ACallReturnsAtItsTimeoutEvenWhenTheServerHoldsTheRequestAndTheSlotComesBack) {
+  TestStack stack;
+  Box server(stack.name(), "requests");
+  Box client(stack.name(), "requests");
+  std::atomic<bool> in_handler{false}, release{false};
+  std::thread t([&] {
+    while (server.Serve([&](const ipc::OperatorRequest&) {
+      in_handler = true;
+      while (!release) std::this_thread::sleep_for(std::chrono::milliseconds(1));  // "stopped"
+      return ipc::OperatorReply{};
+    }) == 0)
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  });
+  const auto start = std::chrono::steady_clock::now();
+  const auto rep = client.Call(ipc::OperatorRequest{}, std::chrono::milliseconds(100));
+  const double waited_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_FALSE(rep.has_value());
+  EXPECT_TRUE(in_handler.load()) << "the server had claimed the request";
+  EXPECT_LT(waited_ms, 1000.0);
+  std::printf("[ result   ] a call the server holds returned after %.1f ms (timeout 100 ms)\n", waited_ms);
+  EXPECT_EQ(client.FreeSlots(), ipc::kMailboxSlots - 1) << "the server still holds it";
+  release = true;
+  t.join();
+  EXPECT_EQ(client.FreeSlots(), ipc::kMailboxSlots) << "the abandoned slot was not freed after the answer";
+  // And the mailbox works as before.
+  std::thread u([&] {
+    for (int i = 0; i < 500 && server.Serve([](const ipc::OperatorRequest&) {
+           ipc::OperatorReply r{};
+           r.accepted = 1;
+           return r;
+         }) == 0;
+         ++i)
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  });
+  const auto again = client.Call(ipc::OperatorRequest{}, std::chrono::milliseconds(1000));
+  u.join();
+  ASSERT_TRUE(again.has_value());
+  EXPECT_EQ(again->accepted, 1u);
 }
 
 TEST(Mailbox, SlotsOfKilledClientsAreFreedByTheServer) {

@@ -100,6 +100,35 @@ std::vector<int64_t> ShardSeeds(const std::vector<int64_t>& seeds, Shard shard) 
   return out;
 }
 
+KillSpec ParseKillSpec(const std::string& text) {
+  const std::string expected =
+      "--kill " + text + ": expected PROCESS@SECONDS or PROCESS@T0:T1 (0 <= T0 < T1)";
+  const auto at = text.rfind('@');
+  if (at == std::string::npos || at == 0 || at + 1 == text.size()) throw std::invalid_argument(expected);
+  KillSpec k;
+  k.process = text.substr(0, at);
+  const std::string times = text.substr(at + 1);
+  const auto colon = times.find(':');
+  const auto number = [&](const std::string& t, double* v) {
+    char* end = nullptr;
+    *v = std::strtod(t.c_str(), &end);
+    return !t.empty() && end == t.c_str() + t.size() && std::isfinite(*v) && *v >= 0;
+  };
+  if (colon == std::string::npos) {
+    if (!number(times, &k.t0)) throw std::invalid_argument(expected);
+    k.t1 = k.t0;
+  } else if (!number(times.substr(0, colon), &k.t0) || !number(times.substr(colon + 1), &k.t1) ||
+             !(k.t1 > k.t0)) {
+    throw std::invalid_argument(expected);
+  }
+  return k;
+}
+
+double KillTime(const KillSpec& kill, int64_t seed) noexcept {
+  const double x = static_cast<double>(seed) * 0.6180339887498949;
+  return kill.t0 + (kill.t1 - kill.t0) * (x - std::floor(x));
+}
+
 // ---- flat JSON ----------------------------------------------------------------------------------------------------
 
 namespace {
@@ -283,7 +312,8 @@ std::string NumberText(const FlatJson& j, const std::string& key) {
   return it->second.text;
 }
 
-std::string NotAControllerResult(bool faulted, const std::string& fault_reason, const FlatJson& run) {
+std::string NotAControllerResult(bool faulted, const std::string& fault_reason, const FlatJson& run,
+                                 const std::string& killed) {
   // Some of the supervisor's checks run on the wall clock even in a lockstep run (daemon/supervisor/supervisor.cpp:
   // heartbeat hang_timeout_s, a key channel with no data after rate_grace_s, the startup timeout): on an overloaded
   // machine they fire on a process that is merely slow, which says nothing about the controller. A real deadlock
@@ -297,12 +327,12 @@ std::string NotAControllerResult(bool faulted, const std::string& fault_reason, 
   // The same holds for a process the supervisor killed and restarted (or gave up on) without a stack fault: the
   // non-critical NMPC whose Ipopt solve was starved for its 2–3 s hang timeout on an overloaded machine (measured:
   // kino-centroidal seed 112, 3 restarts, NMPC "failed" after 127 of 1800 cycles, recorded as a result before).
-  if (const std::string restarted = RestartedProcesses(run); !restarted.empty())
+  if (const std::string restarted = RestartedProcesses(run, killed); !restarted.empty())
     return "restarted by the supervisor, not a controller result (machine overloaded?): " + restarted;
   return "";
 }
 
-std::string RestartedProcesses(const FlatJson& run) {
+std::string RestartedProcesses(const FlatJson& run, const std::string& killed) {
   // {"sim":{"restarts":0,…},"nmpc":{"restarts":3,"state":"failed",…},…}: one nested object per process.
   const auto it = run.find("processes");
   if (it == run.end() || it->second.kind != JsonScalar::Kind::kComposite) return "";
@@ -312,7 +342,8 @@ std::string RestartedProcesses(const FlatJson& run) {
   for (const auto& [name, value] : *processes) {
     if (value.kind != JsonScalar::Kind::kComposite) continue;
     const auto process = ParseFlatJson(value.text, &error);
-    const double restarts = process ? Number(*process, "restarts", 0.0) : 0.0;
+    const double restarts =
+        (process ? Number(*process, "restarts", 0.0) : 0.0) - (name == killed ? 1.0 : 0.0);
     if (restarts > 0) out += (out.empty() ? "" : ", ") + name + " " + Fmt("%.0f", restarts) + "x";
   }
   return out;
@@ -454,7 +485,8 @@ std::optional<Episode> ClassifyEpisode(int64_t seed, const std::string& controll
   const double tilt_bound = Number(sim, "fall_roll_pitch_rad", 0.8);
   const double height_bound = Number(sim, "fall_height_m", 0.12);
 
-  if (const std::string why = NotAControllerResult(e.faulted, e.fault_reason, run); !why.empty())
+  if (const std::string why = NotAControllerResult(e.faulted, e.fault_reason, run, spec.killed_process);
+      !why.empty())
     return fail(why);
   if (!fell && !e.faulted && std::isfinite(ran_s) && ran_s + 1e-3 < spec.duration_s)
     return fail("the run stopped at t = " + Fmt("%.2f", ran_s) + " s of " + Fmt("%.2f", spec.duration_s) +

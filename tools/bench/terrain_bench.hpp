@@ -31,6 +31,17 @@ Shard ParseShard(const std::string& text);
 // union of the N shards is the whole set, each seed exactly once).
 std::vector<int64_t> ShardSeeds(const std::vector<int64_t>& seeds, Shard shard);
 
+// `--kill PROCESS@T` or `PROCESS@T0:T1`: each episode SIGKILLs PROCESS (locomanip run --kill) at T, or with a
+// range at T0 + (T1 − T0)·frac(seed·0.6180339887): deterministic per seed, and consecutive seeds spread
+// evenly over the range (the golden-ratio sequence), so over the gait's phases too. Throws
+// std::invalid_argument naming the text.
+struct KillSpec {
+  std::string process;
+  double t0 = 0.0, t1 = 0.0;
+};
+KillSpec ParseKillSpec(const std::string& text);
+double KillTime(const KillSpec& kill, int64_t seed) noexcept;
+
 // ---- flat JSON ----------------------------------------------------------------------------------------------------
 
 struct JsonScalar {
@@ -41,14 +52,17 @@ struct JsonScalar {
 };
 using FlatJson = std::map<std::string, JsonScalar>;
 
-// The processes `locomanip run`'s summary reports restarted by the supervisor ("nmpc 3x, sim 1x", in name order;
+// The processes `locomanip run`'s summary reports restarted by the supervisor ("nmpc 3x, sim 1x", in name
+// order;
 // "" if none), read from the "processes" object of run_summary.json (each process with its "restarts" count).
-std::string RestartedProcesses(const FlatJson& run);
+// `killed`: a process the run killed on purpose (--kill): its first restart is expected and not listed.
+std::string RestartedProcesses(const FlatJson& run, const std::string& killed = "");
 
 // Why a finished run says nothing about the controller ("" when it does): a fault of one of the supervisor's
 // wall-clock checks, or a process the supervisor restarted (both fire on an overloaded machine even in a lockstep
 // run). Both benches report such a run as an error, to be run again on resume. `run`: run_summary.json.
-std::string NotAControllerResult(bool faulted, const std::string& fault_reason, const FlatJson& run);
+std::string NotAControllerResult(bool faulted, const std::string& fault_reason, const FlatJson& run,
+                                 const std::string& killed = "");
 
 // The top-level members of one JSON object. Nested objects and arrays are kept as raw text (kComposite). With
 // `lenient`, an object cut short at the end of the text yields the members read so far (the run summary of some
@@ -70,6 +84,7 @@ struct CampaignSpec {
   double success_distance_m = 10;  // along +x, base travel
   std::string world = "ideal";     // the world preset (config/worlds; run summary "world_preset")
   std::string clock = "lockstep";  // lockstep | wall (run summary "clock"; wall: one episode at a time)
+  std::string killed_process;  // --kill: the process each episode kills once (its one restart is expected)
 };
 
 // The trunk's path at the 50 Hz rows of series.csv.

@@ -192,6 +192,11 @@ int RunMain(int argc, char** argv) {
   app.add_option("--var", extra_vars,
                  "NAME=VALUE: a deployment variable for every episode (e.g. nmpc_iterations=60); each run's "
                  "command.txt records it");
+  std::string kill_text;
+  app.add_option(
+      "--kill", kill_text,
+      "PROCESS@T or PROCESS@T0:T1: each episode SIGKILLs PROCESS at T, or at a per-seed time spread over "
+      "[T0, T1) (the fault campaign of an NMPC loss: --kill nmpc@6:20)");
   app.add_option("--scenario", scenario_path, "scenario (default: <config dir>/scenarios/trot_blocks.yaml)");
   app.add_option("--teleop", teleop_path,
                  "reference script (default: the deployment's, teleop/trot_forward.yaml)");
@@ -254,6 +259,7 @@ int RunMain(int argc, char** argv) {
     teleop_path = fs::canonical(teleop_path).string();
   }
   bool has_domain_var = false, has_pin_vars = false;
+  std::optional<KillSpec> kill;
   try {
     const auto probe = daemon::LoadDeploymentConfig(config_path);
     has_domain_var = probe.variables.count("dds_domain") != 0;
@@ -276,6 +282,7 @@ int RunMain(int argc, char** argv) {
         return 2;
       }
     }
+    if (!kill_text.empty()) kill = ParseKillSpec(kill_text);
     if (!teleop_path.empty() && probe.variables.count("teleop") == 0) {
       std::fprintf(stderr, "%s: --teleop: the deployment %s has no variable 'teleop'\n", kProg,
                    config_path.c_str());
@@ -325,6 +332,7 @@ int RunMain(int argc, char** argv) {
   spec.duration_s = duration;
   spec.success_distance_m = success_distance;
   spec.clock = clock;
+  if (kill) spec.killed_process = kill->process;
   // The world: a preset name, or a file whose `name` the episodes carry. Campaigns default to the realistic
   // one.
   std::string world_file;
@@ -451,6 +459,12 @@ int RunMain(int argc, char** argv) {
       if (!teleop_path.empty()) args.insert(args.end(), {"--var", "teleop=" + teleop_path});
       args.insert(args.end(), pin_args.begin(), pin_args.end());
       for (const std::string& v : extra_vars) args.insert(args.end(), {"--var", v});
+      if (kill) {
+        std::ostringstream k;
+        k.precision(12);
+        k << kill->process << "@" << KillTime(*kill, j.seed);
+        args.insert(args.end(), {"--kill", k.str()});
+      }
       if (!j.child.Start(args, run_dir_abs, stack, domain, domain_fd)) {
         print_event(std::string(kProg) + ": fork failed: " + std::strerror(errno));
         interrupted = true;

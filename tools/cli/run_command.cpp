@@ -32,6 +32,7 @@
 #include "tools/cli/commands.hpp"
 #include "tools/common/child_process.hpp"
 #include "tools/common/json_writer.hpp"
+#include "tools/common/scheduled_kill.hpp"
 #include "tools/common/stack_snapshot.hpp"
 #include "tools/common/world_option.hpp"
 
@@ -237,6 +238,10 @@ int RunCommand(std::vector<std::string> args) {
   app.add_option("--var", vars, "NAME=VALUE: any other variable of the config");
   app.add_flag("--verbose", verbose, "show the stack's log on stderr instead of writing it to OUT/stack.log");
   app.add_flag("--no-arm", no_arm, "do not arm the stack (it stays in STANDBY)");
+  std::vector<std::string> kill_texts;
+  app.add_option(
+      "--kill", kill_texts,
+      "PROCESS@SECONDS: SIGKILL that process at that run time (simulated on the lockstep clock); repeatable");
   std::reverse(args.begin(), args.end());
   try {
     app.parse(args);
@@ -244,6 +249,13 @@ int RunCommand(std::vector<std::string> args) {
     return app.exit(e);
   }
   if (config_path.empty()) config_path = FindDefaultConfig();
+  std::vector<ScheduledKill> kills;
+  try {
+    for (const auto& k : kill_texts) kills.push_back(ParseScheduledKill(k));
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "locomanip run: %s\n", e.what());
+    return 2;
+  }
 
   daemon::VariableOverrides overrides;
   auto set_var = [&](const std::string& k, const std::string& v) {
@@ -421,6 +433,10 @@ int RunCommand(std::vector<std::string> args) {
       elapsed = static_cast<double>(now - run_start_clock) / 1e9;
       if (lockstep) elapsed = std::min(elapsed, duration);
     }
+    for (auto& k : kills)
+      if (run_start_clock >= 0 && KillIfDue(k, elapsed, last))
+        std::fprintf(stderr, "\nlocomanip run: --kill: SIGKILL to %s (pid %d) at t = %.2f s\n",
+                     k.process.c_str(), k.pid, k.done_at_s);
     int up = 0;
     for (const auto& p : last.processes) up += p.supervised.state == ipc::SupervisedState::kRunning ? 1 : 0;
     const double rate = wall > 0.1 ? elapsed / wall : 0;
@@ -454,7 +470,11 @@ int RunCommand(std::vector<std::string> args) {
       setup_error = "the stack did not leave STARTING";
       break;
     }
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    // A kill due within a second is sent on time: poll every millisecond until then (a lockstep run may go at
+    // many times real time).
+    bool kill_near = false;
+    for (const auto& k : kills) kill_near |= !k.done && k.at_s - elapsed < 1.0;
+    std::this_thread::sleep_for(std::chrono::milliseconds(kill_near ? 1 : 100));
   }
   std::fprintf(stderr, "\n");
   const StackSnapshot final_snapshot = last;
@@ -484,6 +504,17 @@ int RunCommand(std::vector<std::string> args) {
   j.Field("aborted", aborted);
   j.Field("setup_error", setup_error);
   j.Field("final_mode", final_snapshot.running ? ipc::ToString(final_snapshot.status.mode) : "none");
+  j.Key("kills").BeginArray();
+  for (const auto& k : kills) {
+    j.BeginObject();
+    j.Field("process", k.process);
+    j.Field("at_s", k.at_s);
+    j.Field("sent", k.done);
+    j.Field("sent_at_s", k.done_at_s);
+    j.Field("pid", k.pid);
+    j.EndObject();
+  }
+  j.EndArray();
   j.Key("processes").BeginObject();
   for (const auto& p : final_snapshot.processes) {
     j.Key(p.supervised.name).BeginObject();

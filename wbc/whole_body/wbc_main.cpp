@@ -1,19 +1,12 @@
 // locomanip-wbc: the 500 Hz whole-body controller process of the decomposition stack (lockstep rank 3).
 //
 // Reads go2.state, arm.state, estimate (locomanip-estimator, rank 1), nmpc.plan (locomanip-nmpc, rank 2),
-// reference (gripper) and supervisor.status; writes go2.command (leg torques of the eq. (12) QP) and arm.command
-// (the NMPC's arm torques, applied directly). Modes, in order:
-//   waiting      not armed: nothing commanded beyond what the drivers' gate does (damping)
-//   standing-up  armed: the stand controller (wbc/stand) raises the robot; it stays there while no valid plan
-//                ever arrived (the "stays in the stand controller")
-//   tracking     standing, a valid plan and a usable estimate: the QP tracks the plan (plan_sampler.hpp) and the
-//                swing curves (swing_planner.hpp); the arm gets the plan's u_arm
-//   plan-hold    the newest valid plan is older than --plan-timeout-ms: keep tracking it (beyond its horizon its
-//                last stage is held) for at most --plan-hold-ms after its stamp
-//   safe-stance  the plan is older than that, the estimate is unusable, or the QP failed --max-qp-failures times
-//                in a row: the stand controller brings every leg to the nominal stance and holds it; the arm holds
-//                position. Tracking resumes only after the stance is reached and a fresh valid plan is there.
-// A stale go2.state means damping (as the stand controller does).
+// reference (gripper) and supervisor.status; writes go2.command (leg torques of the eq. (12) QP) and
+// arm.command (the NMPC's arm torques, applied directly). The modes (waiting, standing-up, tracking,
+// plan-hold, settling, safe-stance, damping) are decided by wbc::WbcModeMachine (wbc_mode_machine.hpp, which
+// says when and why); this file reads the inputs, carries out the machine's actions and computes each mode's
+// commands: the QP from the plan (tracking, plan-hold) or from the settle target (settling), the stand
+// controller otherwise.
 //
 // RT class: the loop is allocation-free, lock-free and exception-free; set-up throws with a clear message.
 #include <CLI/CLI.hpp>
@@ -40,30 +33,54 @@
 #include "wbc/stand/stand_controller.hpp"
 #include "wbc/whole_body/input_log.hpp"
 #include "wbc/whole_body/plan_sampler.hpp"
+#include "wbc/whole_body/settle_target.hpp"
 #include "wbc/whole_body/swing_planner.hpp"
+#include "wbc/whole_body/wbc_mode_machine.hpp"
 #include "wbc/whole_body/whole_body_controller.hpp"
 
 namespace {
 
 using namespace locomanip;
 
-enum class Mode : uint8_t { kWaiting, kStandingUp, kTracking, kPlanHold, kSafeStance, kDamping };
-const char* ToString(Mode m) noexcept {
-  switch (m) {
-    case Mode::kWaiting: return "waiting";
-    case Mode::kStandingUp: return "standing-up";
-    case Mode::kTracking: return "tracking";
-    case Mode::kPlanHold: return "plan-hold";
-    case Mode::kSafeStance: return "safe-stance";
-    case Mode::kDamping: return "damping";
-  }
-  return "?";
-}
-
 // wbc::EstimatorStatus values kOk, kPredictOnly, kInitialized, kDiverged (wbc::IsUsable) are 0..3.
 constexpr bool EstimateUsable(uint32_t status) noexcept { return status <= 3; }
 
 int64_t Ns(double ms) { return static_cast<int64_t>(ms * 1e6); }
+
+// The QP's full-order state from the estimate (base) and the joint encoders (legs, arm).
+void FillMeasuredState(const ipc::BaseEstimate& est, const ipc::Go2State& state, const ipc::ArmState& arm,
+                       wbc::WbcInput* in) noexcept {
+  for (int i = 0; i < 3; ++i) in->q(i) = est.position[i];
+  for (int i = 0; i < 4; ++i) in->q(3 + i) = est.quat[i];
+  for (int i = 0; i < 3; ++i) in->v(i) = est.linear_velocity[i];
+  for (int i = 0; i < 3; ++i) in->v(3 + i) = est.angular_velocity_body[i];
+  for (int j = 0; j < 12; ++j) {
+    in->q(7 + j) = state.q[j];
+    in->v(6 + j) = state.dq[j];
+  }
+  for (int j = 0; j < 4; ++j) {
+    in->q(19 + j) = arm.q[j];
+    in->v(18 + j) = arm.dq[j];
+  }
+}
+
+// The QP's targets: the trunk and the forces from `target`, the swing feet from their curves.
+void FillTargets(const wbc::PlanSample& target, const mpc::ContactMask& stance,
+                 const std::array<wbc::SwingSample, 4>& swing, wbc::WbcInput* in) noexcept {
+  for (std::size_t l = 0; l < 4; ++l) {
+    in->stance[l] = stance[l];
+    in->force[l] = target.force[l];
+    in->swing_position[l] = swing[l].position;
+    in->swing_velocity[l] = swing[l].velocity;
+    in->swing_acceleration[l] = swing[l].acceleration;
+  }
+  in->com_position = target.p;
+  in->com_velocity = target.v;
+  in->com_acceleration = target.a;
+  in->rotation = model::RotationZYX<double>(target.theta);
+  in->angular_velocity = target.omega;
+  in->angular_acceleration = target.omega_dot;
+}
 
 }  // namespace
 
@@ -88,9 +105,30 @@ int main(int argc, char** argv) {
   app.add_option("--state-timeout-ms", state_timeout_ms, "go2.state / arm.state older than this: damping");
   app.add_option("--estimate-timeout-ms", estimate_timeout_ms, "estimate older than this: safe stance");
   app.add_option("--plan-timeout-ms", plan_timeout_ms, "newest valid plan older than this: plan-hold");
-  app.add_option("--plan-hold-ms", plan_hold_ms, "track a stale plan at most this long after its stamp");
+  app.add_option(
+      "--plan-hold-ms", plan_hold_ms,
+      "track a stale plan at most this long after its stamp, and never beyond its horizon; then settle");
   app.add_option("--max-qp-failures", max_qp_failures, "consecutive failed QPs before the safe stance")
       ->check(CLI::Range(1, 1000));
+  wbc::SettleConfig settle_config;
+  double settle_arm_kp = 30.0, settle_arm_kd = 3.0;
+  app.add_option(
+         "--settle-time-constant-s", settle_config.time_constant_s,
+         "settling without a plan: the trunk's braking time constant (wbc/whole_body/settle_target.hpp)")
+      ->check(CLI::Range(0.01, 5.0))
+      ->capture_default_str();
+  app.add_option("--settle-arm-kp", settle_arm_kp,
+                 "settling: least arm joint stiffness around the last plan's arm (N·m/rad)")
+      ->check(CLI::Range(0.0, 1e3))
+      ->capture_default_str();
+  app.add_option("--settle-arm-kd", settle_arm_kd, "settling: least arm joint damping (N·m·s/rad)")
+      ->check(CLI::Range(0.0, 1e2))
+      ->capture_default_str();
+  int resume_after_plans = 6;
+  app.add_option("--resume-after-plans", resume_after_plans,
+                 "valid plans in a row before the QP takes over again after a settle or the safe stance")
+      ->check(CLI::Range(1, 600))
+      ->capture_default_str();
   app.add_option("--swing-height", swing_height, "swing apex above the higher end point (m)")
       ->check(CLI::Range(0.0, 0.2));
   app.add_option("--kp", config.com.kp, "K_P of every output (paper: 400)")->check(CLI::Range(0.0, 1e4));
@@ -126,7 +164,7 @@ int main(int argc, char** argv) {
     auto description = model::LoadRobotDescription(robot_path);
     if (!world_path.empty()) {
       const config::WorldSpec world = config::LoadWorld(world_path);
-      if (world.actuators.arm.armature) model::SetArmArmature(description, *world.actuators.arm.armature);
+      if (const auto& j = world.actuators.arm.controller_armature()) model::SetArmArmature(description, *j);
     }
     const mpc::NmpcRobot nmpc_robot = mpc::MakeNmpcRobot(description);
     const mpc::NmpcConfig nmpc_config = mpc::LoadNmpcConfig(nmpc_config_path);
@@ -149,6 +187,7 @@ int main(int argc, char** argv) {
     wbc::WholeBodyController controller(robot, nmpc_robot.srb_parameters.p_TC_T, config);
     wbc::StandController stand(robot, stand_config);
     wbc::SwingPlanner swing(schedule, swing_height);
+    const double robot_mass = robot.TotalMass();
 
     ipc::LatestReader<ipc::Go2State> state_in(ctx.stack(), "go2.state");
     ipc::LatestReader<ipc::ArmState> arm_in(ctx.stack(), "arm.state");
@@ -171,6 +210,7 @@ int main(int argc, char** argv) {
     health.DeclareCounter(3, "safe_stance_entries");
     health.DeclareCounter(4, "invalid_plans_seen");
     health.DeclareCounter(5, "qp_iterations_max");
+    health.DeclareCounter(6, "settle_entries");
 
     // Preallocated loop state (the NmpcPlan is 8.9 kB: two copies, the newest read and the newest valid).
     ipc::Go2State state{};
@@ -187,26 +227,30 @@ int main(int argc, char** argv) {
     for (auto& f : arm_cmd.finger_target) f = std::numeric_limits<float>::quiet_NaN();
     wbc::WbcInput in;
     wbc::WbcOutput out;
-    wbc::PlanSample target;
+    wbc::PlanSample target;  // this cycle's QP target; at a settle's start, the last tracked one
     std::array<wbc::SwingSample, 4> swing_sample{};
     std::array<Eigen::Vector3d, 4> feet = wbc::ZeroFeet(), footholds = wbc::ZeroFeet();
-    Mode mode = Mode::kWaiting, logged_mode = Mode::kWaiting;
+    wbc::WbcModeMachine machine;
+    machine.Configure(wbc::WbcModeConfig{max_qp_failures});
+    wbc::SettleTarget settle(schedule, robot_mass, std::abs(robot.gravity_W.z()), settle_config);
+    wbc::WbcMode logged_mode = wbc::WbcMode::kWaiting;
     uint64_t trace_counter = 0;
-    int qp_failures_in_row = 0;
-    uint64_t qp_solves = 0, qp_failures = 0, hold_cycles = 0, safe_entries = 0, invalid_plans = 0;
-    uint64_t qp_iterations_max = 0;
+    uint64_t qp_solves = 0, invalid_plans = 0, qp_iterations_max = 0;
+    int valid_in_a_row = 0;  // consecutive valid plans while fresh (WbcModeInputs::plan_steady)
     const double foot_radius = nmpc_robot.foot_radius;
     std::vector<wbc::WbcInputRecord> dump;
     if (!dump_path.empty()) dump.reserve(static_cast<std::size_t>(dump_capacity));  // no allocation in the loop
 
-    const auto enter_safe_stance = [&](int64_t now_ns) {
-      if (mode != Mode::kSafeStance) ++safe_entries;
-      mode = Mode::kSafeStance;
-      stand.StartStandUp(now_ns, state);  // from wherever the legs are to the nominal stance
-      swing.Reset();
+    // The machine's actions, in its order (wbc_mode_machine.hpp).
+    const auto carry_out = [&](const wbc::WbcModeActions& a, int64_t now_ns) {
+      if (a.reset_stand) stand.Reset();
+      if (a.start_stand_up) stand.StartStandUp(now_ns, state);
+      if (a.reset_swing) swing.Reset();
+      if (a.start_settle) settle.Start(now_ns * 1e-9, target, schedule.ContactAt(now_ns * 1e-9));
     };
 
     ctx.Ready();
+    machine.Activate();
     runtime::PeriodicLoop loop(ctx.clock(), ctx.exact_period_ns(), &health);
     loop.Run([&](const runtime::CycleInfo& c) {
       const ipc::Freshness fs = state_in.Check(c.now_ns, Ns(state_timeout_ms), &state);
@@ -232,18 +276,31 @@ int main(int argc, char** argv) {
         if (plan_read->valid) {
           std::swap(plan, plan_read);
           have_plan = true;
+          ++valid_in_a_row;
         } else {
           ++invalid_plans;
+          valid_in_a_row = 0;
         }
       }
+      const double t = c.now_ns * 1e-9;
       const int64_t plan_age = have_plan ? c.now_ns - plan->state_stamp_ns : std::numeric_limits<int64_t>::max();
-      const bool plan_fresh = have_plan && plan_age <= Ns(plan_timeout_ms);
-      const bool plan_usable = have_plan && plan_age <= Ns(plan_hold_ms);
-      const bool estimate_ok = fe == ipc::Freshness::kFresh && EstimateUsable(est.status);
-
-      if (fs != ipc::Freshness::kFresh) {
-        // No trustworthy joint state: damping, never a stale command.
-        mode = Mode::kDamping;
+      // A held plan is usable for --plan-hold-ms and no longer than its own horizon: beyond it the sampler
+      // can only repeat the last stage (a fixed position with a moving velocity), and the settle does better.
+      const int64_t plan_horizon_ns =
+          have_plan ? static_cast<int64_t>(plan->horizon * plan->sampling_time * 1e9) : 0;
+      wbc::WbcModeInputs mi;
+      mi.state_fresh = fs == ipc::Freshness::kFresh;
+      mi.armed = is_armed;
+      mi.arm_fresh = fa == ipc::Freshness::kFresh;
+      mi.estimate_ok = fe == ipc::Freshness::kFresh && EstimateUsable(est.status);
+      mi.plan_fresh = have_plan && plan_age <= Ns(plan_timeout_ms);
+      mi.plan_usable = have_plan && plan_age <= Ns(plan_hold_ms) && plan_age < plan_horizon_ns;
+      if (!mi.plan_fresh) valid_in_a_row = 0;
+      mi.plan_steady = mi.plan_fresh && valid_in_a_row >= resume_after_plans;
+      mi.stance_reached = stand.phase() == wbc::StandPhase::kStanding;
+      mi.settle_complete = machine.mode() == wbc::WbcMode::kSettling && settle.AllStance(t);
+      carry_out(machine.Update(mi), c.now_ns);
+      if (machine.mode() == wbc::WbcMode::kDamping) {  // no trustworthy joint state: never a stale command
         cmd = ipc::Go2Command{};
         cmd.mode = ipc::LegCommandMode::kDamping;
         arm_cmd.mode = ipc::ArmCommandMode::kHold;
@@ -252,72 +309,34 @@ int main(int argc, char** argv) {
         health.SetStatusText("damping: go2.state stale");
         return runtime::CycleAction::kContinue;
       }
-      if (!is_armed) {
-        stand.Reset();
-        swing.Reset();
-        mode = Mode::kWaiting;
-      } else if (mode == Mode::kWaiting || mode == Mode::kDamping) {
-        stand.StartStandUp(c.now_ns, state);
-        mode = Mode::kStandingUp;
-      }
-      const bool stance_reached = stand.phase() == wbc::StandPhase::kStanding;
-      if ((mode == Mode::kStandingUp || mode == Mode::kSafeStance) && stance_reached && plan_fresh && estimate_ok &&
-          fa == ipc::Freshness::kFresh) {
-        mode = Mode::kTracking;
-        swing.Reset();
-        qp_failures_in_row = 0;
-      }
-      if (mode == Mode::kTracking || mode == Mode::kPlanHold) {
-        if (!plan_usable || !estimate_ok || fa != ipc::Freshness::kFresh) {
-          enter_safe_stance(c.now_ns);
-        } else {
-          mode = plan_fresh ? Mode::kTracking : Mode::kPlanHold;
-          if (mode == Mode::kPlanHold) ++hold_cycles;
-        }
-      }
 
-      if (mode == Mode::kTracking || mode == Mode::kPlanHold) {
-        // Full-order state from the estimate and the joint encoders.
-        for (int i = 0; i < 3; ++i) in.q(i) = est.position[i];
-        for (int i = 0; i < 4; ++i) in.q(3 + i) = est.quat[i];
-        for (int i = 0; i < 3; ++i) in.v(i) = est.linear_velocity[i];
-        for (int i = 0; i < 3; ++i) in.v(3 + i) = est.angular_velocity_body[i];
-        for (int j = 0; j < 12; ++j) {
-          in.q(7 + j) = state.q[j];
-          in.v(6 + j) = state.dq[j];
+      if (wbc::QpInCharge(machine.mode())) {
+        const bool settling = machine.mode() == wbc::WbcMode::kSettling;
+        FillMeasuredState(est, state, arm, &in);
+        mpc::ContactMask stance_mask;
+        if (settling) {
+          settle.Sample(t, &target);
+          stance_mask = settle.StanceAt(t);
+        } else {
+          wbc::SamplePlan(*plan, c.now_ns, &target);
+          stance_mask = schedule.ContactAt(t);
         }
-        for (int j = 0; j < 4; ++j) {
-          in.q(19 + j) = arm.q[j];
-          in.v(18 + j) = arm.dq[j];
-        }
-        wbc::SamplePlan(*plan, c.now_ns, &target);
-        const double t = c.now_ns * 1e-9;
-        const mpc::ContactMask stance_mask = schedule.ContactAt(t);
         for (int l = 0; l < 4; ++l) {
           const auto L = static_cast<std::size_t>(l);
-          in.stance[L] = stance_mask[L];
           feet[L] = Eigen::Vector3d(est.foot_position[3 * l], est.foot_position[3 * l + 1], est.foot_position[3 * l + 2]);
-          footholds[L] = Eigen::Vector3d(plan->foothold[l][0], plan->foothold[l][1], plan->foothold[l][2] + foot_radius);
-          in.force[L] = target.force[L];
+          footholds[L] =
+              Eigen::Vector3d(plan->foothold[l][0], plan->foothold[l][1], plan->foothold[l][2] + foot_radius);
         }
         swing.Update(t, stance_mask, feet, footholds, &swing_sample);
-        for (std::size_t l = 0; l < 4; ++l) {
-          in.swing_position[l] = swing_sample[l].position;
-          in.swing_velocity[l] = swing_sample[l].velocity;
-          in.swing_acceleration[l] = swing_sample[l].acceleration;
-        }
-        in.com_position = target.p;
-        in.com_velocity = target.v;
-        in.com_acceleration = target.a;
-        in.rotation = model::RotationZYX<double>(target.theta);
-        in.angular_velocity = target.omega;
-        in.angular_acceleration = target.omega_dot;
-        // The arm torque actually commanded (the plan's + the joint PD, within the actuator limits) is what the
-        // QP's full-order dynamics must see.
+        FillTargets(target, stance_mask, swing_sample, &in);
+        // The arm torque actually commanded (the target's + the joint PD, within the actuator limits) is what
+        // the QP's full-order dynamics must see. Settling holds the arm where the last plan had it, with at
+        // least the settle's own gains (the NMPC's torques alone are open loop).
         for (int j = 0; j < 4; ++j) {
-          const double tau = target.tau_arm(j) +
-                             arm_kp_j(j) * std::remainder(target.q_arm(j) - arm.q[j], 2.0 * M_PI) +
-                             arm_kd_j(j) * (target.qd_arm(j) - arm.dq[j]);
+          const double kp = settling ? std::max(arm_kp_j(j), settle_arm_kp) : arm_kp_j(j);
+          const double kd = settling ? std::max(arm_kd_j(j), settle_arm_kd) : arm_kd_j(j);
+          const double tau = target.tau_arm(j) + kp * std::remainder(target.q_arm(j) - arm.q[j], 2.0 * M_PI) +
+                             kd * (target.qd_arm(j) - arm.dq[j]);
           arm_torque(j) = std::clamp(tau, -arm_effort(j), arm_effort(j));
         }
         in.arm_torque = arm_torque;
@@ -328,15 +347,10 @@ int main(int argc, char** argv) {
         const wbc::QpStatus st = controller.Compute(in, &out);
         ++qp_solves;
         qp_iterations_max = std::max<uint64_t>(qp_iterations_max, static_cast<uint64_t>(out.iterations));
-        if (st == wbc::QpStatus::kOptimal) {
-          qp_failures_in_row = 0;
-        } else {
-          ++qp_failures;
-          if (++qp_failures_in_row >= max_qp_failures) enter_safe_stance(c.now_ns);
-        }
+        carry_out(machine.ReportQp(st == wbc::QpStatus::kOptimal), c.now_ns);
       }
 
-      if (mode == Mode::kTracking || mode == Mode::kPlanHold) {
+      if (wbc::QpInCharge(machine.mode())) {
         cmd.mode = ipc::LegCommandMode::kActive;
         cmd.source = 2;
         for (int j = 0; j < 12; ++j) {
@@ -362,28 +376,34 @@ int main(int argc, char** argv) {
 
       // Mode changes are logged with the plan's age (ms) and the QP failures in a row; while tracking, the output
       // errors every 0.5 s (a coarse trace for the stack log; the recorder has everything).
+      const wbc::WbcMode mode = machine.mode();
       if (mode != logged_mode) {
-        ctx.rtlog().Push(mode == Mode::kSafeStance ? ipc::LogLevel::kWarn : ipc::LogLevel::kInfo, 1,
-                         ToString(mode), have_plan ? plan_age * 1e-6 : -1.0, qp_failures_in_row, c.now_ns);
+        const bool warn = mode == wbc::WbcMode::kSafeStance || mode == wbc::WbcMode::kSettling;
+        ctx.rtlog().Push(warn ? ipc::LogLevel::kWarn : ipc::LogLevel::kInfo, 1, wbc::ToString(mode),
+                         have_plan ? plan_age * 1e-6 : -1.0, machine.qp_failures_in_row(), c.now_ns);
         logged_mode = mode;
       }
-      if ((mode == Mode::kTracking || mode == Mode::kPlanHold) && ++trace_counter % 250 == 0) {
+      if ((mode == wbc::WbcMode::kTracking || mode == wbc::WbcMode::kPlanHold) &&
+          ++trace_counter % 250 == 0) {
         ctx.rtlog().Push(ipc::LogLevel::kDebug, 2, "wbc |com err| m, |rot err| rad", out.com_error.norm(),
                          out.orientation_error.norm(), c.now_ns);
         ctx.rtlog().Push(ipc::LogLevel::kDebug, 3, "wbc qp status, |defect|", static_cast<double>(out.status),
                          out.defect_norm, c.now_ns);
       }
 
+      const wbc::WbcModeCounters& k = machine.counters();
       health.SetCounter(0, qp_solves);
-      health.SetCounter(1, qp_failures);
-      health.SetCounter(2, hold_cycles);
-      health.SetCounter(3, safe_entries);
+      health.SetCounter(1, k.qp_failures);
+      health.SetCounter(2, k.plan_hold_cycles);
+      health.SetCounter(3, k.safe_stance_entries);
       health.SetCounter(4, invalid_plans);
       health.SetCounter(5, qp_iterations_max);
-      health.SetStatusText(mode == Mode::kSafeStance && !plan_usable ? "safe-stance: no usable NMPC plan"
-                                                                     : ToString(mode));
+      health.SetCounter(6, k.settle_entries);
+      health.SetStatusText(mode == wbc::WbcMode::kSettling ? "settling: no usable NMPC plan"
+                                                           : wbc::ToString(mode));
       return runtime::CycleAction::kContinue;
     });
+    machine.Deactivate();
     if (!dump_path.empty()) {
       wbc::WriteInputLog(dump_path, dump);
       std::fprintf(stderr, "locomanip-wbc: wrote %zu cycles of QP inputs to %s\n", dump.size(), dump_path.c_str());

@@ -20,6 +20,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cstdlib>
@@ -31,6 +32,7 @@
 #include "daemon/runtime/clock.hpp"
 #include "drivers/go2/crc.hpp"
 #include "drivers/go2/dds_link.hpp"
+#include "ipc/estop_latch.hpp"
 #include "ipc/latest_channel.hpp"
 #include "ipc/messages/robot.hpp"
 #include "ipc/messages/system.hpp"
@@ -273,6 +275,105 @@ TEST(Go2DriverProcess, PassesArmedFreshCommandsAndDampsOnStaleCommandsOrWhenNotA
   ASSERT_TRUE(got_state);
   EXPECT_FLOAT_EQ(st.q[5], 0.5f) << "rt/lowstate reaches go2.state";
   EXPECT_TRUE(WIFEXITED(status_code) && WEXITSTATUS(status_code) == 0) << "clean exit on SIGTERM";
+}
+
+// The e-stop path that needs no supervisor (ipc/estop_latch.hpp, issue #19 point 1): the status stays RUNNING
+// and the commands fresh and active throughout; the latch alone makes the driver damp. Causal claims, as
+// above: a command published after Engage() returned passes at most once (the cycle that had read the latch
+// just before), then only damping, with the health status "e-stop"; after Release() commands pass again.
+TEST(Go2DriverProcess, TheEStopLatchDampsArmedFreshCommandsUntilReleased) {
+  const std::string stack = "go2estop" + std::to_string(getpid());
+  const int domain = 100 + static_cast<int>(getpid() % 50);
+  ipc::UnlinkStack(stack);
+  ipc::LatestWriter<ipc::SupervisorStatus> status(stack, "supervisor.status");
+  ipc::LatestWriter<ipc::Go2Command> command(stack, "go2.command");
+  ipc::LatestReader<ipc::ProcessHealth> driver_health(stack, "health.go2-driver");
+  ipc::EStopLatch latch(stack);
+  Go2DdsConfig dds;
+  dds.domain_id = static_cast<uint32_t>(domain);
+  Go2DdsParticipant participant(dds);
+  LowStateWriter lowstate(participant);
+  ReaderOptions ropt = DefaultReaderOptions<LowCmdImage>();
+  ropt.reliability = Reliability::kReliable;
+  ropt.history_depth = 256;
+  LowCmdReader lowcmd(participant, ropt);
+  const pid_t driver = fork();
+  if (driver == 0) {
+    const std::string bin = std::string(std::getenv("LOCOMANIP_BIN_DIR")) + "/locomanip-go2-driver";
+    const std::string dom = std::to_string(domain);
+    execl(bin.c_str(), bin.c_str(), "--stack", stack.c_str(), "--domain", dom.c_str(), "--clock", "wall",
+          "--command-timeout-ms", "200", "--damping-kd", "2.5", nullptr);
+    _exit(127);
+  }
+  struct Reaper {
+    pid_t pid;
+    ~Reaper() {
+      kill(pid, SIGKILL);
+      waitpid(pid, nullptr, 0);
+    }
+  } reaper{driver};
+
+  // The robot and the stack: q marks the phase the command was published in (0 before, 1 latched, 2
+  // released).
+  std::atomic<int> phase{0};
+  std::atomic<bool> stop{false};
+  std::thread robot([&] {
+    LowStateImage img{};
+    for (uint32_t tick = 0; !stop; ++tick) {
+      img.tick = tick;
+      lowstate.Write(img);
+      ipc::SupervisorStatus st{};
+      st.mode = ipc::SafetyMode::kRunning;
+      status.Publish(st, runtime::MonotonicNowNs());
+      ipc::Go2Command c{};
+      c.mode = ipc::LegCommandMode::kActive;
+      for (int i = 0; i < 12; ++i) {
+        c.q[i] = static_cast<float>(phase.load());
+        c.kp[i] = 33.f;
+        c.kd[i] = 1.5f;
+      }
+      command.Publish(c, runtime::MonotonicNowNs());
+      std::this_thread::sleep_for(2ms);
+    }
+  });
+  struct Joiner {
+    std::atomic<bool>& stop;
+    std::thread& t;
+    ~Joiner() {
+      stop = true;
+      t.join();
+    }
+  } joiner{stop, robot};
+  // Passed commands per phase mark, and dampings, received until `done` (a hang bound of 60 s).
+  std::array<int, 3> passed{};
+  int damped = 0;
+  auto collect = [&](const auto& done) {
+    for (const auto give_up = std::chrono::steady_clock::now() + 60s; !done();) {
+      if (std::chrono::steady_clock::now() > give_up) return false;
+      if (!lowcmd.WaitForData(50ms)) continue;
+      lowcmd.TakeEach([&](const LowCmdImage& cmd) {
+        const MotorCmdImage& m = cmd.motor_cmd[0];
+        if (m.kp == 33.f) ++passed[static_cast<std::size_t>(std::clamp(static_cast<int>(m.q), 0, 2))];
+        if (m.kp == 0.f && m.kd == 2.5f) ++damped;
+      });
+    }
+    return true;
+  };
+  ASSERT_TRUE(collect([&] { return passed[0] >= 100; })) << "commands never passed";
+  latch.Engage(ipc::EStopSource::kTest);
+  phase = 1;
+  const int damped_before = damped;
+  ASSERT_TRUE(collect([&] { return damped - damped_before >= 200; })) << "no damping with the latch engaged";
+  ipc::ProcessHealth h{};
+  ASSERT_TRUE(driver_health.Read(&h));
+  EXPECT_STREQ(h.status_text, "e-stop");
+  EXPECT_LE(passed[1], 1) << "a command published after the latch was engaged reached the motors";
+  latch.Release();
+  phase = 2;
+  ASSERT_TRUE(collect([&] { return passed[2] >= 100; })) << "commands did not pass again after the release";
+  std::printf("[ result   ] latched: %d passed after the engage, %d damped; released: %d passed\n", passed[1],
+              damped - damped_before, passed[2]);
+  ipc::UnlinkStack(stack);
 }
 
 }  // namespace

@@ -13,6 +13,27 @@
 namespace locomanip::tools::bench {
 namespace {
 
+TEST(TerrainBench, KillSpecIsAFixedTimeOrAGoldenRatioSpreadOverARange) {
+  const KillSpec fixed = ParseKillSpec("nmpc@9.5");
+  EXPECT_EQ(fixed.process, "nmpc");
+  EXPECT_EQ(KillTime(fixed, 0), 9.5);
+  EXPECT_EQ(KillTime(fixed, 17), 9.5);
+  const KillSpec range = ParseKillSpec("nmpc@6:20");
+  // 20 consecutive seeds: every time inside the range, and every 1.4 s slice of it (a tenth) gets one or
+  // more.
+  std::vector<int> slices(10, 0);
+  for (int64_t seed = 0; seed < 20; ++seed) {
+    const double t = KillTime(range, seed);
+    ASSERT_GE(t, 6.0);
+    ASSERT_LT(t, 20.0);
+    ++slices[static_cast<std::size_t>((t - 6.0) / 1.4)];
+  }
+  for (int n : slices) EXPECT_GE(n, 1);
+  EXPECT_EQ(KillTime(range, 5), KillTime(range, 5)) << "deterministic";
+  for (const char* bad : {"nmpc", "@3", "nmpc@", "nmpc@x", "nmpc@5:5", "nmpc@6:2", "nmpc@-1", "nmpc@1:"})
+    EXPECT_THROW(ParseKillSpec(bad), std::invalid_argument) << bad;
+}
+
 TEST(TerrainBenchSeeds, RangesListsAndErrors) {
   EXPECT_EQ(ParseSeeds("0:3"), (std::vector<int64_t>{0, 1, 2}));
   EXPECT_EQ(ParseSeeds("7"), (std::vector<int64_t>{7}));
@@ -154,6 +175,8 @@ TEST(TerrainBenchEpisode, SuccessShortFallAndFault) {
       R"("nmpc": {"restarts": 3, "state": "failed", "cycles": 127}, "controller": {"restarts": 0}}})",
       &error);
   EXPECT_EQ(RestartedProcesses(run_restarted), "nmpc 3x");
+  EXPECT_EQ(RestartedProcesses(run_restarted, "nmpc"), "nmpc 2x")
+      << "one restart of a killed process is expected";
   EXPECT_FALSE(ClassifyEpisode(7, "kinocentroidal", kSpec, Sim(R"(10.03, "fell": false})"), run_restarted, &path,
                                &error));
   EXPECT_NE(error.find("restarted by the supervisor"), std::string::npos) << error;
@@ -161,6 +184,12 @@ TEST(TerrainBenchEpisode, SuccessShortFallAndFault) {
   auto run_no_restart = *ParseFlatJson(
       R"({"faulted": false, "ran_s": 30, "processes": {"sim": {"restarts": 0}, "nmpc": {"restarts": 0}}})", &error);
   EXPECT_EQ(RestartedProcesses(run_no_restart), "");
+  // --kill nmpc: the one restart that follows is the experiment, a second one is not.
+  auto run_killed = *ParseFlatJson(
+      R"({"faulted": false, "ran_s": 30, "processes": {"sim": {"restarts": 0}, "nmpc": {"restarts": 1}}})",
+      &error);
+  EXPECT_EQ(NotAControllerResult(false, "", run_killed, "nmpc"), "");
+  EXPECT_NE(NotAControllerResult(false, "", run_killed), "");
   EXPECT_TRUE(ClassifyEpisode(7, "kinocentroidal", kSpec, Sim(R"(12.0, "fell": false})"), run_no_restart, &path,
                               &error))
       << error;

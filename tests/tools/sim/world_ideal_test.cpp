@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "alloc_guard.hpp"
+#include "config/loader/config_node.hpp"
 #include "config/world/world_spec.hpp"
 #include "drivers/go2/constants.hpp"
 #include "locomanip/model/description.hpp"
@@ -28,6 +29,25 @@ TEST(SimWorldIdeal, IdealPresetTurnsEveryModelOffAndRealisticDoesNot) {
   EXPECT_TRUE(real.actuators.go2.enabled());
   ASSERT_TRUE(real.actuators.arm.armature.has_value());
   ASSERT_TRUE(real.terrain.friction_range.has_value());
+}
+
+// The controllers load model_armature when the world gives one (the robustness sweep's fixed model against a
+// varied arm), else the arm's own armature; the simulator always builds the arm with `armature`.
+TEST(SimWorldIdeal, ControllersLoadTheModelArmatureWhenGivenElseTheArmsOwn) {
+  const config::WorldSpec same =
+      config::ParseWorld("name: w\nactuators:\n  arm:\n    armature: [0.1, 0.1, 0.1, 0.02]\n", "same");
+  ASSERT_TRUE(same.actuators.arm.controller_armature().has_value());
+  EXPECT_DOUBLE_EQ((*same.actuators.arm.controller_armature())[0], 0.1);
+  const config::WorldSpec mismatch = config::ParseWorld(
+      "name: w\nactuators:\n  arm:\n    armature: [0.1, 0.1, 0.1, 0.02]\n    model_armature: [0.02, 0.02, "
+      "0.02, 0.005]\n",
+      "mismatch");
+  EXPECT_DOUBLE_EQ((*mismatch.actuators.arm.armature)[0], 0.1);
+  EXPECT_DOUBLE_EQ((*mismatch.actuators.arm.controller_armature())[0], 0.02);
+  EXPECT_DOUBLE_EQ((*mismatch.actuators.arm.controller_armature())[3], 0.005);
+  EXPECT_FALSE(mismatch.ideal());
+  EXPECT_THROW(config::ParseWorld("name: w\nactuators:\n  arm:\n    model_armature: [1, 2]\n", "bad"),
+               config::ConfigError);
 }
 
 go2::LowCmdImage Feedforward(float tau) {

@@ -57,8 +57,11 @@ std::string WorldJson(const config::WorldSpec& w, const WorldOutcome& o) {
        ",\"command_delay_ms\":" + Num(g.command_delay_ms) + "}";
   j += ",\"arm\":{\"armature_configured\":" + std::string(w.actuators.arm.armature ? "true" : "false") +
        ",\"armature\":[" + Num(o.arm_armature[0]) + "," + Num(o.arm_armature[1]) + "," +
-       Num(o.arm_armature[2]) + "," + Num(o.arm_armature[3]) +
-       "],\"command_delay_ms\":" + Num(w.actuators.arm.command_delay_ms) + "}}";
+       Num(o.arm_armature[2]) + "," + Num(o.arm_armature[3]) + "]";
+  if (const auto& m = w.actuators.arm.model_armature)  // the controllers' model differs from the arm as built
+    j += ",\"model_armature\":[" + Num((*m)[0]) + "," + Num((*m)[1]) + "," + Num((*m)[2]) + "," +
+         Num((*m)[3]) + "]";
+  j += ",\"command_delay_ms\":" + Num(w.actuators.arm.command_delay_ms) + "}}";
   j += ",\"terrain\":{\"friction_range\":";
   j += w.terrain.friction_range
            ? "[" + Num((*w.terrain.friction_range)[0]) + "," + Num((*w.terrain.friction_range)[1]) + "]"

@@ -1,0 +1,27 @@
+// A fault injected by `locomanip run --kill PROCESS@SECONDS`: at the run's time SECONDS (simulated on the
+// lockstep clock, since the start otherwise) SIGKILL the supervised process PROCESS, once. The supervisor
+// then does what it does with a dead process (restart, fault). Used to measure the NMPC loss (issue #19 point
+// 5) and, later, the fault bench.
+#pragma once
+
+#include <string>
+
+#include "tools/common/stack_snapshot.hpp"
+
+namespace locomanip::tools {
+
+struct ScheduledKill {
+  std::string process;  // the deployment's process name
+  double at_s = 0.0;    // run time of the kill
+  bool done = false;
+  double done_at_s = -1;  // the run time it was sent at (the snapshot's; the loop polls every 100 ms)
+  int pid = -1;
+};
+
+// "nmpc@9.5" → {nmpc, 9.5}. Throws std::invalid_argument naming the text and what is expected.
+ScheduledKill ParseScheduledKill(const std::string& text);
+
+// Sends the kill when due and the process is running with a pid. Returns true on the cycle it is sent.
+bool KillIfDue(ScheduledKill& kill, double elapsed_s, const StackSnapshot& snapshot) noexcept;
+
+}  // namespace locomanip::tools
