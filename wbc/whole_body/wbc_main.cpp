@@ -241,12 +241,33 @@ int main(int argc, char** argv) {
     std::vector<wbc::WbcInputRecord> dump;
     if (!dump_path.empty()) dump.reserve(static_cast<std::size_t>(dump_capacity));  // no allocation in the loop
 
+    // The state the settle's wrench closes the loop on: the whole robot's CoM from the full model (in.q,
+    // in.v).
+    model::Data<double, 16> com_data(robot);
+    wbc::SettleMeasurement settle_now;
+    const auto measure_for_settle = [&]() {
+      FillMeasuredState(est, state, arm, &in);
+      model::CenterOfMass(robot, com_data, in.q);
+      model::CenterOfMassJacobian(robot, com_data, in.q);
+      settle_now.com = com_data.p_WCcm;
+      settle_now.com_velocity = com_data.J_com * in.v;
+      settle_now.rotation =
+          Eigen::Quaterniond(est.quat[0], est.quat[1], est.quat[2], est.quat[3]).toRotationMatrix();
+      settle_now.omega = Eigen::Vector3d(est.angular_velocity_world[0], est.angular_velocity_world[1],
+                                         est.angular_velocity_world[2]);
+      for (int l = 0; l < 4; ++l)
+        settle_now.feet[static_cast<std::size_t>(l)] = Eigen::Vector3d(
+            est.foot_position[3 * l], est.foot_position[3 * l + 1], est.foot_position[3 * l + 2]);
+    };
     // The machine's actions, in its order (wbc_mode_machine.hpp).
     const auto carry_out = [&](const wbc::WbcModeActions& a, int64_t now_ns) {
       if (a.reset_stand) stand.Reset();
       if (a.start_stand_up) stand.StartStandUp(now_ns, state);
       if (a.reset_swing) swing.Reset();
-      if (a.start_settle) settle.Start(now_ns * 1e-9, target, schedule.ContactAt(now_ns * 1e-9));
+      if (a.start_settle) {
+        measure_for_settle();
+        settle.Start(now_ns * 1e-9, target, schedule.ContactAt(now_ns * 1e-9), settle_now);
+      }
     };
 
     ctx.Ready();
@@ -315,7 +336,8 @@ int main(int argc, char** argv) {
         FillMeasuredState(est, state, arm, &in);
         mpc::ContactMask stance_mask;
         if (settling) {
-          settle.Sample(t, &target);
+          measure_for_settle();
+          settle.Sample(t, settle_now, &target);
           stance_mask = settle.StanceAt(t);
         } else {
           wbc::SamplePlan(*plan, c.now_ns, &target);

@@ -140,9 +140,6 @@ TEST(ClosedLoop, WbcKeepsTheRobotUpWhenTheNmpcIsKilledMidTrot) {
   // before issue #20 fixed JsonBool the test passed vacuously). Now the WBC settles by itself
   // (wbc_mode_machine.hpp): the swings land, the trunk stops, and tracking resumes when the supervisor's
   // restarted NMPC plans again.
-  GTEST_SKIP()
-      << "work in progress (session 12): the settle's open-loop force split lets the trunk sink (fall at t = "
-         "9.45 s); the fix distributes a closed-loop wrench";
   StackRun run;
   const std::string cmd =
       RunArgs("kill", "trot_blocks.yaml", "trot_forward.yaml", 18.0, 3, &run) + " --kill nmpc@9";
