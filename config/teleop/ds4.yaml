@@ -18,6 +18,7 @@ buttons:
   next_joint: 5            # R1: select the next arm joint
   gripper_close: 2         # triangle
   gripper_open: 0          # cross
+  estop: 10                # PS: engages the stack's e-stop latch (legs damp, arm holds); `locomanip clear` releases it
 gripper_rate: 2.0          # 1/s: the finger target moves to the goal a press set in 0.5 s
 height: 0.30               # m (mpc::NmpcReference default)
 arm_q_initial: [0.0, 3.8, 5.6, 0.0]   # rad, the NMPC's carry pose

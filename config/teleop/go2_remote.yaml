@@ -9,3 +9,4 @@ axes:
 height: 0.30
 arm_q: [0.0, 3.8, 5.6, 0.0]
 gripper: 0.0
+estop: [L2, R2]            # both triggers held: the stack's e-stop latch (our choice; `locomanip clear` releases it)

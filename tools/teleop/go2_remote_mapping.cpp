@@ -1,6 +1,8 @@
 #include "tools/teleop/go2_remote_mapping.hpp"
 
 #include <cmath>
+#include <string>
+#include <vector>
 
 #include "tools/teleop/deadband.hpp"
 
@@ -68,6 +70,17 @@ Go2RemoteMapping Go2RemoteMapping::Parse(const ConfigNode& root) {
     for (int j = 0; j < 4; ++j) m.fixed.arm_q[j] = items[j].AsDouble(-2.0 * M_PI, 2.0 * M_PI);
   }
   m.fixed.gripper = root.GetDouble("gripper", m.fixed.gripper, 0.0, 1.0);
+  if (auto e = root.Optional("estop")) {  // e.g. [L2, B]: every one held at once
+    static const char* kNames[16] = {"R1", "L1", "start", "select", "R2", "L2",    "F1",   "F2",
+                                     "A",  "B",  "X",     "Y",      "up", "right", "down", "left"};
+    if (!e->IsSequence()) e->Fail("value is not a list of button names", "e.g. [L2, B]");
+    const std::vector<std::string> allowed(kNames, kNames + 16);
+    for (const ConfigNode& item : e->Items()) {
+      const std::string name = item.AsEnum(allowed);
+      for (int b = 0; b < 16; ++b)
+        if (name == kNames[b]) m.estop_buttons = static_cast<uint16_t>(m.estop_buttons | (1u << b));
+    }
+  }
   root.CheckNoUnknownKeys();
   return m;
 }
@@ -78,6 +91,7 @@ TeleopCommand Go2RemoteMapping::Map(const Go2RemoteSample& s) const noexcept {
   c.velocity[1] = Stick(s, vy, deadband);
   c.yaw_rate = Stick(s, yaw_rate, deadband);
   c.pitch = Stick(s, pitch, deadband);
+  c.estop = estop_buttons != 0 && (s.buttons & estop_buttons) == estop_buttons;
   return c;
 }
 

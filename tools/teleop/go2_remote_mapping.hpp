@@ -26,6 +26,7 @@ struct Go2RemoteMapping {
   StickBinding vx{Go2Stick::kLy, 0.5}, vy{Go2Stick::kLx, -0.3}, yaw_rate{Go2Stick::kRx, -0.8},
       pitch{Go2Stick::kRy, 0.25};
   TeleopCommand fixed;  // height, arm_q, gripper
+  uint16_t estop_buttons = 0;  // go2_button bits held together engage the e-stop latch (0: none)
 
   static Go2RemoteMapping Load(const std::string& path);  // throws config::ConfigError
   static Go2RemoteMapping Parse(const config::ConfigNode& root);

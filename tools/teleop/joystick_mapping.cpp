@@ -55,6 +55,7 @@ JoystickMapping JoystickMapping::Parse(const ConfigNode& root) {
     m.next_joint = ReadButton(*buttons, "next_joint", m.next_joint);
     m.gripper_close = ReadButton(*buttons, "gripper_close", m.gripper_close);
     m.gripper_open = ReadButton(*buttons, "gripper_open", m.gripper_open);
+    m.estop = ReadButton(*buttons, "estop", m.estop);
     buttons->CheckNoUnknownKeys();
   }
   m.gripper_rate = root.GetDouble("gripper_rate", m.gripper_rate, 0.0, 100.0);
@@ -117,6 +118,7 @@ TeleopCommand JoystickTeleop::Update(const JoystickState& js, double dt) noexcep
   c.velocity[1] = Axis(js, m_.vy);
   c.yaw_rate = Axis(js, m_.yaw_rate);
   c.pitch = Axis(js, m_.pitch);
+  c.estop = NewPresses(js, m_.estop) > 0;
   return c;
 }
 

@@ -30,6 +30,8 @@ struct JoystickMapping {
   AxisBinding joint_jog;                     // rad/s of the selected arm joint
   int previous_joint = -1, next_joint = -1;  // buttons, -1: unbound
   int gripper_close = -1, gripper_open = -1;
+  int estop =
+      -1;  // a press engages the stack's e-stop latch (ipc/estop_latch.hpp); only `locomanip clear` releases
   double gripper_rate = 2.0;  // 1/s: how fast the gripper target moves to the goal a press set (0: at once)
   double height = 0.30;       // m, constant (the pad has no axis left for it)
   double arm_q_initial[4] = {0.0, 3.8, 5.6, 0.0};

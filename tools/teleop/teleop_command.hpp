@@ -18,6 +18,7 @@ struct TeleopCommand {
   double pitch = 0.0;                      // rad (positive: nose down, rotation about y left)
   double arm_q[4] = {0.0, 3.8, 5.6, 0.0};  // rad
   double gripper = 0.0;                    // [0, 1], 0 open, 1 closed
+  bool estop = false;  // the operator's e-stop button: the teleop engages the stack's latch
 };
 
 // Zero velocity, yaw rate and pitch; keeps height, arm and gripper, so that losing an input stops the base

@@ -19,6 +19,7 @@
 
 #include "daemon/runtime/periodic_loop.hpp"
 #include "daemon/runtime/process_context.hpp"
+#include "ipc/estop_latch.hpp"
 #include "ipc/latest_channel.hpp"
 #include "ipc/messages/plan.hpp"
 #include "ipc/messages/robot.hpp"
@@ -38,7 +39,8 @@ enum LogCode : uint32_t {
   kJoystickLost = 2,
   kRemoteLost = 3,
   kRemoteBack = 4,
-  kScriptEnd = 5
+  kScriptEnd = 5,
+  kEStop = 6
 };
 
 std::string DefaultMapping(const std::string& source) {
@@ -114,6 +116,7 @@ int main(int argc, char** argv) {
       health.DeclareCounter(4, "stopped_cycles");
     }
 
+    ipc::EStopLatch estop(ctx.stack());
     teleop::JoystickState js;
     ipc::Go2State state{};
     ipc::Reference msg{};
@@ -191,6 +194,14 @@ int main(int argc, char** argv) {
         health.SetCounter(1,
                           ++non_finite);  // cannot come from validated inputs; a bug must not reach the NMPC
         cmd = safe;
+      }
+      // The operator's e-stop button: the stack's latch, the path that needs no supervisor
+      // (daemon/README.md).
+      if (cmd.estop && !estop.engaged()) {
+        estop.Engage(joystick ? ipc::EStopSource::kJoystick : ipc::EStopSource::kRemote);
+        ctx.rtlog().Push(ipc::LogLevel::kWarn, kEStop,
+                         "e-stop button: latch engaged (locomanip clear releases it)", 0, 0, c.now_ns);
+        health.SetStatusText("e-stop button pressed: latch engaged");
       }
       teleop::FillReference(cmd, &msg);
       reference_out.Publish(msg, c.now_ns);

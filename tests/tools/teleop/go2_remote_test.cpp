@@ -142,6 +142,24 @@ TEST_F(TeleopRemoteSource, UpdateDoesNotAllocate) {
   EXPECT_GT(sum, 0.0);
 }
 
+// config/teleop/go2_remote.yaml `estop: [L2, R2]`: both triggers held ask for the e-stop, one alone does not;
+// a button name the remote does not have is a config error naming it.
+TEST(TeleopGo2RemoteMapping, BothTriggersHeldAskForTheEStop) {
+  const Go2RemoteMapping m = Mapping();
+  EXPECT_EQ(m.estop_buttons, go2_button::kL2 | go2_button::kR2);
+  Go2RemoteSample s;
+  s.buttons = go2_button::kL2;
+  EXPECT_FALSE(m.Map(s).estop);
+  s.buttons = go2_button::kL2 | go2_button::kR2 | go2_button::kA;
+  EXPECT_TRUE(m.Map(s).estop);
+  try {
+    Go2RemoteMapping::Parse(config::ConfigNode::LoadString("estop: [L2, Z9]\n", "e.yaml"));
+    FAIL();
+  } catch (const config::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("\"Z9\""), std::string::npos) << e.what();
+  }
+}
+
 TEST(TeleopGo2RemoteMapping, ConfigErrorsNameTheKey) {
   try {
     Go2RemoteMapping::Parse(

@@ -142,6 +142,20 @@ TEST(TeleopJoystickMapping, ShouldersSelectTheJointDpadJogsItWithinLimitsButtons
   EXPECT_DOUBLE_EQ(c.gripper, 0.0);
 }
 
+// The PS button (config/teleop/ds4.yaml `estop: 10`): a press, even a tap between two cycles, asks for the
+// e-stop once; the next cycles without a new press do not (the latch it engages holds by itself).
+TEST(TeleopJoystickMapping, ThePsButtonAsksForTheEStopOncePerPress) {
+  JoystickTeleop t(Ds4());
+  JoystickState js;
+  EXPECT_FALSE(t.Update(js, 0.02).estop);
+  js.Apply(Ev(JS_EVENT_BUTTON, 10, 1));
+  js.Apply(Ev(JS_EVENT_BUTTON, 10, 0));
+  EXPECT_TRUE(t.Update(js, 0.02).estop);
+  EXPECT_FALSE(t.Update(js, 0.02).estop);
+  js.Apply(Ev(JS_EVENT_BUTTON, 9, 1));  // options: not the e-stop
+  EXPECT_FALSE(t.Update(js, 0.02).estop);
+}
+
 TEST(TeleopJoystickMapping, ConfigErrorsNameTheKey) {
   const auto error = [](const std::string& yaml) -> std::string {
     try {
