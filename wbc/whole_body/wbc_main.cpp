@@ -247,8 +247,7 @@ int main(int argc, char** argv) {
     wbc::SettleMeasurement settle_now;
     const auto measure_for_settle = [&]() {
       FillMeasuredState(est, state, arm, &in);
-      model::CenterOfMass(robot, com_data, in.q);
-      model::CenterOfMassJacobian(robot, com_data, in.q);
+      model::CenterOfMassJacobian(robot, com_data, in.q);  // also sets p_WCcm (via the centroidal matrix)
       settle_now.com = com_data.p_WCcm;
       settle_now.com_velocity = com_data.J_com * in.v;
       settle_now.rotation =
