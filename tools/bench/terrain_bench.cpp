@@ -100,35 +100,6 @@ std::vector<int64_t> ShardSeeds(const std::vector<int64_t>& seeds, Shard shard) 
   return out;
 }
 
-KillSpec ParseKillSpec(const std::string& text) {
-  const std::string expected =
-      "--kill " + text + ": expected PROCESS@SECONDS or PROCESS@T0:T1 (0 <= T0 < T1)";
-  const auto at = text.rfind('@');
-  if (at == std::string::npos || at == 0 || at + 1 == text.size()) throw std::invalid_argument(expected);
-  KillSpec k;
-  k.process = text.substr(0, at);
-  const std::string times = text.substr(at + 1);
-  const auto colon = times.find(':');
-  const auto number = [&](const std::string& t, double* v) {
-    char* end = nullptr;
-    *v = std::strtod(t.c_str(), &end);
-    return !t.empty() && end == t.c_str() + t.size() && std::isfinite(*v) && *v >= 0;
-  };
-  if (colon == std::string::npos) {
-    if (!number(times, &k.t0)) throw std::invalid_argument(expected);
-    k.t1 = k.t0;
-  } else if (!number(times.substr(0, colon), &k.t0) || !number(times.substr(colon + 1), &k.t1) ||
-             !(k.t1 > k.t0)) {
-    throw std::invalid_argument(expected);
-  }
-  return k;
-}
-
-double KillTime(const KillSpec& kill, int64_t seed) noexcept {
-  const double x = static_cast<double>(seed) * 0.6180339887498949;
-  return kill.t0 + (kill.t1 - kill.t0) * (x - std::floor(x));
-}
-
 // ---- flat JSON ----------------------------------------------------------------------------------------------------
 
 namespace {

@@ -31,17 +31,6 @@ Shard ParseShard(const std::string& text);
 // union of the N shards is the whole set, each seed exactly once).
 std::vector<int64_t> ShardSeeds(const std::vector<int64_t>& seeds, Shard shard);
 
-// `--kill PROCESS@T` or `PROCESS@T0:T1`: each episode SIGKILLs PROCESS (locomanip run --kill) at T, or with a
-// range at T0 + (T1 − T0)·frac(seed·0.6180339887): deterministic per seed, and consecutive seeds spread
-// evenly over the range (the golden-ratio sequence), so over the gait's phases too. Throws
-// std::invalid_argument naming the text.
-struct KillSpec {
-  std::string process;
-  double t0 = 0.0, t1 = 0.0;
-};
-KillSpec ParseKillSpec(const std::string& text);
-double KillTime(const KillSpec& kill, int64_t seed) noexcept;
-
 // ---- flat JSON ----------------------------------------------------------------------------------------------------
 
 struct JsonScalar {

@@ -37,6 +37,7 @@
 #include "tools/bench/terrain_bench.hpp"
 #include "tools/common/child_process.hpp"
 #include "tools/common/json_writer.hpp"
+#include "tools/common/scheduled_kill.hpp"
 #include "tools/common/world_option.hpp"
 
 namespace fs = std::filesystem;
@@ -259,7 +260,7 @@ int RunMain(int argc, char** argv) {
     teleop_path = fs::canonical(teleop_path).string();
   }
   bool has_domain_var = false, has_pin_vars = false;
-  std::optional<KillSpec> kill;
+  std::optional<tools::KillSpec> kill;
   try {
     const auto probe = daemon::LoadDeploymentConfig(config_path);
     has_domain_var = probe.variables.count("dds_domain") != 0;
@@ -282,7 +283,7 @@ int RunMain(int argc, char** argv) {
         return 2;
       }
     }
-    if (!kill_text.empty()) kill = ParseKillSpec(kill_text);
+    if (!kill_text.empty()) kill = tools::ParseKillSpec(kill_text);
     if (!teleop_path.empty() && probe.variables.count("teleop") == 0) {
       std::fprintf(stderr, "%s: --teleop: the deployment %s has no variable 'teleop'\n", kProg,
                    config_path.c_str());
@@ -462,7 +463,7 @@ int RunMain(int argc, char** argv) {
       if (kill) {
         std::ostringstream k;
         k.precision(12);
-        k << kill->process << "@" << KillTime(*kill, j.seed);
+        k << kill->process << "@" << tools::KillTime(*kill, j.seed);
         args.insert(args.end(), {"--kill", k.str()});
       }
       if (!j.child.Start(args, run_dir_abs, stack, domain, domain_fd)) {

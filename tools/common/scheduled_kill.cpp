@@ -7,17 +7,48 @@
 
 namespace locomanip::tools {
 
-ScheduledKill ParseScheduledKill(const std::string& text) {
+KillSpec ParseKillSpec(const std::string& text) {
+  const std::string expected =
+      "--kill " + text + ": expected PROCESS@SECONDS or PROCESS@T0:T1 (0 <= T0 < T1)";
   const auto at = text.rfind('@');
-  const std::string expected = "--kill " + text + ": expected PROCESS@SECONDS, e.g. nmpc@9.5";
   if (at == std::string::npos || at == 0 || at + 1 == text.size()) throw std::invalid_argument(expected);
-  ScheduledKill k;
+  KillSpec k;
   k.process = text.substr(0, at);
-  const std::string number = text.substr(at + 1);
-  char* end = nullptr;
-  k.at_s = std::strtod(number.c_str(), &end);
-  if (end != number.c_str() + number.size() || !std::isfinite(k.at_s) || k.at_s < 0)
-    throw std::invalid_argument(expected + " (SECONDS a number >= 0)");
+  const std::string times = text.substr(at + 1);
+  const auto colon = times.find(':');
+  const auto number = [&](const std::string& t, double* v) {
+    char* end = nullptr;
+    *v = std::strtod(t.c_str(), &end);
+    return !t.empty() && end == t.c_str() + t.size() && std::isfinite(*v) && *v >= 0;
+  };
+  if (colon == std::string::npos) {
+    if (!number(times, &k.t0)) throw std::invalid_argument(expected);
+    k.t1 = k.t0;
+  } else if (!number(times.substr(0, colon), &k.t0) || !number(times.substr(colon + 1), &k.t1) ||
+             !(k.t1 > k.t0)) {
+    throw std::invalid_argument(expected);
+  }
+  return k;
+}
+
+double KillTime(const KillSpec& kill, int64_t seed) noexcept {
+  const double x = static_cast<double>(seed) * 0.6180339887498949;
+  return kill.t0 + (kill.t1 - kill.t0) * (x - std::floor(x));
+}
+
+ScheduledKill ParseScheduledKill(const std::string& text) {
+  const std::string expected =
+      "--kill " + text + ": expected PROCESS@SECONDS, e.g. nmpc@9.5 (SECONDS a number >= 0)";
+  KillSpec spec;
+  try {
+    spec = ParseKillSpec(text);
+  } catch (const std::invalid_argument&) {
+    throw std::invalid_argument(expected);
+  }
+  if (spec.t1 != spec.t0) throw std::invalid_argument(expected);  // one run, one time: no range
+  ScheduledKill k;
+  k.process = spec.process;
+  k.at_s = spec.t0;
   return k;
 }
 

@@ -4,6 +4,7 @@
 // 5) and, later, the fault bench.
 #pragma once
 
+#include <cstdint>
 #include <string>
 
 #include "tools/common/stack_snapshot.hpp"
@@ -18,7 +19,19 @@ struct ScheduledKill {
   int pid = -1;
 };
 
-// "nmpc@9.5" → {nmpc, 9.5}. Throws std::invalid_argument naming the text and what is expected.
+// `PROCESS@T` or `PROCESS@T0:T1` (bench terrain --kill): each episode kills PROCESS at T, or with a range at
+// T0 + (T1 − T0)·frac(seed·0.6180339887): deterministic per seed, and consecutive seeds spread evenly over
+// the range (the golden-ratio sequence), so over the gait's phases too. Throws std::invalid_argument naming
+// the text.
+struct KillSpec {
+  std::string process;
+  double t0 = 0.0, t1 = 0.0;
+};
+KillSpec ParseKillSpec(const std::string& text);
+double KillTime(const KillSpec& kill, int64_t seed) noexcept;
+
+// "nmpc@9.5" → {nmpc, 9.5} (locomanip run --kill: one time, no range). Throws std::invalid_argument naming
+// the text and what is expected.
 ScheduledKill ParseScheduledKill(const std::string& text);
 
 // Sends the kill when due and the process is running with a pid. Returns true on the cycle it is sent.

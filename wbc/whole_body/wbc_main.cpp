@@ -64,6 +64,15 @@ void FillMeasuredState(const ipc::BaseEstimate& est, const ipc::Go2State& state,
   }
 }
 
+// The estimated foot sphere centres (world), FR FL RR RL.
+std::array<Eigen::Vector3d, 4> FeetFromEstimate(const ipc::BaseEstimate& est) noexcept {
+  std::array<Eigen::Vector3d, 4> feet;
+  for (int l = 0; l < 4; ++l)
+    feet[static_cast<std::size_t>(l)] =
+        Eigen::Vector3d(est.foot_position[3 * l], est.foot_position[3 * l + 1], est.foot_position[3 * l + 2]);
+  return feet;
+}
+
 // The QP's targets: the trunk and the forces from `target`, the swing feet from their curves.
 void FillTargets(const wbc::PlanSample& target, const mpc::ContactMask& stance,
                  const std::array<wbc::SwingSample, 4>& swing, wbc::WbcInput* in) noexcept {
@@ -245,8 +254,7 @@ int main(int argc, char** argv) {
     // in.v).
     model::Data<double, 16> com_data(robot);
     wbc::SettleMeasurement settle_now;
-    const auto measure_for_settle = [&]() {
-      FillMeasuredState(est, state, arm, &in);
+    const auto measure_for_settle = [&]() {                // after FillMeasuredState of this cycle
       model::CenterOfMassJacobian(robot, com_data, in.q);  // also sets p_WCcm (via the centroidal matrix)
       settle_now.com = com_data.p_WCcm;
       settle_now.com_velocity = com_data.J_com * in.v;
@@ -254,9 +262,7 @@ int main(int argc, char** argv) {
           Eigen::Quaterniond(est.quat[0], est.quat[1], est.quat[2], est.quat[3]).toRotationMatrix();
       settle_now.omega = Eigen::Vector3d(est.angular_velocity_world[0], est.angular_velocity_world[1],
                                          est.angular_velocity_world[2]);
-      for (int l = 0; l < 4; ++l)
-        settle_now.feet[static_cast<std::size_t>(l)] = Eigen::Vector3d(
-            est.foot_position[3 * l], est.foot_position[3 * l + 1], est.foot_position[3 * l + 2]);
+      settle_now.feet = FeetFromEstimate(est);
     };
     // The machine's actions, in its order (wbc_mode_machine.hpp).
     const auto carry_out = [&](const wbc::WbcModeActions& a, int64_t now_ns) {
@@ -264,6 +270,7 @@ int main(int argc, char** argv) {
       if (a.start_stand_up) stand.StartStandUp(now_ns, state);
       if (a.reset_swing) swing.Reset();
       if (a.start_settle) {
+        FillMeasuredState(est, state, arm, &in);
         measure_for_settle();
         settle.Start(now_ns * 1e-9, target, schedule.ContactAt(now_ns * 1e-9), settle_now);
       }
@@ -342,12 +349,10 @@ int main(int argc, char** argv) {
           wbc::SamplePlan(*plan, c.now_ns, &target);
           stance_mask = schedule.ContactAt(t);
         }
-        for (int l = 0; l < 4; ++l) {
-          const auto L = static_cast<std::size_t>(l);
-          feet[L] = Eigen::Vector3d(est.foot_position[3 * l], est.foot_position[3 * l + 1], est.foot_position[3 * l + 2]);
-          footholds[L] =
+        feet = FeetFromEstimate(est);
+        for (int l = 0; l < 4; ++l)
+          footholds[static_cast<std::size_t>(l)] =
               Eigen::Vector3d(plan->foothold[l][0], plan->foothold[l][1], plan->foothold[l][2] + foot_radius);
-        }
         swing.Update(t, stance_mask, feet, footholds, &swing_sample);
         FillTargets(target, stance_mask, swing_sample, &in);
         // The arm torque actually commanded (the target's + the joint PD, within the actuator limits) is what

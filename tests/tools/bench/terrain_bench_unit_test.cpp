@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "tools/bench/terrain_bench.hpp"
+#include "tools/common/scheduled_kill.hpp"
 
 namespace locomanip::tools::bench {
 namespace {
