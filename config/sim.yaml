@@ -22,6 +22,10 @@ variables:
   arm_pd_config: ""        # WBC arm joint PD gains (the arm_pd section of this file, e.g. kinocentroidal.yaml); "" = none
   gait: trot               # contact schedule of estimator, NMPC and WBC: trot | stand
   gait_start: "3.0"        # s of clock time: all feet stand before (stand-up takes 2 s after arming)
+  # Perturbed repeats (`bench terrain --repeats K`, tools/bench/episode_statistics.hpp): added to the scenario's
+  # initial base pose (dx, dy m; roll, pitch, yaw rad), and the teleop script's delay (s). Zero: the nominal run.
+  initial_perturbation: "0,0,0,0,0"
+  command_offset_s: "0"
   # CPU affinity ("0,1"; "" = none): the NMPC and the rest of the stack. `bench terrain --clock wall` gives the NMPC
   # a CPU of its own, as on the robot, where no simulator shares it (tools/bench/README.md).
   nmpc_cpus: ""
@@ -44,7 +48,7 @@ processes:
     clock_master: true
     args: ["--scenario", "${scenario}", "--seed", "${seed}", "--out-dir", "${out_dir}", "--duration", "0",
            "--dds-domain", "${dds_domain}",
-           "--record-video", "${video}", "--world", "${world}"]
+           "--record-video", "${video}", "--world", "${world}", "--initial-perturbation", "${initial_perturbation}"]
   - name: go2-driver
     rt: {cpus: "${stack_cpus}"}
     executable: locomanip-go2-driver
@@ -71,7 +75,7 @@ processes:
     rate_hz: 50
     rank: 1
     critical: false
-    args: ["--source", "script", "--script", "${teleop}"]
+    args: ["--source", "script", "--script", "${teleop}", "--time-offset", "${command_offset_s}"]
   # Base state estimator: go2.state → estimate (ipc/messages/estimate.hpp), with the contact schedule the NMPC
   # and the WBC use (same gait, same start time, timing from config/nmpc.yaml).
   - name: estimator

@@ -9,7 +9,9 @@
 #include <set>
 #include <sstream>
 #include <stdexcept>
+#include <tuple>
 
+#include "tools/bench/episode_statistics.hpp"
 #include "tools/common/json_writer.hpp"
 
 namespace locomanip::tools::bench {
@@ -527,6 +529,8 @@ std::string EpisodeToJson(const Episode& e) {
   JsonWriter j;
   j.BeginObject();
   j.Field("seed", e.seed);
+  j.Field("repeat", static_cast<int64_t>(e.repeat));
+  j.Field("perturbation", e.perturbation);
   j.Field("controller", e.controller);
   j.Field("scenario", e.scenario);
   j.Field("world", e.world);
@@ -593,6 +597,13 @@ std::optional<Episode> EpisodeFromJson(const std::string& line, std::string* err
     return std::nullopt;
   }
   e.seed = static_cast<int64_t>(seed);
+  const double repeat = Number(j, "repeat", 0);
+  if (!IsWholeCount(repeat) || repeat > 1e6) {
+    if (error) *error = "bad repeat";
+    return std::nullopt;
+  }
+  e.repeat = static_cast<int>(repeat);
+  e.perturbation = Text(j, "perturbation");
   e.controller = Text(j, "controller");
   e.scenario = Text(j, "scenario");
   e.world = Text(j, "world", "ideal");
@@ -642,7 +653,7 @@ std::vector<Episode> ReadEpisodes(const std::string& path, std::vector<std::stri
   std::vector<Episode> out;
   std::ifstream in(path);
   if (!in) return out;
-  std::set<std::pair<std::string, int64_t>> seen;
+  std::set<std::tuple<std::string, int64_t, int>> seen;
   std::string line;
   int n = 0;
   while (std::getline(in, line)) {
@@ -654,10 +665,11 @@ std::vector<Episode> ReadEpisodes(const std::string& path, std::vector<std::stri
       if (warnings) warnings->push_back(path + ":" + std::to_string(n) + ": skipped (" + error + ")");
       continue;
     }
-    if (!seen.insert({e->controller, e->seed}).second) {
+    if (!seen.insert({e->controller, e->seed, e->repeat}).second) {
       if (warnings)
-        warnings->push_back(path + ":" + std::to_string(n) + ": duplicate of seed " + std::to_string(e->seed) +
-                            " (" + e->controller + "), ignored");
+        warnings->push_back(path + ":" + std::to_string(n) + ": duplicate of seed " +
+                            std::to_string(e->seed) + " repeat " + std::to_string(e->repeat) + " (" +
+                            e->controller + "), ignored");
       continue;
     }
     out.push_back(*e);
@@ -779,18 +791,41 @@ std::string SummaryJson(const CampaignSpec& spec, const std::vector<Episode>& ep
     j.Field("nmpc_solve_ms_max", s.nmpc_solve_ms_max);
     j.Field("nmpc_deadline_hits", s.nmpc_deadline_hits);
     j.Field("wall_time_s_total", s.wall_time_s_total);
+    const SeedConsistency per_seed = ConsistencyPerSeed(episodes, name);
+    j.Key("per_seed").BeginObject();
+    j.Field("seeds", per_seed.seeds);
+    j.Field("always", per_seed.always);
+    j.Field("never", per_seed.never);
+    j.Field("mixed", per_seed.mixed);
+    j.Field("max_repeats", static_cast<int64_t>(per_seed.max_repeats));
+    j.EndObject();
     j.Key("success_vs_distance").BeginArray();
     for (const auto& [d, r] : s.success_vs_distance) j.BeginArray().Value(d).Value(r).EndArray();
     j.EndArray();
     j.EndObject();
   }
   j.EndArray();
+  if (controllers.size() == 2) {
+    const PairedComparison p = ComparePaired(episodes, controllers[0], controllers[1]);
+    j.Key("paired").BeginObject();
+    j.Field("test", "McNemar exact, two-sided, on the (seed, repeat) pairs both controllers ran");
+    j.Field("first", p.first);
+    j.Field("second", p.second);
+    j.Field("pairs", p.pairs);
+    j.Field("both_succeeded", p.both_succeeded);
+    j.Field("only_first", p.only_first);
+    j.Field("only_second", p.only_second);
+    j.Field("both_failed", p.both_failed);
+    j.Field("mcnemar_p", p.mcnemar_p);
+    j.EndObject();
+  }
   j.Key("failed").BeginArray();
   for (const Episode& e : episodes) {
     if (e.success) continue;
     j.BeginObject();
     j.Field("controller", e.controller);
     j.Field("seed", e.seed);
+    j.Field("repeat", static_cast<int64_t>(e.repeat));
     j.Field("failure", e.failure);
     j.Field("x_m", e.failure_x_m);
     j.Field("t_s", e.failure_t_s);

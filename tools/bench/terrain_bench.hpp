@@ -85,6 +85,8 @@ std::optional<Series> ReadSeries(const std::string& path, std::string* error);
 
 struct Episode {
   int64_t seed = 0;
+  int repeat = 0;            // bench terrain --repeats K: 0 … K−1 (episodes written before repeats: 0)
+  std::string perturbation;  // Perturbation::Describe() of a perturbed repeat; "" = the seed's nominal start
   std::string controller;
   std::string scenario;
   std::string world = "ideal";     // episodes written before worlds existed ran in the ideal world
@@ -125,8 +127,8 @@ std::string EpisodeToJson(const Episode& e);  // one line, no newline
 // Reads a line written by EpisodeToJson. nullopt with *error for a malformed or incomplete line.
 std::optional<Episode> EpisodeFromJson(const std::string& line, std::string* error);
 
-// episodes.jsonl of a folder: every well-formed line (later duplicates of (controller, seed) ignored); malformed
-// lines are skipped and described in *warnings.
+// episodes.jsonl of a folder: every well-formed line (later duplicates of (controller, seed, repeat)
+// ignored); malformed lines are skipped and described in *warnings.
 std::vector<Episode> ReadEpisodes(const std::string& path, std::vector<std::string>* warnings);
 
 // ---- the campaign summary -----------------------------------------------------------------------------------------
@@ -149,8 +151,11 @@ struct ControllerSummary {
 std::vector<std::string> FailureKinds();  // tilt, low_base, body_contact, fault, short
 ControllerSummary Summarize(const std::string& controller, const std::vector<Episode>& episodes,
                             double success_distance_m);
-// summary.json: {"bench": "terrain", scenario, duration_s, success_distance_m, seeds, episodes, "controllers":
-// [{"name", "episodes", "success_rate", ...}], "failed": [...], extra members from `extra` (raw JSON values)}.
+// summary.json: {"bench": "terrain", scenario, duration_s, success_distance_m, seeds, episodes,
+// "controllers":
+// [{"name", "episodes", "success_rate", ..., "per_seed": {seeds, always, never, mixed, max_repeats}}],
+// "paired" (when two controllers ran: episode_statistics.hpp's PairedComparison, mcnemar_p among them),
+// "failed": [...], extra members from `extra` (raw JSON values)}.
 std::string SummaryJson(const CampaignSpec& spec, const std::vector<Episode>& episodes,
                         const std::vector<std::pair<std::string, std::string>>& extra);
 

@@ -26,6 +26,7 @@
 #include <set>
 #include <sstream>
 #include <thread>
+#include <tuple>
 
 #include "config/loader/config_node.hpp"
 #include "daemon/runtime/clock.hpp"
@@ -34,6 +35,7 @@
 #include "ipc/segment.hpp"
 #include "locomanip/version.hpp"
 #include "tools/bench/campaign_process.hpp"
+#include "tools/bench/episode_statistics.hpp"
 #include "tools/bench/terrain_bench.hpp"
 #include "tools/common/child_process.hpp"
 #include "tools/common/json_writer.hpp"
@@ -106,6 +108,17 @@ std::vector<std::string> Plot(const std::string& out_dir) {
   return pngs;
 }
 
+// " repeat R" for a perturbed repeat (or any repeat but 0), "" for a campaign without repeats.
+std::string RepeatSuffix(int repeat, const std::string& perturbation) {
+  return repeat == 0 && perturbation.empty() ? "" : " repeat " + std::to_string(repeat);
+}
+
+// The perturbation repeat `repeat` of `seed` has in a campaign of `repeats` per seed: none for a campaign of
+// one (the seed's nominal start, every campaign before repeats existed), else the seeded draw.
+std::string ExpectedPerturbation(int64_t seed, int repeat, int repeats) {
+  return repeats > 1 || repeat > 0 ? DrawPerturbation(seed, repeat).Describe() : std::string();
+}
+
 void PrintHuman(const CampaignSpec& spec, const std::vector<Episode>& episodes, const std::string& out_dir,
                 const std::vector<std::string>& pngs) {
   std::vector<int64_t> seeds;
@@ -131,10 +144,27 @@ void PrintHuman(const CampaignSpec& spec, const std::vector<Episode>& episodes, 
                 s.failures.at("low_base"), s.failures.at("body_contact"), s.failures.at("fault"),
                 s.failures.at("short"), s.nmpc_solve_ms_p50, s.nmpc_solve_ms_p99, s.nmpc_solve_ms_max);
   }
+  for (const auto& name : controllers) {
+    const SeedConsistency c = ConsistencyPerSeed(episodes, name);
+    if (c.max_repeats > 1)
+      std::printf(
+          "%-14s per seed over up to %d perturbed repeats: %lld seeds, %lld always, %lld never, %lld mixed\n",
+          name.c_str(), c.max_repeats, static_cast<long long>(c.seeds), static_cast<long long>(c.always),
+          static_cast<long long>(c.never), static_cast<long long>(c.mixed));
+  }
+  if (controllers.size() == 2) {
+    const PairedComparison p = ComparePaired(episodes, controllers[0], controllers[1]);
+    std::printf(
+        "paired (%lld (seed, repeat) pairs): both %lld, only %s %lld, only %s %lld, neither %lld; McNemar "
+        "exact p = %.3g\n",
+        static_cast<long long>(p.pairs), static_cast<long long>(p.both_succeeded), p.first.c_str(),
+        static_cast<long long>(p.only_first), p.second.c_str(), static_cast<long long>(p.only_second),
+        static_cast<long long>(p.both_failed), p.mcnemar_p);
+  }
   for (const auto& e : episodes)
     if (!e.success)
-      std::printf("  failed: %s seed %lld: %s\n", e.controller.c_str(), static_cast<long long>(e.seed),
-                  e.failure_reason.c_str());
+      std::printf("  failed: %s seed %lld%s: %s\n", e.controller.c_str(), static_cast<long long>(e.seed),
+                  RepeatSuffix(e.repeat, e.perturbation).c_str(), e.failure_reason.c_str());
   std::printf("summary: %s/summary.json, episodes: %s/episodes.jsonl\n", out_dir.c_str(), out_dir.c_str());
   for (const auto& p : pngs) std::printf("plot: %s\n", p.c_str());
 }
@@ -143,7 +173,8 @@ void PrintHuman(const CampaignSpec& spec, const std::vector<Episode>& episodes, 
 
 struct Job {
   int64_t seed = 0;
-  std::string controller, run_dir_rel;
+  int repeat = 0;
+  std::string controller, run_dir_rel, perturbation;
   ChildRun child;
 };
 
@@ -163,13 +194,17 @@ int RunMain(int argc, char** argv) {
               shard_text = "0/1";
   std::string config_path, scenario_path, teleop_path, stack_prefix, locomanip_path,
       lock_dir = DefaultLockDir(), world = "realistic", clock = "lockstep";
-  int jobs = 1, domain_base = 100;
+  int jobs = 1, domain_base = 100, repeats = 1;
   double duration = 30, success_distance = 10, episode_timeout = 0;
   bool json = false, no_plot = false, dry_run = false;
   std::string pin = "auto";
   std::vector<std::string> extra_vars;
   app.add_option("--seeds", seeds_text, "seeds: A:B (A <= seed < B), N, or a list A:B,C:D (default 0:200)");
   app.add_option("--controller", controller, "decomposition | kinocentroidal | both");
+  app.add_option("--repeats", repeats,
+                 "runs per seed; K > 1: each run with its own tiny seeded perturbation (initial pose +-1 mm, "
+                 "+-0.2 deg; command onset +-5 ms), the same for every controller (paired)")
+      ->check(CLI::Range(1, 100));
   app.add_option("--jobs,-j", jobs, "episodes in parallel (each NMPC needs about one core)")
       ->check(CLI::Range(1, 64));
   app.add_option("--out", out_dir, "campaign folder: episodes.jsonl, summary.json, runs/, plots");
@@ -266,9 +301,10 @@ int RunMain(int argc, char** argv) {
     has_domain_var = probe.variables.count("dds_domain") != 0;
     has_pin_vars = probe.variables.count("nmpc_cpus") != 0 && probe.variables.count("stack_cpus") != 0;
     // The variables this program sets itself stay its own: an override would make the campaign lie about them.
-    static const std::set<std::string> kOwn = {"seed",  "out_dir", "dds_domain", "teleop",  "controller",
-                                               "nmpc",  "gait",    "arm_pd_config", "world", "nmpc_cpus",
-                                               "stack_cpus", "scenario"};
+    static const std::set<std::string> kOwn = {
+        "seed",       "out_dir",  "dds_domain",           "teleop",          "controller",
+        "nmpc",       "gait",     "arm_pd_config",        "world",           "nmpc_cpus",
+        "stack_cpus", "scenario", "initial_perturbation", "command_offset_s"};
     for (const std::string& v : extra_vars) {
       const auto eq = v.find('=');
       const std::string name = v.substr(0, eq);
@@ -284,6 +320,14 @@ int RunMain(int argc, char** argv) {
       }
     }
     if (!kill_text.empty()) kill = tools::ParseKillSpec(kill_text);
+    if (repeats > 1 && (probe.variables.count("initial_perturbation") == 0 ||
+                        probe.variables.count("command_offset_s") == 0)) {
+      std::fprintf(stderr,
+                   "%s: --repeats %d: the deployment %s has no variables 'initial_perturbation' and "
+                   "'command_offset_s' (config/sim.yaml declares them)\n",
+                   kProg, repeats, config_path.c_str());
+      return 2;
+    }
     if (!teleop_path.empty() && probe.variables.count("teleop") == 0) {
       std::fprintf(stderr, "%s: --teleop: the deployment %s has no variable 'teleop'\n", kProg,
                    config_path.c_str());
@@ -359,8 +403,17 @@ int RunMain(int argc, char** argv) {
   std::vector<std::string> warnings;
   std::vector<Episode> existing = ReadEpisodes(episodes_path, &warnings);
   for (const auto& w : warnings) std::fprintf(stderr, "%s: warning: %s\n", kProg, w.c_str());
-  std::set<std::pair<std::string, int64_t>> done;
+  std::set<std::tuple<std::string, int64_t, int>> done;
   for (const auto& e : existing) {
+    if (e.perturbation != ExpectedPerturbation(e.seed, e.repeat, repeats)) {
+      std::fprintf(stderr,
+                   "%s: %s holds %s seed %lld repeat %d with perturbation '%s', this campaign (--repeats %d) "
+                   "gives it '%s': use another --out, or the same --repeats to resume\n",
+                   kProg, episodes_path.c_str(), e.controller.c_str(), static_cast<long long>(e.seed),
+                   e.repeat, e.perturbation.c_str(), repeats,
+                   ExpectedPerturbation(e.seed, e.repeat, repeats).c_str());
+      return 2;
+    }
     if (e.scenario != spec.scenario || e.world != spec.world || e.clock != spec.clock ||
         std::fabs(e.duration_s - spec.duration_s) > 1e-9 ||
         std::fabs(e.success_distance_m - spec.success_distance_m) > 1e-9) {
@@ -376,22 +429,29 @@ int RunMain(int argc, char** argv) {
                    spec.success_distance_m);
       return 2;
     }
-    done.insert({e.controller, e.seed});
+    done.insert({e.controller, e.seed, e.repeat});
   }
-  std::vector<std::pair<std::string, int64_t>> todo;
-  for (const auto& c : controllers)
-    for (int64_t s : selected)
-      if (!done.count({c, s})) todo.push_back({c, s});
+  // Repeat-major: the first repeat of every seed before the second of any, so a cut-short campaign is
+  // balanced.
+  std::vector<std::tuple<std::string, int64_t, int>> todo;
+  for (int r = 0; r < repeats; ++r)
+    for (const auto& c : controllers)
+      for (int64_t s : selected)
+        if (!done.count({c, s, r})) todo.push_back({c, s, r});
   const std::size_t total = todo.size();
-  std::fprintf(stderr,
-               "%s: %s, seeds %s%s: %zu episodes, %zu already in %s, %zu to run, %d in parallel, %.1f s each "
-               "(%s)\n",
-               kProg, spec.scenario.c_str(), FormatSeeds(selected).c_str(),
-               shard.count > 1 ? (" (shard " + shard_text + " of " + FormatSeeds(seeds) + ")").c_str() : "",
-               selected.size() * controllers.size(), selected.size() * controllers.size() - total,
-               episodes_path.c_str(), total, jobs, duration, config_path.c_str());
+  std::fprintf(
+      stderr,
+      "%s: %s, seeds %s%s%s: %zu episodes, %zu already in %s, %zu to run, %d in parallel, %.1f s each "
+      "(%s)\n",
+      kProg, spec.scenario.c_str(), FormatSeeds(selected).c_str(),
+      shard.count > 1 ? (" (shard " + shard_text + " of " + FormatSeeds(seeds) + ")").c_str() : "",
+      repeats > 1 ? (" x " + std::to_string(repeats) + " perturbed repeats").c_str() : "",
+      selected.size() * controllers.size() * repeats, selected.size() * controllers.size() * repeats - total,
+      episodes_path.c_str(), total, jobs, duration, config_path.c_str());
   if (dry_run) {
-    for (const auto& [c, s] : todo) std::printf("%s %lld\n", c.c_str(), static_cast<long long>(s));
+    for (const auto& [c, s, r] : todo)
+      std::printf("%s %lld%s\n", c.c_str(), static_cast<long long>(s),
+                  RepeatSuffix(r, ExpectedPerturbation(s, r, repeats)).c_str());
     return 0;
   }
 
@@ -433,16 +493,20 @@ int RunMain(int argc, char** argv) {
           break;
         }
       }
-      j.controller = todo[next].first;
-      j.seed = todo[next].second;
+      std::tie(j.controller, j.seed, j.repeat) = todo[next];
+      j.perturbation = ExpectedPerturbation(j.seed, j.repeat, repeats);
       ++next;
-      char name[32];
-      std::snprintf(name, sizeof(name), "seed_%06lld", static_cast<long long>(j.seed));
+      char name[40];
+      if (j.perturbation.empty())
+        std::snprintf(name, sizeof(name), "seed_%06lld", static_cast<long long>(j.seed));
+      else
+        std::snprintf(name, sizeof(name), "seed_%06lld_r%d", static_cast<long long>(j.seed), j.repeat);
       j.run_dir_rel = "runs/" + j.controller + "/" + name;
       const std::string run_dir_abs = out_abs + "/" + j.run_dir_rel;
       ResetDirectory(run_dir_abs);
-      const std::string stack =
-          stack_prefix + std::to_string(j.seed) + (controllers.size() > 1 ? j.controller.substr(0, 1) : "");
+      const std::string stack = stack_prefix + std::to_string(j.seed) +
+                                (controllers.size() > 1 ? j.controller.substr(0, 1) : "") +
+                                (j.perturbation.empty() ? "" : "r" + std::to_string(j.repeat));
       std::vector<std::string> args{locomanip_path,   "run",
                                     "--config",       config_path,
                                     "--scenario",     scenario_path,
@@ -460,6 +524,11 @@ int RunMain(int argc, char** argv) {
       if (!teleop_path.empty()) args.insert(args.end(), {"--var", "teleop=" + teleop_path});
       args.insert(args.end(), pin_args.begin(), pin_args.end());
       for (const std::string& v : extra_vars) args.insert(args.end(), {"--var", v});
+      if (!j.perturbation.empty()) {
+        const Perturbation p = DrawPerturbation(j.seed, j.repeat);
+        args.insert(args.end(), {"--var", "initial_perturbation=" + p.InitialPoseArgument(), "--var",
+                                 "command_offset_s=" + p.CommandOffsetArgument()});
+      }
       if (kill) {
         std::ostringstream k;
         k.precision(12);
@@ -508,9 +577,12 @@ int RunMain(int argc, char** argv) {
         }
       }
       char head[96];
-      std::snprintf(head, sizeof(head), "%s seed %lld", j.controller.c_str(), static_cast<long long>(j.seed));
+      std::snprintf(head, sizeof(head), "%s seed %lld%s", j.controller.c_str(),
+                    static_cast<long long>(j.seed), RepeatSuffix(j.repeat, j.perturbation).c_str());
       if (e) {
         e->run_dir = j.run_dir_rel;
+        e->repeat = j.repeat;
+        e->perturbation = j.perturbation;
         if (!AppendLine(episodes_path, EpisodeToJson(*e))) {
           print_event(std::string(kProg) + ": cannot append to " + episodes_path);
           interrupted = true;
@@ -531,6 +603,7 @@ int RunMain(int argc, char** argv) {
           tools::JsonWriter w;
           w.BeginObject();
           w.Field("seed", j.seed);
+          w.Field("repeat", static_cast<int64_t>(j.repeat));
           w.Field("controller", j.controller);
           w.Field("error", error);
           w.Field("exit_code", rc);
@@ -552,12 +625,13 @@ int RunMain(int argc, char** argv) {
   // The summary covers every episode of the folder (earlier invocations included).
   warnings.clear();
   const std::vector<Episode> all = ReadEpisodes(episodes_path, &warnings);
-  std::set<std::pair<std::string, int64_t>> have;
-  for (const auto& e : all) have.insert({e.controller, e.seed});
+  std::set<std::tuple<std::string, int64_t, int>> have;
+  for (const auto& e : all) have.insert({e.controller, e.seed, e.repeat});
   std::vector<int64_t> missing;
-  for (const auto& c : controllers)
-    for (int64_t s : selected)
-      if (!have.count({c, s})) missing.push_back(s);
+  for (int r = 0; r < repeats; ++r)
+    for (const auto& c : controllers)
+      for (int64_t s : selected)
+        if (!have.count({c, s, r})) missing.push_back(s);
   const auto quoted = [](const std::string& s) {
     tools::JsonWriter w;
     w.Value(s);
@@ -566,6 +640,7 @@ int RunMain(int argc, char** argv) {
   const std::string summary = SummaryJson(spec, all,
                                           {{"requested_seeds", quoted(FormatSeeds(selected))},
                                            {"shard", quoted(shard_text)},
+                                           {"repeats", std::to_string(repeats)},
                                            {"missing_seeds", quoted(FormatSeeds(missing))},
                                            {"config", quoted(config_path)},
                                            {"git_revision", quoted(kGitRevision)},
@@ -609,7 +684,7 @@ int MergeMain(int argc, char** argv) {
   fs::create_directories(out_dir, ec);
   const std::string out_abs = fs::weakly_canonical(out_dir).string();
   std::vector<Episode> all;
-  std::map<std::pair<std::string, int64_t>, std::pair<std::string, std::string>>
+  std::map<std::tuple<std::string, int64_t, int>, std::pair<std::string, std::string>>
       seen;  // → (dir, distance text)
   int duplicates = 0;
   for (const auto& d : dirs) {
@@ -623,7 +698,7 @@ int MergeMain(int argc, char** argv) {
     for (const auto& w : warnings) std::fprintf(stderr, "%s merge: warning: %s\n", kProg, w.c_str());
     const std::string dir_abs = fs::weakly_canonical(d).string();
     for (Episode e : eps) {
-      const auto key = std::make_pair(e.controller, e.seed);
+      const auto key = std::make_tuple(e.controller, e.seed, e.repeat);
       if (auto it = seen.find(key); it != seen.end()) {
         ++duplicates;
         if (it->second.second != e.distance_text)
@@ -655,7 +730,7 @@ int MergeMain(int argc, char** argv) {
     return 2;
   }
   std::sort(all.begin(), all.end(), [](const Episode& a, const Episode& b) {
-    return a.controller != b.controller ? a.controller < b.controller : a.seed < b.seed;
+    return std::tie(a.controller, a.seed, a.repeat) < std::tie(b.controller, b.seed, b.repeat);
   });
   std::string lines;
   for (const auto& e : all) lines += EpisodeToJson(e) + "\n";

@@ -3,6 +3,10 @@
 // `locomanip sim ...` runs it; tools/sim/README.md documents every option.
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
 #include "tools/sim/simulator.hpp"
 
 int main(int argc, char** argv) {
@@ -24,6 +28,12 @@ int main(int argc, char** argv) {
       "--world", o.world_path,
       "world YAML (config/worlds/ideal.yaml, realistic.yaml): sensor noise, links, actuator dynamics, "
       "friction draws; default: the ideal world (exact sensing, ideal actuators)");
+  std::vector<double> perturbation;
+  app.add_option("--initial-perturbation", perturbation,
+                 "dx,dy,roll,pitch,yaw (m, rad) added to the scenario's initial base pose (bench terrain "
+                 "--repeats: a tiny seeded perturbation per repeat)")
+      ->delimiter(',')
+      ->expected(5);
   app.add_option("--robot", o.robot_path, "robot description YAML (default: config/robot/go2_kinova.yaml)");
   app.add_option("--dds-domain", o.dds.domain_id, "DDS domain of rt/lowcmd and rt/lowstate (Unitree sim: 1)");
   app.add_option("--dds-interface", o.dds.network_interface, "network interface for DDS (default lo)");
@@ -67,6 +77,15 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
 
   if (seed_opt->count()) o.seed = seed;
+  if (!perturbation.empty()) {
+    for (double v : perturbation) {
+      if (!std::isfinite(v)) {
+        std::fprintf(stderr, "locomanip-sim: --initial-perturbation: %g is not a finite number\n", v);
+        return 2;
+      }
+    }
+    std::copy(perturbation.begin(), perturbation.end(), o.initial_perturbation.begin());
+  }
   if (duration_opt->count()) o.duration_s = duration;
   o.command_timeout_ns = static_cast<int64_t>(command_timeout_s * 1e9 + 0.5);
   if (std::sscanf(video_size.c_str(), "%dx%d", &o.render.width, &o.render.height) != 2) {

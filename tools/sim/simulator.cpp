@@ -44,6 +44,15 @@ std::string Quote(const std::string& s) {
   return out + "\"";
 }
 std::string U(uint64_t v) { return std::to_string(v); }
+std::string JsonArray(const std::array<double, 5>& v) {
+  std::string out = "[";
+  char buf[32];
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    std::snprintf(buf, sizeof(buf), "%s%.17g", i ? "," : "", v[i]);
+    out += buf;
+  }
+  return out + "]";
+}
 
 // Sum of the pushes active at time t (start ≤ t < start + duration), per application point.
 void ActivePushes(const Scenario& s, int64_t t_ns, std::array<double, 3>* trunk, std::array<double, 3>* ee) {
@@ -94,6 +103,15 @@ WorldModels SetUpWorld(const config::WorldSpec& w, const model::RobotDescription
   return m;
 }
 
+// bench terrain --repeats: the same terrain from a start a millimetre and a fraction of a degree away, so
+// that an outcome is not one floating-point path (tools/bench/episode_statistics.hpp).
+void ApplyInitialPerturbation(const std::array<double, 5>& d, InitialSpec* initial) {
+  initial->base_xy_m[0] += d[0];
+  initial->base_xy_m[1] += d[1];
+  for (int i = 0; i < 3; ++i)
+    initial->base_rpy_rad[static_cast<std::size_t>(i)] += d[static_cast<std::size_t>(2 + i)];
+}
+
 }  // namespace
 
 int RunSimulator(const SimOptions& opt) {
@@ -109,6 +127,7 @@ int RunSimulator(const SimOptions& opt) {
   }
   try {
     if (!opt.scenario_path.empty()) scenario = LoadScenario(opt.scenario_path);
+    ApplyInitialPerturbation(opt.initial_perturbation, &scenario.initial);
     description = model::LoadRobotDescription(opt.robot_path.empty() ? model::DefaultRobotDescriptionPath()
                                                                        : opt.robot_path);
     // The robot as built, as the controllers load it (model::SetArmArmature): the MJCF is generated with it.
@@ -390,6 +409,7 @@ int RunSimulator(const SimOptions& opt) {
         {"video_frames", U(frames)},
         {"video_frames_dropped", U(dropped)},
         {"final_state_hash", Quote(hash)},
+        {"initial_perturbation", JsonArray(opt.initial_perturbation)},  // dx, dy (m), roll, pitch, yaw (rad)
     };
     world::WorldOutcome outcome;
     outcome.frictions = world.frictions ? &*world.frictions : nullptr;

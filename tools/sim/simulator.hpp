@@ -14,6 +14,7 @@
 //              heartbeat; wall clock: sleep until wall_start + (k + 1)·dt (clock_nanosleep TIMER_ABSTIME)
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -34,6 +35,8 @@ struct SimOptions {
   std::optional<double> duration_s;      // --duration (0 = until SIGTERM; absent: the scenario's, else forever)
   std::string robot_path;                // empty: model::DefaultRobotDescriptionPath()
   std::string world_path;  // --world FILE (config/worlds/*.yaml); empty: the built-in ideal world
+  // --initial-perturbation: added to the scenario's initial base x, y (m) and roll, pitch, yaw (rad).
+  std::array<double, 5> initial_perturbation{};
   DdsBridgeConfig dds;
   std::string go2_driver_name = "go2-driver";
   double lockstep_command_wait_s = 1.0;  // wall-time bound on waiting for the driver's LowCmd in lockstep

@@ -61,6 +61,12 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"script", "joystick", "remote"}));
   app.add_option("--script", script_path,
                  "keyframe trajectory YAML (--source script; config/teleop/README.md)");
+  double time_offset_s = 0;
+  app.add_option(
+         "--time-offset", time_offset_s,
+         "s: the script runs this much later (< 0: earlier); bench terrain --repeats shifts the command "
+         "onset by a seeded +-5 ms")
+      ->check(CLI::Range(-10.0, 10.0));
   app.add_option("--device", device, "joystick device (--source joystick)");
   app.add_option("--mapping", mapping_path,
                  "pad mapping YAML (default config/teleop/ds4.yaml, or go2_remote.yaml for --source remote)");
@@ -139,7 +145,7 @@ int main(int argc, char** argv) {
       teleop::TeleopCommand cmd;
 
       if (script) {
-        const double t = (c.now_ns - t0) * 1e-9;
+        const double t = (c.now_ns - t0) * 1e-9 - time_offset_s;
         cmd = script->Sample(t);
         if (!script_ended && t >= script->duration()) {
           script_ended = true;

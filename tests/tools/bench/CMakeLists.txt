@@ -9,6 +9,7 @@ if(NOT TARGET locomanip_bench_terrain)
   return()
 endif()
 locomanip_add_gtest(terrain_bench_unit_test SOURCES terrain_bench_unit_test.cpp LIBS locomanip_bench_terrain locomanip_tools_common)
+locomanip_add_gtest(episode_statistics_test SOURCES episode_statistics_test.cpp LIBS locomanip_bench_terrain locomanip_tools_common)
 
 set(stack locomanip locomanip-supervisor locomanip-sim locomanip-go2-driver locomanip-kinova-driver locomanip-teleop
     locomanip-estimator locomanip-nmpc locomanip-wbc)

@@ -22,6 +22,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -29,6 +30,7 @@
 
 #include "read_file.hpp"
 #include "shell_command.hpp"
+#include "tools/bench/episode_statistics.hpp"
 #include "tools/bench/terrain_bench.hpp"
 
 namespace locomanip::tools::bench {
@@ -128,13 +130,66 @@ TEST(TerrainBench, ControllerSelectionAndBadArguments) {
     EXPECT_EQ(r.exit_code, 2) << r.output;
     EXPECT_NE(r.output.find(says), std::string::npos) << r.output;
   }
+  // --repeats K: repeat-major order (every seed's first run before any second one).
+  const auto rep = RunShell(Bench() + " --seeds 0:2 --repeats 2 --dry-run --out " + dir.path() + "/out");
+  EXPECT_EQ(rep.exit_code, 0) << rep.output;
+  EXPECT_NE(rep.output.find("decomposition 0 repeat 0\ndecomposition 1 repeat 0\ndecomposition 0 repeat 1\n"
+                            "decomposition 1 repeat 1\n"),
+            std::string::npos)
+      << rep.output;
+  EXPECT_NE(rep.output.find("x 2 perturbed repeats: 4 episodes"), std::string::npos) << rep.output;
+  const auto rep_var =
+      RunShell(Bench() + " --seeds 0:1 --var command_offset_s=0.1 --dry-run --out " + dir.path() + "/out");
+  EXPECT_EQ(rep_var.exit_code, 2) << rep_var.output;
   // On the wall clock the NMPC is pinned by default (the machine has two CPUs or more) and --pin off says so.
   const auto wall = RunShell(Bench() + " --seeds 0:1 --clock wall --dry-run --out " + dir.path() + "/out");
   EXPECT_EQ(wall.exit_code, 0) << wall.output;
-  if (std::thread::hardware_concurrency() >= 2)
+  if (std::thread::hardware_concurrency() >= 2) {
     EXPECT_NE(wall.output.find("the NMPC pinned to CPU"), std::string::npos) << wall.output;
+  }
   const auto off = RunShell(Bench() + " --seeds 0:1 --clock wall --pin off --dry-run --out " + dir.path() + "/out");
   EXPECT_EQ(off.output.find("pinned"), std::string::npos) << off.output;
+}
+
+// Perturbed repeats on the real stack: one seed twice, each run from its own seeded start; the simulator
+// reports the perturbation it applied, the teleop got its onset shift, and the two paths differ.
+TEST(TerrainBench, PerturbedRepeatsRunOneSeedFromNearbyStarts) {
+  TempDir dir("tbench_rep");
+  const std::string out = dir.path() + "/rep";
+  const auto run = BenchUntilComplete(Bench() +
+                                      " --seeds 3 --repeats 2 --duration 4 --jobs 2 --dds-domain-base 150 "
+                                      "--no-plot --out " +
+                                      out);
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const std::vector<std::string> lines = Lines(out + "/episodes.jsonl");
+  ASSERT_EQ(lines.size(), 2u);
+  std::set<std::string> hashes;
+  for (const auto& line : lines) {
+    std::string error;
+    const auto e = EpisodeFromJson(line, &error);
+    ASSERT_TRUE(e) << error;
+    const Perturbation p = DrawPerturbation(3, e->repeat);
+    EXPECT_EQ(e->perturbation, p.Describe());
+    EXPECT_NE(e->run_dir.find("seed_000003_r" + std::to_string(e->repeat)), std::string::npos) << e->run_dir;
+    hashes.insert(e->final_state_hash);
+    const auto sim = ParseFlatJson(ReadFile(out + "/" + e->run_dir + "/sim_summary.json"), &error);
+    ASSERT_TRUE(sim) << error;
+    EXPECT_EQ(sim->at("initial_perturbation").text, "[" + p.InitialPoseArgument() + "]");
+    EXPECT_NE(ReadFile(out + "/" + e->run_dir + "/command.txt")
+                  .find("command_offset_s=" + p.CommandOffsetArgument()),
+              std::string::npos);
+  }
+  EXPECT_EQ(hashes.size(), 2u) << "two perturbed starts ended in the same state";
+  std::string error;
+  const auto top = ParseFlatJson(ReadFile(out + "/summary.json"), &error);
+  ASSERT_TRUE(top) << error;
+  EXPECT_EQ(Number(*top, "repeats"), 2);
+  EXPECT_NE(top->at("controllers").text.find("\"max_repeats\":2"), std::string::npos);
+  // The same folder with another --repeats is another campaign: refused, nothing lost.
+  const auto other = RunShell(Bench() + " --seeds 3 --duration 4 --no-plot --out " + out);
+  EXPECT_EQ(other.exit_code, 2) << other.output;
+  EXPECT_NE(other.output.find("the same --repeats to resume"), std::string::npos) << other.output;
+  EXPECT_EQ(Lines(out + "/episodes.jsonl"), lines);
 }
 
 TEST(TerrainBench, SmokeCampaignResumeShardsMergeAndDeterminism) {

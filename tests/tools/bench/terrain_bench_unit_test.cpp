@@ -301,7 +301,8 @@ TEST(TerrainBenchSummary, RateIntervalCurveAndFailures) {
   EXPECT_NE(top->at("controllers").text.find(R"("name":"decomposition","episodes":10,"successes":8,"success_rate":0.8)"),
             std::string::npos)
       << json;
-  EXPECT_NE(top->at("failed").text.find(R"("seed":8,"failure":"tilt")"), std::string::npos) << json;
+  EXPECT_NE(top->at("failed").text.find(R"("seed":8,"repeat":0,"failure":"tilt")"), std::string::npos)
+      << json;
 }
 
 }  // namespace
