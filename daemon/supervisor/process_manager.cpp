@@ -83,7 +83,7 @@ void ProcessManager::StartAll(int64_t now_ns) {
   for (std::size_t i = 0; i < children_.size(); ++i) Spawn(static_cast<int>(i), now_ns);
 }
 
-std::vector<ExitEvent> ProcessManager::Reap(int64_t now_ns) {
+std::vector<ExitEvent> ProcessManager::Reap(int64_t now_ns, int64_t clock_now_ns) {
   std::vector<ExitEvent> events;
   for (;;) {
     int status = 0;
@@ -126,6 +126,9 @@ std::vector<ExitEvent> ProcessManager::Reap(int64_t now_ns) {
                                         c.config.backoff_s * std::pow(2.0, static_cast<double>(c.restart_times_ns.size())));
         c.state = ipc::SupervisedState::kDead;
         c.restart_at_ns = now_ns + static_cast<int64_t>(backoff * 1e9);
+        c.restart_at_clock_ns = clock_now_ns >= 0 && !c.config.clock_master
+                                    ? clock_now_ns + static_cast<int64_t>(backoff * 1e9)
+                                    : -1;
         c.reason = e.description + "; restarting in " + std::to_string(static_cast<int>(backoff * 1000)) + " ms";
       }
       LOCOMANIP_LOG_WARN("%s (pid %d) %s", c.config.name.c_str(), pid, c.reason.c_str());
@@ -136,11 +139,12 @@ std::vector<ExitEvent> ProcessManager::Reap(int64_t now_ns) {
   return events;
 }
 
-std::vector<int> ProcessManager::RestartDue(int64_t now_ns) {
+std::vector<int> ProcessManager::RestartDue(int64_t now_ns, int64_t clock_now_ns, bool clock_advancing) {
   std::vector<int> started;
   for (std::size_t i = 0; i < children_.size(); ++i) {
     ChildStatus& c = children_[i];
     if (c.state != ipc::SupervisedState::kDead || c.restart_at_ns < 0 || now_ns < c.restart_at_ns) continue;
+    if (clock_advancing && c.restart_at_clock_ns >= 0 && clock_now_ns < c.restart_at_clock_ns) continue;
     c.restart_times_ns.push_back(now_ns);
     ++c.restarts;
     if (Spawn(static_cast<int>(i), now_ns)) started.push_back(static_cast<int>(i));

@@ -24,6 +24,11 @@ struct ChildStatus {
   uint32_t restarts = 0;
   std::deque<int64_t> restart_times_ns;  // wall time of recent restarts, for the crash-loop window
   int64_t restart_at_ns = -1;            // pending restart (wall), -1 if none
+  // Lockstep: the pending restart also waits until the stack's clock reaches this (simulated ns; -1 = no
+  // such wait), so that a restarted process is away at least its backoff of the robot's time, however fast or
+  // slow the machine runs the simulation (a wall-time backoff alone is a few ms of robot time on a loaded
+  // VM).
+  int64_t restart_at_clock_ns = -1;
   int last_exit_code = -1;
   int last_signal = 0;
   int64_t started_ns = 0;                // wall
@@ -46,9 +51,13 @@ class ProcessManager {
 
   void StartAll(int64_t now_ns);
   // Reaps exited children (non-blocking) and schedules restarts per policy. Returns what exited.
-  std::vector<ExitEvent> Reap(int64_t now_ns);
+  // `clock_now_ns` ≥ 0: the lockstep clock's time, which the backoff is also counted on (not for the clock
+  // master: with it dead the clock stands still).
+  std::vector<ExitEvent> Reap(int64_t now_ns, int64_t clock_now_ns = -1);
   // Starts children whose restart backoff has elapsed. Returns their indices.
-  std::vector<int> RestartDue(int64_t now_ns);
+  // `clock_advancing`: the lockstep clock moves (else its gate is ignored and only the wall backoff counts,
+  // so a stalled clock cannot keep a process down forever).
+  std::vector<int> RestartDue(int64_t now_ns, int64_t clock_now_ns = -1, bool clock_advancing = false);
   // Kills a child that is alive but hung (SIGKILL); Reap() then sees it die and applies the policy.
   void KillHung(int index, int64_t now_ns, const std::string& reason);
   // SIGTERM to every child, wait up to timeout, then SIGKILL and reap.

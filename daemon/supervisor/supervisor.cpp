@@ -347,12 +347,17 @@ void Supervisor::Publish(int64_t now) {
 }
 
 void Supervisor::Cycle(int64_t now) {
-  for (const ExitEvent& e : processes_.Reap(now)) {
+  // Lockstep: restart backoffs also count on the stack's clock (ProcessManager::RestartDue), while it moves.
+  const bool lockstep = config_.clock == ClockKind::kLockstep;
+  const int64_t clock_now = lockstep ? StackClockNow() : -1;
+  const bool clock_advancing = lockstep && last_clock_now_ >= 0 &&
+                               now - clock_change_wall_ns_ <= Seconds(config_.supervisor.hang_timeout_s);
+  for (const ExitEvent& e : processes_.Reap(now, clock_now)) {
     const ChildStatus& c = processes_.children()[static_cast<std::size_t>(e.index)];
     watches_[static_cast<std::size_t>(e.index)].fault.clear();
     if (c.config.critical) safety_.OnFault(now, c.config.name + " " + e.description);
   }
-  processes_.RestartDue(now);
+  processes_.RestartDue(now, clock_now, clock_advancing);
   CheckHealth(now, StackClockNow());
   if (!startup_done_) {
     bool all = true;

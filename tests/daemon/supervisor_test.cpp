@@ -389,5 +389,60 @@ processes:
   }
 }
 
+// On the lockstep clock a restart backoff is also counted in simulated time: a restarted process is away at
+// least its backoff of the robot's time, however slowly the machine runs the simulation (a 0.2 s wall backoff
+// was a few tens of ms of robot time on a loaded VM, and the WBC then never reached the settle the NMPC-kill
+// test is about). `drag` makes the clock run at about 0.4x real time (500 Hz, 5 ms of work per cycle), so a
+// wall-only backoff of 0.5 s would bring "victim" back after about 0.2 s of simulated time.
+TEST(Supervisor, LockstepRestartBackoffCountsSimulatedTime) {
+  StackHarness h(R"(stack: {stack}
+mode: simulation
+clock: lockstep
+supervisor: {startup_timeout_s: 60, rate_grace_s: 0.5, rate_tolerance: 0.99, auto_arm: true, hang_timeout_s: 60,
+             evict_after_s: 60}
+processes:
+  - name: clock
+    executable: {bin}/locomanip-clock
+    rate_hz: 1000
+    clock_master: true
+  - name: drag
+    executable: {test_bin}/fake_process
+    rate_hz: 500
+    rank: 0
+    args: ["--work-ms", "5"]
+  - name: victim
+    executable: {test_bin}/fake_process
+    rate_hz: 50
+    rank: 1
+    critical: false
+    restart: {policy: on-failure, max_restarts: 3, window_s: 60, backoff_s: 0.5}
+)");
+  h.Start();
+  tools::StackSnapshot s;
+  ASSERT_TRUE(h.WaitFor(
+      [](const auto& s) { return ModeIs(s, SafetyMode::kRunning) && s.clock_now_ns > 500'000'000LL; }, 120,
+      &s))
+      << h.Log();
+  const pid_t victim = h.Process(s, "victim")->supervised.pid;
+  ASSERT_GT(victim, 0);
+  const int64_t clock_at_kill = s.clock_now_ns;
+  const auto wall_at_kill = std::chrono::steady_clock::now();
+  kill(victim, SIGKILL);
+  ASSERT_TRUE(h.WaitFor(
+      [&](const auto& s) {
+        const auto* p = h.Process(s, "victim");
+        return p && p->supervised.restarts == 1 && p->supervised.pid != victim && p->supervised.pid > 0;
+      },
+      120, &s))
+      << h.Log();
+  const double wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_at_kill).count();
+  const double sim_s = static_cast<double>(s.clock_now_ns - clock_at_kill) * 1e-9;
+  // Both clocks have counted the backoff (the snapshot that saw the restart was taken after it).
+  EXPECT_GE(sim_s, 0.5) << "restarted after " << sim_s << " s of simulated time, " << wall_s
+                        << " s of wall time";
+  EXPECT_GE(wall_s, 0.5);
+}
+
 }  // namespace
 }  // namespace locomanip::test
