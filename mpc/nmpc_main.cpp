@@ -43,13 +43,10 @@ int main(int argc, char** argv) {
   runtime::AddProcessOptions(app, options, "nmpc", 60);
   std::string robot_path = model::DefaultRobotDescriptionPath();
   std::string config_path = mpc::DefaultNmpcConfigPath();
-  std::string solver_name;  // empty: config/nmpc.yaml "solver"
   int max_iterations = 10;
   mpc::NmpcCommandLine common;
   app.add_option("--robot", robot_path, "robot description YAML");
   app.add_option("--nmpc-config", config_path, "NMPC configuration (config/nmpc.yaml)");
-  app.add_option("--solver", solver_name, "NMPC solver (default: the config's \"solver\")")
-      ->check(CLI::IsMember({"ipopt", "riccati"}));
   app.add_option("--max-iterations", max_iterations, "solver iterations per cycle")
       ->check(CLI::Range(1, 1000));
   mpc::AddNmpcCommandLine(app, common);
@@ -65,8 +62,9 @@ int main(int argc, char** argv) {
     const mpc::NmpcRobot robot = mpc::MakeNmpcRobot(description);
     mpc::NmpcConfig config = mpc::LoadNmpcConfig(config_path);
     common.ApplyGait(config.gait);
-    if (!solver_name.empty()) {
-      config.solver = solver_name == "riccati" ? mpc::NmpcSolverType::kRiccati : mpc::NmpcSolverType::kIpopt;
+    if (!common.solver.empty()) {
+      config.solver =
+          common.solver == "riccati" ? mpc::NmpcSolverType::kRiccati : mpc::NmpcSolverType::kIpopt;
     }
     config.ipopt.max_iterations = max_iterations;
     config.riccati.max_iterations = max_iterations;

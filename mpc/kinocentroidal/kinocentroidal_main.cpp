@@ -47,6 +47,12 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 1000));
   mpc::AddNmpcCommandLine(app, common);
   CLI11_PARSE(app, argc, argv);
+  if (common.solver == "riccati") {
+    std::fprintf(stderr,
+                 "locomanip-nmpc-kinocentroidal: --solver riccati: the baseline is solved by Ipopt only "
+                 "(expected ipopt or \"\")\n");
+    return 2;
+  }
 
   try {
     runtime::ProcessContext ctx(options);

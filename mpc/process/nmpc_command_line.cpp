@@ -27,6 +27,11 @@ void AddNmpcCommandLine(CLI::App& app, NmpcCommandLine& options) {
   app.add_option("--arm-timeout-ms", options.timeouts.arm_ms, "arm.state older than this: no solve");
   app.add_option("--reference-timeout-ms", options.timeouts.reference_ms,
                  "reference older than this: default reference");
+  // Both executables take --solver so that one deployment line starts either (config/sim.yaml's nmpc_solver).
+  app.add_option(
+         "--solver", options.solver,
+         "NMPC solver: ipopt | riccati (the kino-centroidal baseline: ipopt only); \"\" = the config's")
+      ->check(CLI::IsMember({"", "ipopt", "riccati"}));
   app.add_option("--world", options.world_path,
                  "world file (config/worlds/*.yaml): its compute-latency model applies on the lockstep clock");
 }

@@ -19,6 +19,7 @@ struct NmpcCommandLine {
   double deadline_ms = -1.0;  // -1: one period on the wall clock, none on the lockstep clock; 0: none
   NmpcInputs::Timeouts timeouts;
   std::string world_path;  // --world: the world file whose `compute:` model applies on the lockstep clock ("" = none)
+  std::string solver;  // --solver: ipopt | riccati; "" = the configuration's (each executable checks its own)
 
   // The gait options applied to a configuration's gait section.
   void ApplyGait(GaitParameters& gait_config) const;
@@ -28,7 +29,9 @@ struct NmpcCommandLine {
   double Deadline(bool lockstep, double rate_hz) const;
 };
 
-// --gait, --gait-start-s, --deadline-ms, --estimate-timeout-ms, --arm-timeout-ms, --reference-timeout-ms, --world.
+// --gait, --gait-start-s, --deadline-ms, --estimate-timeout-ms, --arm-timeout-ms, --reference-timeout-ms,
+// --world,
+// --solver.
 void AddNmpcCommandLine(CLI::App& app, NmpcCommandLine& options);
 
 // The world of --world (the ideal world when none was given). Throws config::ConfigError.

@@ -39,6 +39,7 @@
 #include "tools/bench/terrain_bench.hpp"
 #include "tools/common/child_process.hpp"
 #include "tools/common/json_writer.hpp"
+#include "tools/common/preset.hpp"
 #include "tools/common/scheduled_kill.hpp"
 #include "tools/common/world_option.hpp"
 
@@ -198,7 +199,8 @@ int RunMain(int argc, char** argv) {
   double duration = 30, success_distance = 10, episode_timeout = 0;
   bool json = false, no_plot = false, dry_run = false;
   std::string pin = "auto";
-  std::vector<std::string> extra_vars;
+  std::vector<std::string> extra_vars, world_set;
+  std::string preset_name;
   app.add_option("--seeds", seeds_text, "seeds: A:B (A <= seed < B), N, or a list A:B,C:D (default 0:200)");
   app.add_option("--controller", controller, "decomposition | kinocentroidal | both");
   app.add_option("--repeats", repeats,
@@ -225,6 +227,15 @@ int RunMain(int argc, char** argv) {
                  "auto: on the wall clock the NMPC gets the last CPU to itself and the rest of the stack the "
                  "others (the deployment's nmpc_cpus / stack_cpus variables), as on the robot; off: no affinity")
       ->check(CLI::IsMember({"auto", "off"}));
+  app.add_option(
+      "--preset", preset_name,
+      "NAME|FILE: a named condition (config/presets/: paper): deployment variables and world keys, "
+      "as defaults under --var and --world-set");
+  app.add_option(
+      "--world-set", world_set,
+      "KEY.PATH=VALUE: change one key of every episode's world (compute.mode=none, "
+      "actuators.arm.armature=[4,4,4,1]); the campaign's world is then OUT/world.yaml, named after "
+      "every change; repeatable");
   app.add_option("--var", extra_vars,
                  "NAME=VALUE: a deployment variable for every episode (e.g. nmpc_iterations=60); each run's "
                  "command.txt records it");
@@ -296,8 +307,20 @@ int RunMain(int argc, char** argv) {
   }
   bool has_domain_var = false, has_pin_vars = false;
   std::optional<tools::KillSpec> kill;
+  tools::Preset preset;
   try {
     const auto probe = daemon::LoadDeploymentConfig(config_path);
+    if (!preset_name.empty()) {
+      // The preset's variables go under the explicit ones (which win), and through the same checks.
+      preset = tools::LoadPreset(preset_name, config_path);
+      for (const auto& [k, v] : preset.variables) {
+        const bool explicit_var =
+            std::any_of(extra_vars.begin(), extra_vars.end(),
+                        [&k = k](const std::string& e) { return e.compare(0, k.size() + 1, k + "=") == 0; });
+        if (!explicit_var) extra_vars.push_back(k + "=" + v);
+      }
+      world_set.insert(world_set.begin(), preset.world_set.begin(), preset.world_set.end());
+    }
     has_domain_var = probe.variables.count("dds_domain") != 0;
     has_pin_vars = probe.variables.count("nmpc_cpus") != 0 && probe.variables.count("stack_cpus") != 0;
     // The variables this program sets itself stay its own: an override would make the campaign lie about them.
@@ -397,6 +420,18 @@ int RunMain(int argc, char** argv) {
     return 2;
   }
   const std::string out_abs = fs::canonical(out_dir).string();
+  if (!world_set.empty()) {
+    // Every episode runs in the derived world; its name (realistic+compute.mode=none) is the campaign's
+    // world, so a folder of one variation refuses the episodes of another.
+    try {
+      config::WorldSpec derived;
+      world_file = tools::DeriveWorld(world_file, world_set, out_abs + "/world.yaml", &derived);
+      spec.world = derived.name;
+    } catch (const config::ConfigError& e) {
+      std::fprintf(stderr, "%s: --world-set: %s\n", kProg, e.what());
+      return 2;
+    }
+  }
   const std::string episodes_path = out_abs + "/episodes.jsonl", errors_path = out_abs + "/errors.jsonl";
 
   // Resume: what this folder already holds.
@@ -637,10 +672,20 @@ int RunMain(int argc, char** argv) {
     w.Value(s);
     return w.str();
   };
+  const auto quoted_list = [](const std::vector<std::string>& v) {
+    tools::JsonWriter w;
+    w.BeginArray();
+    for (const auto& s : v) w.Value(s);
+    w.EndArray();
+    return w.str();
+  };
   const std::string summary = SummaryJson(spec, all,
                                           {{"requested_seeds", quoted(FormatSeeds(selected))},
                                            {"shard", quoted(shard_text)},
                                            {"repeats", std::to_string(repeats)},
+                                           {"preset", quoted(preset.name)},
+                                           {"variables", quoted_list(extra_vars)},
+                                           {"world_set", quoted_list(world_set)},
                                            {"missing_seeds", quoted(FormatSeeds(missing))},
                                            {"config", quoted(config_path)},
                                            {"git_revision", quoted(kGitRevision)},

@@ -32,6 +32,7 @@
 #include "tools/cli/commands.hpp"
 #include "tools/common/child_process.hpp"
 #include "tools/common/json_writer.hpp"
+#include "tools/common/preset.hpp"
 #include "tools/common/scheduled_kill.hpp"
 #include "tools/common/stack_snapshot.hpp"
 #include "tools/common/world_option.hpp"
@@ -207,10 +208,30 @@ void PrintEvaluation(const std::string& sim) {
 
 }  // namespace
 
+// --world-set (the preset's keys first, then the explicit ones): the run's world, derived from --world or
+// else the deployment's default world, written to OUT/world.yaml. Returns the derived file ("" when nothing
+// is set).
+std::string DeriveRunWorld(const std::vector<std::string>& world_set, const std::string& world,
+                           const std::string& config_path, const std::string& out_abs,
+                           config::WorldSpec* spec) {
+  if (world_set.empty()) return "";
+  std::string base;
+  if (!world.empty()) {
+    base = ResolveWorld(world, config_path, spec);
+  } else {
+    const auto probe = daemon::LoadDeploymentConfig(config_path);
+    if (!probe.variables.count("world"))
+      throw config::ConfigError("--world-set: " + config_path + " declares no variable 'world'");
+    base = probe.variables.at("world");
+  }
+  return DeriveWorld(base, world_set, out_abs + "/world.yaml", spec);
+}
+
 int RunCommand(std::vector<std::string> args) {
   CLI::App app{"locomanip run: bring up the stack, run it for a duration, summarise, stop"};
   std::string config_path, scenario, controller, clock, summary_json, out_dir = "out/run", stack_override;
-  std::string record_video, record, world;
+  std::string record_video, record, world, preset_name;
+  std::vector<std::string> world_set;
   double duration = 10;
   int64_t seed = -1;
   bool verbose = false, no_arm = false;
@@ -229,6 +250,14 @@ int RunCommand(std::vector<std::string> args) {
   app.add_option("--world", world,
                  "ideal | realistic | FILE: the world the stack runs in (config/worlds/; variable 'world', "
                  "default the deployment's)");
+  app.add_option(
+      "--world-set", world_set,
+      "KEY.PATH=VALUE: change one key of the world (compute.cpu_scale=1.56; config/worlds/README.md); "
+      "the run's world is then OUT/world.yaml, named after every change; repeatable");
+  app.add_option(
+      "--preset", preset_name,
+      "NAME|FILE: a named condition (config/presets/: paper): deployment variables and world keys, "
+      "as defaults under --var and --world-set");
   app.add_option("--summary-json", summary_json, "also write the summary to this JSON file");
   app.add_option("--out", out_dir, "directory for the run's log and artefacts");
   app.add_option("--stack", stack_override, "override the config's stack name");
@@ -279,6 +308,17 @@ int RunCommand(std::vector<std::string> args) {
     }
     set_var(v.substr(0, eq), v.substr(eq + 1));
   }
+  Preset preset;
+  if (!preset_name.empty()) {
+    try {
+      preset = LoadPreset(preset_name, config_path);
+    } catch (const config::ConfigError& e) {
+      std::fprintf(stderr, "locomanip run: %s\n", e.what());
+      return 2;
+    }
+    for (const auto& [k, v] : preset.variables) set_default(k, v);
+    world_set.insert(world_set.begin(), preset.world_set.begin(), preset.world_set.end());
+  }
   if (!scenario.empty()) set_var("scenario", scenario);
   // --controller decomposition = the paper's stack (NMPC + WBC, trotting); kinocentroidal = the paper's
   // baseline (Section IV-D: the kino-centroidal NMPC, the same WBC, the arm tracked by the joint PD of the
@@ -315,8 +355,18 @@ int RunCommand(std::vector<std::string> args) {
   const std::string out_abs = std::filesystem::canonical(out_dir).string();
   // Artefacts of an earlier run in the same folder must not be mistaken for this run's.
   for (const char* stale : {"sim_summary.json", "summary.json", "series.csv", "velocity.png",
-                            "trajectory.png", "arm_tracking.png"})
+                            "trajectory.png", "arm_tracking.png", "world.yaml"})
     std::filesystem::remove(out_abs + "/" + stale);
+  try {
+    const std::string derived = DeriveRunWorld(world_set, world, config_path, out_abs, &world_spec);
+    if (!derived.empty()) {
+      set_var("world", derived);
+      world = derived;
+    }
+  } catch (const config::ConfigError& e) {
+    std::fprintf(stderr, "locomanip run: --world-set: %s\n", e.what());
+    return 2;
+  }
 
   daemon::DeploymentConfig config;
   try {
@@ -496,6 +546,8 @@ int RunCommand(std::vector<std::string> args) {
   j.Field("stack", stack);
   j.Field("clock", lockstep ? "lockstep" : "wall");
   WriteWorldSummary(world_spec, j);
+  j.Field("preset", preset.name);
+  j.Field("preset_file", preset.source);
   j.Field("duration_s", duration);
   j.Field("ran_s", elapsed);
   j.Field("wall_time_s", wall_s);
@@ -572,6 +624,9 @@ int RunCommand(std::vector<std::string> args) {
                 static_cast<unsigned long long>(p.health.overruns), p.supervised.restarts);
   }
   std::printf("%s\n", DescribeWorld(world_spec).c_str());
+  if (!preset.name.empty())
+    std::printf("preset: %s (%s): %s\n", preset.name.c_str(), preset.source.c_str(),
+                preset.description.c_str());
   if (!sim.empty()) PrintEvaluation(sim);
   for (const auto& png : plots) std::printf("plot: %s\n", png.c_str());
   if (!setup_error.empty()) std::printf("error: %s\n", setup_error.c_str());

@@ -1,0 +1,3 @@
+# Tests of tools/common: the shared helpers of the front command and the benches (world variations, presets).
+locomanip_add_gtest(tools_common_world_test SOURCES world_preset_test.cpp LIBS locomanip_tools_common)
+target_compile_definitions(tools_common_world_test PRIVATE LOCOMANIP_TEST_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")

@@ -1,0 +1,57 @@
+#include "tools/common/preset.hpp"
+
+#include <yaml-cpp/yaml.h>
+#include <filesystem>
+
+#include "config/loader/config_node.hpp"
+
+namespace locomanip::tools {
+
+namespace {
+
+// A scalar's text as written (1.56 stays "1.56"; a sequence is re-emitted in flow style: [4, 4, 4, 0.5]).
+std::string ValueText(const config::ConfigNode& n) {
+  if (n.yaml().IsScalar()) return n.yaml().Scalar();
+  if (!n.IsSequence()) n.Fail("is a mapping", "a scalar or a sequence of scalars");
+  YAML::Emitter out;
+  out << YAML::Flow << n.yaml();
+  return out.c_str();
+}
+
+}  // namespace
+
+Preset LoadPreset(const std::string& name_or_path, const std::string& config_path) {
+  namespace fs = std::filesystem;
+  fs::path path = name_or_path;
+  if (name_or_path.find('/') == std::string::npos && path.extension() != ".yaml")
+    path = fs::absolute(config_path).parent_path() / "presets" / (name_or_path + ".yaml");
+  if (!fs::exists(path)) {
+    std::string known;
+    const fs::path dir = fs::absolute(config_path).parent_path() / "presets";
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(dir, ec))
+      if (e.path().extension() == ".yaml") known += (known.empty() ? "" : ", ") + e.path().stem().string();
+    throw config::ConfigError("--preset " + name_or_path + ": " + path.string() +
+                              " does not exist; expected a preset name (" +
+                              (known.empty() ? "none found" : known) + ") or a file");
+  }
+  const config::ConfigNode root = config::ConfigNode::LoadFile(fs::absolute(path).string());
+  Preset p;
+  p.source = fs::absolute(path).string();
+  p.name = root.Required("name").AsString();
+  p.description = root.GetString("description", "");
+  if (auto vars = root.Optional("variables")) {
+    if (!vars->IsMap()) vars->Fail("is not a mapping", "a mapping of deployment variable names to values");
+    for (const std::string& k : vars->Keys()) p.variables.emplace_back(k, ValueText(vars->Required(k)));
+  }
+  if (auto world = root.Optional("world_set")) {
+    if (!world->IsMap())
+      world->Fail("is not a mapping", "a mapping of world key paths (compute.cpu_scale) to values");
+    for (const std::string& k : world->Keys()) p.world_set.push_back(k + "=" + ValueText(world->Required(k)));
+  }
+  root.Allow({"source"});
+  root.CheckNoUnknownKeys();
+  return p;
+}
+
+}  // namespace locomanip::tools

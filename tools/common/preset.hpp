@@ -1,0 +1,27 @@
+// `--preset NAME|FILE` of `locomanip run` and `locomanip bench terrain`: a named set of deployment variables
+// and world keys that together make one experimental condition, e.g. `paper` (config/presets/paper.yaml: both
+// NMPCs on Ipopt capped at the paper's 10 iterations, the 18-DoF locomotion WBC, the compute latency restated
+// for the paper's machine). A preset only supplies defaults: an explicit --var or --world-set wins.
+//
+// RT class: setup only.
+#pragma once
+
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace locomanip::tools {
+
+struct Preset {
+  std::string name;                                            // the file's `name`
+  std::string description;                                     // one line
+  std::string source;                                          // the file it came from (absolute)
+  std::vector<std::pair<std::string, std::string>> variables;  // deployment variables, in file order
+  std::vector<std::string> world_set;  // "KEY.PATH=VALUE" (tools/common/world_option.hpp)
+};
+
+// `name_or_path`: a file, or the name of <dir of config_path>/presets/<name>.yaml. Throws config::ConfigError
+// naming file, key path and expectation (unknown keys included).
+Preset LoadPreset(const std::string& name_or_path, const std::string& config_path);
+
+}  // namespace locomanip::tools
