@@ -8,7 +8,7 @@ namespace locomanip::wbc {
 namespace {
 // mpc/types.hpp state and input layout (xi::, ui::), repeated as offsets into the message's plain arrays.
 constexpr int kP = 0, kV = 3, kTheta = 6, kOmega = 9, kQs = 18, kQsDot = 28;
-constexpr int kTau = 12;
+constexpr int kTau = 12, kLambda = 16;
 
 Eigen::Vector3d Vec(const double* x) { return Eigen::Vector3d(x[0], x[1], x[2]); }
 }  // namespace
@@ -37,6 +37,7 @@ bool SamplePlan(const ipc::NmpcPlan& plan, int64_t t_ns, PlanSample* out) noexce
     out->q_arm(j) = (1.0 - alpha) * x0[kQs + j] + alpha * x1[kQs + j];
     out->qd_arm(j) = (1.0 - alpha) * x0[kQsDot + j] + alpha * x1[kQsDot + j];
   }
+  for (int i = 0; i < 6; ++i) out->lambda_int(i) = plan.u[k][kLambda + i];
   out->contact = plan.contact[k];
   out->age_s = age;
   out->beyond_horizon = age >= N * Ts;

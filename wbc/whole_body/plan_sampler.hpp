@@ -36,6 +36,8 @@ struct PlanSample {
   Eigen::Vector3d omega_dot = Eigen::Vector3d::Zero();  // world angular acceleration
   std::array<Eigen::Vector3d, 4> force = ZeroFeet();               // f_ℓ (world), FR FL RR RL
   Eigen::Vector4d tau_arm = Eigen::Vector4d::Zero();    // u_arm (N·m)
+  // λ_int = (f_int, τ_int): the wrench the arm exerts on the SRB at Bo, world axes (mpc/types.hpp ui::kFint)
+  Eigen::Matrix<double, 6, 1> lambda_int = Eigen::Matrix<double, 6, 1>::Zero();
   Eigen::Vector4d q_arm = Eigen::Vector4d::Zero();      // predicted arm joints q_s
   Eigen::Vector4d qd_arm = Eigen::Vector4d::Zero();
   uint8_t contact = 0x0f;                               // the plan's contact bits at stage k

@@ -1,6 +1,6 @@
 // Claims about SamplePlan (wbc/whole_body/plan_sampler.hpp): linear interpolation of the predicted SRB state
-// between stages with its derivative as the acceleration, zero-order hold of the inputs over each stage, the
-// last stage held beyond the horizon, and a plan stamped in the future refused.
+// between stages with its derivative as the acceleration, zero-order hold of the inputs (λ_int included) over
+// each stage, the last stage held beyond the horizon, and a plan stamped in the future refused.
 #include <gtest/gtest.h>
 
 #include <memory>
@@ -24,6 +24,8 @@ std::unique_ptr<ipc::NmpcPlan> RampPlan() {
   for (int k = 0; k < 8; ++k) {
     plan->u[k][2] = 100.0 + k;  // f_FR,z
     plan->u[k][12] = 1.0 + k;   // u_arm[0]
+    plan->u[k][18] = -43.0 - k;  // f_int,z (ui::kFint + 2)
+    plan->u[k][21] = 0.5 * k;    // τ_int,z (ui::kTauInt + 2)
     plan->contact[k] = static_cast<uint8_t>(k % 2 ? 0x06 : 0x09);
   }
   return plan;
@@ -41,6 +43,9 @@ TEST(PlanSampler, InterpolatesTheStateAndHoldsTheInputsOverAStage) {
   EXPECT_NEAR(s.q_arm(0), 0.5, 1e-12);
   EXPECT_DOUBLE_EQ(s.force[0].z(), 102.0);  // stage 2 held
   EXPECT_DOUBLE_EQ(s.tau_arm(0), 3.0);
+  EXPECT_DOUBLE_EQ(s.lambda_int(2), -45.0);  // λ_int held like the other inputs
+  EXPECT_DOUBLE_EQ(s.lambda_int(5), 1.0);
+  EXPECT_DOUBLE_EQ(s.lambda_int(0), 0.0);
   EXPECT_EQ(s.contact, 0x09);
   EXPECT_FALSE(s.beyond_horizon);
 }
