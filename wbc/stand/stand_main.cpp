@@ -38,6 +38,8 @@ int main(int argc, char** argv) {
   app.add_option("--arm-pd-config", ignored_dump, "ignored (locomanip-wbc's arm joint PD gains)");
   app.add_option("--world", ignored_dump,
                  "ignored (the stand controller's hold does not use the arm's inertia)");
+  app.add_option("--wbc-model", ignored_dump, "ignored (locomanip-wbc's QP model)");
+  app.add_option("--arm-wrench", ignored_dump, "ignored (locomanip-wbc's arm wrench source)");
   bool no_feedforward = false;
   app.add_flag("--no-feedforward", no_feedforward, "PD only, without the static-load torques");
   double supervisor_timeout_ms = 200;

@@ -36,7 +36,7 @@
 #include "wbc/whole_body/settle_target.hpp"
 #include "wbc/whole_body/swing_planner.hpp"
 #include "wbc/whole_body/wbc_mode_machine.hpp"
-#include "wbc/whole_body/whole_body_controller.hpp"
+#include "wbc/whole_body/wbc_model.hpp"
 
 namespace {
 
@@ -163,7 +163,27 @@ int main(int argc, char** argv) {
   std::string world_path;
   app.add_option("--world", world_path,
                  "world file (config/worlds/*.yaml): the arm's rotor inertia of the robot as built");
+  std::string wbc_model_name = "full", arm_wrench_name = "plan";
+  app.add_option(
+         "--wbc-model", wbc_model_name,
+         "the QP's robot model: full (22 DoF, arm included) | locomotion (18 DoF quadruped, the arm as a "
+         "wrench at its mount; wbc/README.md)")
+      ->capture_default_str();
+  app.add_option(
+         "--arm-wrench", arm_wrench_name,
+         "--wbc-model locomotion: the arm's wrench on the trunk: plan (the plan's λ_int: decomposition) | "
+         "gravity (the arm's weight at its measured joints: the kino-centroidal baseline) | none (ablation)")
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
+  wbc::WbcModel wbc_model;
+  wbc::ArmWrenchSource arm_wrench;
+  try {  // before the process context: a usage error, not a start-up failure
+    wbc_model = wbc::ParseWbcModel(wbc_model_name);
+    arm_wrench = wbc::ParseArmWrenchSource(arm_wrench_name);
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "locomanip-wbc: %s\n", e.what());
+    return 2;
+  }
   config.orientation = config.com;
   config.swing = config.com;
 
@@ -193,7 +213,15 @@ int main(int argc, char** argv) {
     }
     Eigen::Vector4d arm_effort, arm_torque = Eigen::Vector4d::Zero();
     for (int j = 0; j < 4; ++j) arm_effort(j) = robot.effort[12 + j];
-    wbc::WholeBodyController controller(robot, nmpc_robot.srb_parameters.p_TC_T, config);
+    wbc::WbcModelQp controller(description, nmpc_robot.srb_parameters.p_TC_T, config, wbc_model, arm_wrench);
+    std::fprintf(stderr, "locomanip-wbc: %s\n", controller.Describe().c_str());
+    if (wbc_model == wbc::WbcModel::kLocomotion && arm_wrench == wbc::ArmWrenchSource::kPlan &&
+        !arm_pd_config.empty())
+      std::fprintf(
+          stderr,
+          "locomanip-wbc: warning: --arm-wrench plan with --arm-pd-config (the kino-centroidal baseline's "
+          "arm PD): that NMPC plans λ_int = 0, so this runs without an arm wrench; --arm-wrench gravity is "
+          "the baseline's\n");
     wbc::StandController stand(robot, stand_config);
     wbc::SwingPlanner swing(schedule, swing_height);
     const double robot_mass = robot.TotalMass();
@@ -220,6 +248,8 @@ int main(int argc, char** argv) {
     health.DeclareCounter(4, "invalid_plans_seen");
     health.DeclareCounter(5, "qp_iterations_max");
     health.DeclareCounter(6, "settle_entries");
+    health.DeclareCounter(7, "qp_model_dof");  // 22: --wbc-model full, 18: locomotion (wbc_model.hpp)
+    const uint64_t qp_model_dof = wbc_model == wbc::WbcModel::kFull ? 22 : 18;
 
     // Preallocated loop state (the NmpcPlan is 8.9 kB: two copies, the newest read and the newest valid).
     ipc::Go2State state{};
@@ -370,7 +400,7 @@ int main(int argc, char** argv) {
           dump.emplace_back();
           wbc::ToRecord(in, c.now_ns, &dump.back());
         }
-        const wbc::QpStatus st = controller.Compute(in, &out);
+        const wbc::QpStatus st = controller.Compute(target, settling, &in, &out);
         ++qp_solves;
         qp_iterations_max = std::max<uint64_t>(qp_iterations_max, static_cast<uint64_t>(out.iterations));
         carry_out(machine.ReportQp(st == wbc::QpStatus::kOptimal), c.now_ns);
@@ -425,6 +455,7 @@ int main(int argc, char** argv) {
       health.SetCounter(4, invalid_plans);
       health.SetCounter(5, qp_iterations_max);
       health.SetCounter(6, k.settle_entries);
+      health.SetCounter(7, qp_model_dof);
       health.SetStatusText(mode == wbc::WbcMode::kSettling ? "settling: no usable NMPC plan"
                                                            : wbc::ToString(mode));
       return runtime::CycleAction::kContinue;
