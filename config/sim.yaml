@@ -20,6 +20,12 @@ variables:
   controller: wbc          # the leg controller process locomanip-<controller>: wbc (NMPC + WBC) | stand
   nmpc: nmpc               # the NMPC process locomanip-<nmpc>: nmpc (decomposition) | nmpc-kinocentroidal (baseline)
   arm_pd_config: ""        # WBC arm joint PD gains (the arm_pd section of this file, e.g. kinocentroidal.yaml); "" = none
+  # The WBC's QP model (wbc/README.md "Two models"): full (22 DoF, arm included) | locomotion (the 18-DoF quadruped,
+  # the arm as a known wrench at its mount, from arm_wrench: plan = the plan's λ_int (decomposition), gravity = the
+  # arm's weight at its measured joints (the baseline: `locomanip run --controller kinocentroidal` sets it), none =
+  # the no-arm-wrench ablation). arm_wrench is not used by the full model.
+  wbc_model: full
+  arm_wrench: plan
   gait: trot               # contact schedule of estimator, NMPC and WBC: trot | stand
   gait_start: "3.0"        # s of clock time: all feet stand before (stand-up takes 2 s after arming)
   # CPU affinity ("0,1"; "" = none): the NMPC and the rest of the stack. `bench terrain --clock wall` gives the NMPC
@@ -108,6 +114,7 @@ processes:
     rate_hz: 500
     rank: 3
     args: ["--gait", "${gait}", "--gait-start-s", "${gait_start}", "--supervisor-timeout-ms", "3000",
-           "--dump-inputs", "${wbc_dump}", "--arm-pd-config", "${arm_pd_config}", "--world", "${world}"]
+           "--dump-inputs", "${wbc_dump}", "--arm-pd-config", "${arm_pd_config}", "--world", "${world}",
+           "--wbc-model", "${wbc_model}", "--arm-wrench", "${arm_wrench}"]
     channels:
       - {name: go2.command, max_age_ms: 100}

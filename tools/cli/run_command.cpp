@@ -294,6 +294,8 @@ int RunCommand(std::vector<std::string> args) {
     const std::filesystem::path kino =
         std::filesystem::path(config_path).parent_path() / "kinocentroidal.yaml";
     set_default("arm_pd_config", std::filesystem::absolute(kino).string());
+    // Used by --var wbc_model=locomotion only: the baseline plans no λ_int, its arm's weight is the wrench.
+    set_default("arm_wrench", "gravity");
   } else if (controller == "stand") {
     set_default("controller", "stand");
     set_default("gait", "stand");
