@@ -6,7 +6,8 @@
 // plan-hold, settling, safe-stance, damping) are decided by wbc::WbcModeMachine (wbc_mode_machine.hpp, which
 // says when and why); this file reads the inputs, carries out the machine's actions and computes each mode's
 // commands: the QP from the plan (tracking, plan-hold) or from the settle target (settling), the stand
-// controller otherwise.
+// controller otherwise. The QP runs on the robot model --wbc-model names (full, or the quadruped alone with
+// the arm's wrench from --arm-wrench: wbc_model.hpp); the arm's commands are the same for both.
 //
 // RT class: the loop is allocation-free, lock-free and exception-free; set-up throws with a clear message.
 #include <CLI/CLI.hpp>
