@@ -33,3 +33,6 @@ cells:
   - name: paper
     what: "config/presets/paper.yaml: Ipopt for both NMPCs capped at 10 iterations, the locomotion WBC, cpu_scale 1.56"
     args: [--preset, paper]
+  - name: paper-riccati
+    what: "the paper cell with the decomposition on our Riccati solver (the baseline stays on Ipopt: its only solver)"
+    args: [--preset, paper, --var, nmpc_solver=]
