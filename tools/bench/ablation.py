@@ -91,20 +91,21 @@ def pct(c):
 
 
 def write_report(rows, out, matrix_path, seeds):
-    lines = [f"# Ablation: {os.path.relpath(matrix_path, ROOT)}, seeds {seeds}", "",
+    lines = [f"# Ablation: {os.path.relpath(matrix_path, ROOT)}", "",
              "Success = 10 m along +x without a fall (tools/bench/README.md). Rate with the Wilson 95 % interval and",
              "the failures by kind; p = McNemar's exact test on the paired seeds (decomposition vs baseline).", "",
-             "| cell | what | decomposition | kino-centroidal baseline | p (McNemar) |", "|---|---|---|---|---|"]
+             "| cell | what | seeds | decomposition | kino-centroidal baseline | p (McNemar) |",
+             "|---|---|---|---|---|---|"]
     for r in rows:
         if r.get("missing"):
-            lines.append(f"| {r['cell']} | {r['what']} | not run | not run | |")
+            lines.append(f"| {r['cell']} | {r['what']} | | not run | not run | |")
             continue
         d = r["controllers"].get("decomposition")
         k = r["controllers"].get("kinocentroidal")
         p = r.get("paired")
         ptext = f"{p['mcnemar_p']:.3g}" if p else ""
         note = f" (missing {r['missing_seeds']})" if r.get("missing_seeds") else ""
-        lines.append(f"| {r['cell']}{note} | {r['what']} | {pct(d)} | {pct(k)} | {ptext} |")
+        lines.append(f"| {r['cell']}{note} | {r['what']} | {r.get('seeds', '')} | {pct(d)} | {pct(k)} | {ptext} |")
     lines += ["", "Fig. 6 of each cell: `<cell>/success_vs_distance.png`."]
     with open(os.path.join(out, "ablation.md"), "w") as f:
         f.write("\n".join(lines) + "\n")
