@@ -53,6 +53,22 @@ const std::string kTwoProcesses = TwoProcesses();
 
 bool ModeIs(const tools::StackSnapshot& s, SafetyMode m) { return s.running && s.status.mode == m; }
 
+// A lockstep stack's head: the clock master, and wall-clock verdicts that bound only a real hang (60 s); the
+// processes follow.
+std::string LockstepStack(double rate_tolerance) {
+  return R"(stack: {stack}
+mode: simulation
+clock: lockstep
+supervisor: {startup_timeout_s: 60, rate_grace_s: 0.5, rate_tolerance: )" +
+         std::to_string(rate_tolerance) + R"(, auto_arm: true, hang_timeout_s: 60,
+             evict_after_s: 60}
+processes:
+  - name: clock
+    executable: {bin}/locomanip-clock
+    rate_hz: 1000
+    clock_master: true)";
+}
+
 TEST(Supervisor, StartsEveryProcessAndReachesStandbyThenArmsAndDampsOnRequest) {
   StackHarness h(kTwoProcesses);
   h.Start();
@@ -353,16 +369,7 @@ TEST(Supervisor, BadConfigIsReportedWithFileKeyAndExpectation) {
 // hang, so that the RUNNING mode the test waits for depends on no timing: a participant merely slowed down by
 // the machine's load is neither killed nor evicted.
 TEST(Supervisor, LockstepStackRunsEveryProcessAtItsNominalSimulatedRate) {
-  StackHarness h(R"(stack: {stack}
-mode: simulation
-clock: lockstep
-supervisor: {startup_timeout_s: 60, rate_grace_s: 0.5, rate_tolerance: 0.02, auto_arm: true, hang_timeout_s: 60,
-             evict_after_s: 60}
-processes:
-  - name: clock
-    executable: {bin}/locomanip-clock
-    rate_hz: 1000
-    clock_master: true
+  StackHarness h(LockstepStack(0.02) + R"(
   - name: fast
     executable: {test_bin}/fake_process
     rate_hz: 500
@@ -395,16 +402,7 @@ processes:
 // test is about). `drag` makes the clock run at about 0.4x real time (500 Hz, 5 ms of work per cycle), so a
 // wall-only backoff of 0.5 s would bring "victim" back after about 0.2 s of simulated time.
 TEST(Supervisor, LockstepRestartBackoffCountsSimulatedTime) {
-  StackHarness h(R"(stack: {stack}
-mode: simulation
-clock: lockstep
-supervisor: {startup_timeout_s: 60, rate_grace_s: 0.5, rate_tolerance: 0.99, auto_arm: true, hang_timeout_s: 60,
-             evict_after_s: 60}
-processes:
-  - name: clock
-    executable: {bin}/locomanip-clock
-    rate_hz: 1000
-    clock_master: true
+  StackHarness h(LockstepStack(0.99) + R"(
   - name: drag
     executable: {test_bin}/fake_process
     rate_hz: 500
