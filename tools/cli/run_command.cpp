@@ -206,8 +206,6 @@ void PrintEvaluation(const std::string& sim) {
   }
 }
 
-}  // namespace
-
 // --world-set (the preset's keys first, then the explicit ones): the run's world, derived from --world or
 // else the deployment's default world, written to OUT/world.yaml. Returns the derived file ("" when nothing
 // is set).
@@ -226,6 +224,8 @@ std::string DeriveRunWorld(const std::vector<std::string>& world_set, const std:
   }
   return DeriveWorld(base, world_set, out_abs + "/world.yaml", spec);
 }
+
+}  // namespace
 
 int RunCommand(std::vector<std::string> args) {
   CLI::App app{"locomanip run: bring up the stack, run it for a duration, summarise, stop"};

@@ -57,14 +57,13 @@ std::string DeriveWorld(const std::string& base_file, const std::vector<std::str
     bool bad = eq == std::string::npos || eq == 0 || eq + 1 == o.size();
     for (const auto& p : path) bad |= p.empty();
     if (bad || path[0] == "name")
-      throw config::ConfigError("--world-set " + o +
-                                ": expected KEY.PATH=VALUE with a key of the world file " +
+      throw config::ConfigError(o + ": expected KEY.PATH=VALUE with a key of the world file " +
                                 "(config/worlds/README.md), e.g. compute.cpu_scale=1.56");
     YAML::Node value;
     try {
       value = YAML::Load(o.substr(eq + 1));
     } catch (const YAML::Exception& e) {
-      throw config::ConfigError("--world-set " + o + ": the value is not YAML: " + e.what());
+      throw config::ConfigError(o + ": the value is not YAML: " + e.what());
     }
     SetPath(root, path, 0, value);
     name += "+" + o;
