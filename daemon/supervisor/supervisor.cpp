@@ -348,8 +348,11 @@ void Supervisor::Publish(int64_t now) {
 
 void Supervisor::Cycle(int64_t now) {
   // Lockstep: restart backoffs also count on the stack's clock (ProcessManager::RestartDue), while it moves.
+  // One read of the stack's clock per cycle (on the lockstep clock it lists /dev/shm and maps the clock
+  // segment).
+  const int64_t stack_clock = StackClockNow();
   const bool lockstep = config_.clock == ClockKind::kLockstep;
-  const int64_t clock_now = lockstep ? StackClockNow() : -1;
+  const int64_t clock_now = lockstep ? stack_clock : -1;
   const bool clock_advancing = lockstep && last_clock_now_ >= 0 &&
                                now - clock_change_wall_ns_ <= Seconds(config_.supervisor.hang_timeout_s);
   for (const ExitEvent& e : processes_.Reap(now, clock_now)) {
@@ -358,7 +361,7 @@ void Supervisor::Cycle(int64_t now) {
     if (c.config.critical) safety_.OnFault(now, c.config.name + " " + e.description);
   }
   processes_.RestartDue(now, clock_now, clock_advancing);
-  CheckHealth(now, StackClockNow());
+  CheckHealth(now, stack_clock);
   if (!startup_done_) {
     bool all = true;
     for (const auto& c : processes_.children()) all &= c.state == ipc::SupervisedState::kRunning;
