@@ -21,6 +21,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 #include <thread>
 
@@ -33,6 +34,8 @@
 #include "tools/bench/robustness_results.hpp"
 #include "tools/common/child_process.hpp"
 #include "tools/common/json_writer.hpp"
+#include "tools/common/preset.hpp"
+#include "tools/common/world_option.hpp"
 
 namespace fs = std::filesystem;
 using namespace locomanip;
@@ -120,7 +123,8 @@ int main(int argc, char** argv) {
   std::vector<std::string> suite_paths;
   std::string controller, out_dir = "out/bench-robustness", config_path, domains_text = "160:233",
                           stack_prefix;
-  std::string locomanip_path, lock_dir = DefaultLockDir();
+  std::string locomanip_path, lock_dir = DefaultLockDir(), world = "realistic", preset_name;
+  std::vector<std::string> world_set, extra_vars;
   int jobs = 1;
   double trial_timeout = 0;
   bool all = false, json = false, resume = false, no_plot = false, dry_run = false;
@@ -139,6 +143,17 @@ int main(int argc, char** argv) {
                "continue in a folder that has results (reuse the trials of unchanged suites)");
   app.add_option("--config", config_path,
                  "deployment (default: config/sim.yaml); ${config_dir} = its folder");
+  app.add_option("--world", world, "ideal | realistic | FILE: the world of every trial (default realistic)");
+  app.add_option(
+      "--preset", preset_name,
+      "NAME|FILE: a named condition (config/presets/: paper): deployment variables and world keys, "
+      "as defaults under --var and --world-set");
+  app.add_option(
+      "--world-set", world_set,
+      "KEY.PATH=VALUE: change one key of every trial's world (compute.mode=none); the world is then "
+      "OUT/world.yaml, named after every change; repeatable");
+  app.add_option("--var", extra_vars,
+                 "NAME=VALUE: a deployment variable for every trial (e.g. nmpc_iterations=60)");
   app.add_option("--dds-domains", domains_text,
                  "A:B: each trial takes the first free DDS domain A <= d < B (locks)");
   app.add_option("--lock-dir", lock_dir,
@@ -230,6 +245,41 @@ int main(int argc, char** argv) {
     return 2;
   }
   const std::string out_abs = fs::canonical(out_dir).string();
+
+  // The condition every trial runs in: one world file (derived once, in OUT/world.yaml, when keys are set)
+  // and the preset's variables. Both enter every suite's fingerprint, so a folder resumed under another
+  // condition reruns its trials instead of reusing them.
+  tools::Preset preset;
+  std::string world_file, world_name;
+  try {
+    if (!preset_name.empty()) {
+      preset = tools::LoadPreset(preset_name, config_path);
+      tools::ApplyPresetDefaults(preset, &extra_vars, &world_set);
+    }
+    config::WorldSpec spec;
+    world_file = tools::ResolveWorld(world, config_path, &spec);
+    if (!world_set.empty())
+      world_file = tools::DeriveWorld(world_file, world_set, out_abs + "/world.yaml", &spec);
+    world_name = spec.name;
+  } catch (const config::ConfigError& e) {
+    std::fprintf(stderr, "%s: %s\n", kProg, e.what());
+    return 2;
+  }
+  static const std::set<std::string> kOwnVariables = {"teleop", "gait", "dds_domain", "controller", "world"};
+  std::string condition = ReadFile(world_file);
+  for (const auto& v : extra_vars) {
+    const std::string name = v.substr(0, v.find('='));
+    if (v.find('=') == std::string::npos || name.empty() || kOwnVariables.count(name)) {
+      std::fprintf(stderr,
+                   "%s: --var %s: expected NAME=VALUE with a deployment variable other than teleop, gait, "
+                   "dds_domain, controller and world (this program sets those)\n",
+                   kProg, v.c_str());
+      return 2;
+    }
+    condition += '\0' + v;
+  }
+  for (Suite& s : suites) s.fingerprint = Fnv1aHex(s.fingerprint + '\0' + condition);
+
   const std::string trials_path = out_abs + "/trials.jsonl", errors_path = out_abs + "/errors.jsonl";
   std::vector<std::string> warnings;
   std::vector<Trial> results = ReadTrials(trials_path, &warnings);
@@ -349,7 +399,9 @@ int main(int argc, char** argv) {
                                     "--controller", task.controller,
                                     "--out",        run_dir_abs,
                                     "--stack",      stack,
-                                    "--var",        "dds_domain=" + std::to_string(domain)};
+                                    "--var",        "dds_domain=" + std::to_string(domain),
+                                    "--world",      world_file};
+      for (const auto& v : extra_vars) args.insert(args.end(), {"--var", v});
       if (!j.child.Start(args, run_dir_abs, stack, domain, domain_fd)) {
         print_event(std::string(kProg) + ": fork failed: " + std::strerror(errno));
         interrupted = true;
@@ -446,6 +498,13 @@ int main(int argc, char** argv) {
     w.Value(s);
     return w.str();
   };
+  const auto quoted_list = [](const std::vector<std::string>& v) {
+    tools::JsonWriter w;
+    w.BeginArray();
+    for (const auto& s : v) w.Value(s);
+    w.EndArray();
+    return w.str();
+  };
   tools::JsonWriter errs;
   errs.BeginArray();
   for (const Task& t : tasks)
@@ -457,11 +516,17 @@ int main(int argc, char** argv) {
       errs.EndObject();
     }
   errs.EndArray();
-  const std::string summary = RobustnessSummaryJson(
-      suites, controllers, results,
-      {{"errors", errs.str()}, {"config", quoted(config_path)}, {"git_revision", quoted(kGitRevision)}});
+  const std::string summary = RobustnessSummaryJson(suites, controllers, results,
+                                                    {{"errors", errs.str()},
+                                                     {"config", quoted(config_path)},
+                                                     {"git_revision", quoted(kGitRevision)},
+                                                     {"world", quoted(world_name)},
+                                                     {"world_file", quoted(world_file)},
+                                                     {"preset", quoted(preset.name)},
+                                                     {"variables", quoted_list(extra_vars)}});
   const std::string note = "Generated by `locomanip bench robustness` (git " + std::string(kGitRevision) +
-                           "), deployment " + config_path +
+                           "), deployment " + config_path + ", world " + world_name +
+                           (preset.name.empty() ? "" : ", preset " + preset.name) +
                            ", lockstep clock; one `locomanip run` per trial.";
   if (!WriteFileAtomic(out_abs + "/summary.json", summary + "\n") ||
       !WriteFileAtomic(out_abs + "/report.md",

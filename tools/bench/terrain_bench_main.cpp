@@ -313,13 +313,7 @@ int RunMain(int argc, char** argv) {
     if (!preset_name.empty()) {
       // The preset's variables go under the explicit ones (which win), and through the same checks.
       preset = tools::LoadPreset(preset_name, config_path);
-      for (const auto& [k, v] : preset.variables) {
-        const bool explicit_var =
-            std::any_of(extra_vars.begin(), extra_vars.end(),
-                        [&k = k](const std::string& e) { return e.compare(0, k.size() + 1, k + "=") == 0; });
-        if (!explicit_var) extra_vars.push_back(k + "=" + v);
-      }
-      world_set.insert(world_set.begin(), preset.world_set.begin(), preset.world_set.end());
+      tools::ApplyPresetDefaults(preset, &extra_vars, &world_set);
     }
     has_domain_var = probe.variables.count("dds_domain") != 0;
     has_pin_vars = probe.variables.count("nmpc_cpus") != 0 && probe.variables.count("stack_cpus") != 0;

@@ -1,6 +1,8 @@
 #include "tools/common/preset.hpp"
 
 #include <yaml-cpp/yaml.h>
+
+#include <algorithm>
 #include <filesystem>
 
 #include "config/loader/config_node.hpp"
@@ -52,6 +54,19 @@ Preset LoadPreset(const std::string& name_or_path, const std::string& config_pat
   root.Allow({"source"});
   root.CheckNoUnknownKeys();
   return p;
+}
+
+void ApplyPresetDefaults(const Preset& preset, std::vector<std::string>* vars,
+                         std::vector<std::string>* world_set) {
+  const std::vector<std::string> explicit_vars = *vars;
+  for (const auto& [name, value] : preset.variables) {
+    const std::string prefix = name + "=";
+    const bool given = std::any_of(explicit_vars.begin(), explicit_vars.end(), [&](const std::string& v) {
+      return v.compare(0, prefix.size(), prefix) == 0;
+    });
+    if (!given) vars->push_back(prefix + value);
+  }
+  world_set->insert(world_set->begin(), preset.world_set.begin(), preset.world_set.end());
 }
 
 }  // namespace locomanip::tools

@@ -24,4 +24,10 @@ struct Preset {
 // naming file, key path and expectation (unknown keys included).
 Preset LoadPreset(const std::string& name_or_path, const std::string& config_path);
 
+// Puts the preset's variables as NAME=VALUE into `vars` under the explicit ones (an entry of `vars` with the
+// same NAME wins), and its world keys in front of `world_set` (so an explicit --world-set of the same key,
+// applied later, wins). What every program with --preset does with it.
+void ApplyPresetDefaults(const Preset& preset, std::vector<std::string>* vars,
+                         std::vector<std::string>* world_set);
+
 }  // namespace locomanip::tools

@@ -8,7 +8,8 @@
 //   - determinism: the same suites in another folder give the same values, verdicts and final state hashes;
 //   - --resume runs nothing new; without it a folder with results is refused; a broken suite is refused (exit
 //   2)
-//     with its file and key.
+//     with its file and key;
+//   - the trials run in the realistic world by default, and a folder resumed under another world reuses none.
 // Behaviour only, never timing.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
@@ -153,6 +154,19 @@ TEST(RobustnessBench, SmokeSuitesSchemaResumeAndDeterminism) {
   EXPECT_EQ(again.exit_code, 0) << again.output;
   EXPECT_EQ(again.output.rfind("{\"bench\":\"robustness\"", 0), 0u) << again.output;
   EXPECT_EQ(ReadFile(a + "/trials.jsonl"), lines) << "nothing new ran";
+  // The world is part of every result: the default is the realistic one, and the same folder under another
+  // world (or preset) reuses nothing.
+  EXPECT_NE(summary.find("\"world\":\"realistic\""), std::string::npos) << summary;
+  const CommandResult same = Shell(Bench() + suites + " --out " + a + " --dry-run 2>/dev/null");
+  EXPECT_EQ(same.output, "smoke_plain decomposition complete\nsmoke_push decomposition complete\n")
+      << same.output;
+  const CommandResult other_world =
+      Shell(Bench() + suites + " --out " + a + " --dry-run --world-set compute.mode=none 2>/dev/null");
+  EXPECT_EQ(other_world.output, "smoke_plain decomposition run\nsmoke_push decomposition b00 value 2000\n")
+      << other_world.output;
+  const CommandResult bad_world = Shell(Bench() + suites + " --out " + a + " --dry-run --world moon 2>&1");
+  EXPECT_EQ(bad_world.exit_code, 2) << bad_world.output;
+  EXPECT_NE(bad_world.output.find("moon"), std::string::npos) << bad_world.output;
   const CommandResult refused = Shell(Bench() + suites + " --out " + a + " 2>&1");
   EXPECT_EQ(refused.exit_code, 2) << refused.output;
   EXPECT_NE(refused.output.find("--resume"), std::string::npos) << refused.output;

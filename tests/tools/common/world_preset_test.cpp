@@ -87,6 +87,20 @@ TEST(Preset, ThePaperPresetStatesThePapersConditions) {
   EXPECT_EQ(p.world_set[0], "compute.cpu_scale=1.56");
 }
 
+TEST(Preset, DefaultsGoUnderTheExplicitVariablesAndWorldKeys) {
+  Preset p;
+  p.variables = {{"nmpc_solver", "ipopt"}, {"nmpc_iterations", "10"}};
+  p.world_set = {"compute.cpu_scale=1.56"};
+  // nmpc_iterations_max is another variable: a prefix of a name is not the name.
+  std::vector<std::string> vars = {"nmpc_iterations=60", "nmpc_iterations_max=3"};
+  std::vector<std::string> world_set = {"compute.cpu_scale=2"};
+  ApplyPresetDefaults(p, &vars, &world_set);
+  EXPECT_EQ(vars,
+            (std::vector<std::string>{"nmpc_iterations=60", "nmpc_iterations_max=3", "nmpc_solver=ipopt"}));
+  // The preset's key first, so the explicit one (applied after it) wins.
+  EXPECT_EQ(world_set, (std::vector<std::string>{"compute.cpu_scale=1.56", "compute.cpu_scale=2"}));
+}
+
 TEST(Preset, UnknownNamesAndKeysAreErrorsThatSayWhatExists) {
   TempFolder dir;
   try {
