@@ -24,7 +24,9 @@
 //
 // Overflow semantics: none — older values are overwritten by design; MsgHeader::seq tells a reader how many it
 // skipped. Freshness is the reader's business: Check() classifies fresh / stale / writer gone against a caller-
-// supplied time, so each consumer enforces its own timeout (the supervisor is the second layer).
+// supplied time, so each consumer enforces its own timeout (the supervisor is the second layer). A stamp more
+// than the process's clock-skew bound ahead of the reader's time is not fresh either (kAhead): a clock step, or
+// a writer on another clock, must not make a message fresh for ever.
 #pragma once
 
 #include <unistd.h>
@@ -45,8 +47,26 @@ enum class Freshness : uint8_t {
   kStale = 1,       // newest message is older than max_age, writer process still alive
   kWriterGone = 2,  // no live writer holds the channel (crashed, stopped, or never started) and data is stale
   kNoData = 3,      // nothing was ever written
+  kAhead = 4,       // newest message is stamped ahead of the reader's time by more than MaxClockSkewNs()
 };
 const char* ToString(Freshness f) noexcept;
+
+// How far ahead of a reader's time a stamp may be and still count as fresh, for every Check() of this
+// process. Writer and reader on one machine and one clock differ only by the reader's own delay between
+// taking its time and reading the channel (a preemption of a few ms on a loaded machine; exactly 0 on the
+// lockstep clock), so the bound only has to be above that: it catches clock steps and mixed clocks, which are
+// seconds to years off. Set once at start-up from --max-clock-skew-ms (runtime::ProcessContext; deployment
+// key `max_clock_skew_ms`).
+inline constexpr int64_t kDefaultMaxClockSkewNs = 50'000'000;
+namespace detail {
+inline std::atomic<int64_t> g_max_clock_skew_ns{kDefaultMaxClockSkewNs};
+}  // namespace detail
+inline void SetMaxClockSkewNs(int64_t ns) noexcept {
+  detail::g_max_clock_skew_ns.store(ns < 0 ? 0 : ns);
+}
+inline int64_t MaxClockSkewNs() noexcept {
+  return detail::g_max_clock_skew_ns.load(std::memory_order_relaxed);
+}
 
 namespace detail {
 struct alignas(kCacheLine) LatestControl {
@@ -172,11 +192,14 @@ class LatestReader : public LatestChannelBase<T> {
   }
 
   // Reads the newest message and classifies it against `now_ns` (same clock as the writer's stamps). *out is
-  // written whenever data exists, fresh or not. kWriterGone is reported only for stale data, so a healthy channel
-  // costs no system call; the liveness probe is kill(pid, 0).
+  // written whenever data exists, fresh or not. kWriterGone is reported only for stale data, so a healthy
+  // channel costs no system call; the liveness probe is kill(pid, 0). Fresh means -MaxClockSkewNs() <= age <=
+  // max_age.
   Freshness Check(int64_t now_ns, int64_t max_age_ns, T* out) const noexcept {
     if (!Read(out)) return Freshness::kNoData;
-    if (now_ns - out->header.stamp_ns <= max_age_ns) return Freshness::kFresh;
+    const int64_t age_ns = now_ns - out->header.stamp_ns;
+    if (age_ns < -MaxClockSkewNs()) return Freshness::kAhead;
+    if (age_ns <= max_age_ns) return Freshness::kFresh;
     return this->WriterAlive() ? Freshness::kStale : Freshness::kWriterGone;
   }
 

@@ -30,6 +30,10 @@ void AddProcessOptions(CLI::App& app, ProcessOptions& o, const std::string& defa
                "clock master: keep time at 0 until the supervisor reports ARMED or RUNNING (deterministic start)");
   app.add_option("--lockstep-stop-at", o.lockstep_stop_at_s,
                  "clock master: stop advancing simulated time at this many seconds and idle until SIGTERM");
+  app.add_option(
+         "--max-clock-skew-ms", o.max_clock_skew_ms,
+         "a message stamped further ahead of this process's clock is not fresh (clock steps, mixed clocks)")
+      ->check(CLI::Range(0.0, 10000.0));
 }
 
 ProcessContext::ProcessContext(const ProcessOptions& options, bool participate_in_lockstep) : options_(options) {
@@ -37,6 +41,7 @@ ProcessContext::ProcessContext(const ProcessOptions& options, bool participate_i
   InstallStopSignalHandlers();
   if (options_.rate_hz <= 0) throw std::runtime_error("--rate must be positive");
   period_ns_ = static_cast<int64_t>(1e9 / options_.rate_hz + 0.5);
+  ipc::SetMaxClockSkewNs(static_cast<int64_t>(options_.max_clock_skew_ms * 1e6 + 0.5));
 
   RtSettings rt;
   rt.strict = options_.rt_strict;

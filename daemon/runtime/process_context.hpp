@@ -12,6 +12,7 @@
 #include "daemon/runtime/health_publisher.hpp"
 #include "daemon/runtime/log.hpp"
 #include "daemon/runtime/rt_setup.hpp"
+#include "ipc/latest_channel.hpp"
 
 namespace locomanip::runtime {
 
@@ -29,6 +30,8 @@ struct ProcessOptions {
   double lockstep_evict_after_s = 1.5;
   bool lockstep_start_when_armed = false;  // clock masters: start time only once the supervisor armed the stack
   double lockstep_stop_at_s = 0;           // clock masters: hold simulated time at this instant (0: never)
+  // A stamp further ahead of this process's time is not fresh (ipc::MaxClockSkewNs, latest_channel.hpp).
+  double max_clock_skew_ms = static_cast<double>(ipc::kDefaultMaxClockSkewNs) / 1e6;
 };
 
 void AddProcessOptions(CLI::App& app, ProcessOptions& options, const std::string& default_name,

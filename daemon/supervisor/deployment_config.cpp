@@ -192,6 +192,7 @@ DeploymentConfig Parse(const ConfigNode& root, const VariableOverrides& override
     d.clock = c->AsEnum({"wall", "lockstep"}) == "lockstep" ? ClockKind::kLockstep : ClockKind::kWall;
   }
   d.lockstep_rate_factor = root.GetDouble("lockstep_rate_factor", 0, 0, 1000);
+  d.max_clock_skew_ms = root.GetDouble("max_clock_skew_ms", d.max_clock_skew_ms, 0, 10000);
   if (auto s = root.Optional("supervisor")) {
     SupervisorConfig& c = d.supervisor;
     c.rate_hz = s->GetDouble("rate_hz", c.rate_hz, 1, 1000);

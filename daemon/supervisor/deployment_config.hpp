@@ -73,6 +73,7 @@ struct DeploymentConfig {
   ClockKind clock = ClockKind::kWall;
   double lockstep_rate_factor = 0;      // lockstep master without a simulator: 0 = as fast as possible
   double lockstep_stop_at_s = 0;        // set by `locomanip run`: the clock master holds time there (0: never)
+  double max_clock_skew_ms = 50;        // every process: a stamp further ahead of its clock is not fresh
   SupervisorConfig supervisor;
   std::vector<ProcessConfig> processes;
   // `variables:` of the file (defaults) after --var overrides; ${name} in executable and args is replaced by them.

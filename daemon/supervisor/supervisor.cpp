@@ -100,6 +100,9 @@ std::vector<std::string> Supervisor::StandardArgs(const ProcessConfig& p) const 
     a.insert(a.end(), {"--rate", rate.str()});
   }
   a.insert(a.end(), {"--rank", std::to_string(p.rank)});
+  std::ostringstream skew;
+  skew << config_.max_clock_skew_ms;
+  a.insert(a.end(), {"--max-clock-skew-ms", skew.str()});
   if (p.rt.fifo_priority > 0) a.insert(a.end(), {"--rt-fifo", std::to_string(p.rt.fifo_priority)});
   if (!p.rt.cpus.empty()) {
     std::string cpus;

@@ -9,6 +9,8 @@ const char* ToString(Freshness f) noexcept {
     case Freshness::kStale: return "stale";
     case Freshness::kWriterGone: return "writer-gone";
     case Freshness::kNoData: return "no-data";
+    case Freshness::kAhead:
+      return "ahead";
   }
   return "unknown";
 }

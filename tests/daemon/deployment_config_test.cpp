@@ -95,6 +95,15 @@ TEST(DeploymentConfig, OutOfRangeValueShowsTheRange) {
   EXPECT_NE(e.find("[0, 99]"), std::string::npos) << e;
 }
 
+TEST(DeploymentConfig, ClockSkewBoundDefaultsTo50MsAndIsChecked) {
+  EXPECT_EQ(ParseDeploymentConfig(kGood, "cfg/test.yaml").max_clock_skew_ms, 50);
+  EXPECT_EQ(
+      ParseDeploymentConfig("max_clock_skew_ms: 5\n" + std::string(kGood), "cfg/test.yaml").max_clock_skew_ms,
+      5);
+  const auto e = ErrorOf("max_clock_skew_ms: -1\n" + std::string(kGood));
+  EXPECT_NE(e.find("max_clock_skew_ms: value \"-1\" is out of range"), std::string::npos) << e;
+}
+
 TEST(DeploymentConfig, BadEnumListsTheChoices) {
   const auto e = ErrorOf(Replace(kGood, "clock: lockstep", "clock: fast"));
   EXPECT_NE(e.find("clock: value \"fast\" is not one of the choices; expected one of wall | lockstep"),

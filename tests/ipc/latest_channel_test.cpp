@@ -91,6 +91,32 @@ TEST(LatestChannel, FreshnessFollowsTheCallersClock) {
   EXPECT_EQ(reader.Check(2'000'001, 1'000'000, &m), Freshness::kStale);  // writer (this process) is alive
 }
 
+// A stamp from the future is not fresh for ever: beyond the process's skew bound it is kAhead (a clock step,
+// or a writer on another clock), within it fresh (a reader that took its time just before the writer
+// published).
+TEST(LatestChannel, AStampAheadOfTheReaderBeyondTheSkewBoundIsNotFresh) {
+  TestStack stack;
+  LatestWriter<PatternMsg> writer(stack.name(), "state");
+  LatestReader<PatternMsg> reader(stack.name(), "state");
+  PatternMsg m{};
+  const int64_t now = 100'000'000'000;
+  EXPECT_EQ(ipc::MaxClockSkewNs(), ipc::kDefaultMaxClockSkewNs);
+  writer.Publish(m, now + ipc::kDefaultMaxClockSkewNs);
+  EXPECT_EQ(reader.Check(now, 1'000'000, &m), Freshness::kFresh);
+  writer.Publish(m, now + ipc::kDefaultMaxClockSkewNs + 1);
+  EXPECT_EQ(reader.Check(now, 1'000'000, &m), Freshness::kAhead);
+  writer.Publish(m, now + 10LL * 365 * 86400 * 1'000'000'000LL);  // the replayer's old trick
+  EXPECT_EQ(reader.Check(now, 1'000'000, &m), Freshness::kAhead);
+  EXPECT_STREQ(ipc::ToString(Freshness::kAhead), "ahead");
+  // The bound is the process's setting (--max-clock-skew-ms): 0 admits no future stamp at all.
+  ipc::SetMaxClockSkewNs(0);
+  writer.Publish(m, now + 1);
+  EXPECT_EQ(reader.Check(now, 1'000'000, &m), Freshness::kAhead);
+  writer.Publish(m, now);
+  EXPECT_EQ(reader.Check(now, 1'000'000, &m), Freshness::kFresh);
+  ipc::SetMaxClockSkewNs(ipc::kDefaultMaxClockSkewNs);
+}
+
 TEST(LatestChannel, ReleasedWriterIsReportedGoneOnceDataIsStale) {
   TestStack stack;
   LatestReader<PatternMsg> reader(stack.name(), "state");

@@ -8,8 +8,10 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <cstring>
 #include <memory>
+#include <mutex>
 #include <set>
 #include <sstream>
 #include <thread>
@@ -115,6 +117,65 @@ daemon::DeploymentConfig LoadDeployment(const ReplayOptions& o, const Recording&
     throw ReplayError(std::string("deployment: ") + e.what());
   }
 }
+
+// The replay's supervisor.status: the replayer plays the supervisor, so it publishes the status as one does,
+// with a wall-clock stamp, from a thread every 10 ms, and at once on a mode change. The controllers judge it
+// by its age on the wall clock (drivers::SupervisorGate); a heartbeat of its own keeps that age a few ms
+// however long one step of the clock takes (an Ipopt solve inside a step can take longer than the gate's
+// bound). The old way, a stamp ten years ahead, is refused by every reader since (ipc::Freshness::kAhead).
+class StatusHeartbeat {
+ public:
+  StatusHeartbeat(const std::string& stack, ipc::SafetyMode mode, uint32_t num_processes,
+                  const std::string& config)
+      : writer_(stack, "supervisor.status") {
+    status_.mode = mode;
+    status_.num_processes = num_processes;
+    ipc::CopyText(status_.reason, "replay");
+    ipc::CopyText(status_.stack, stack.c_str());
+    ipc::CopyText(status_.config_path, config.c_str());
+    PublishLocked();
+    thread_ = std::thread([this] {
+      std::unique_lock<std::mutex> lock(mutex_);
+      while (!stop_) {
+        wake_.wait_for(lock, std::chrono::milliseconds(10));
+        if (!stop_) PublishLocked();
+      }
+    });
+  }
+  ~StatusHeartbeat() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      stop_ = true;
+    }
+    wake_.notify_all();
+    thread_.join();
+  }
+  StatusHeartbeat(const StatusHeartbeat&) = delete;
+  StatusHeartbeat& operator=(const StatusHeartbeat&) = delete;
+
+  // Publishes the new mode before returning, so that the next step of the clock sees it.
+  void SetMode(ipc::SafetyMode mode) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (mode == status_.mode) return;
+    status_.mode = mode;
+    ++status_.mode_changes;
+    status_.mode_since_ns = runtime::MonotonicNowNs();
+    PublishLocked();
+  }
+
+ private:
+  void PublishLocked() {
+    status_.supervisor_heartbeat += 1;
+    writer_.Publish(status_, runtime::MonotonicNowNs());
+  }
+
+  ipc::LatestWriter<ipc::SupervisorStatus> writer_;
+  ipc::SupervisorStatus status_{};
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  bool stop_ = false;
+  std::thread thread_;
+};
 
 }  // namespace
 
@@ -250,31 +311,18 @@ ReplayResult Replay(const ReplayOptions& o) {
       }
     }
   }
+  // The recorded mode at each instant (RUNNING throughout without a timeline).
   std::size_t mode_cursor = 0;
-  std::atomic<uint32_t> mode{static_cast<uint32_t>(ipc::SafetyMode::kRunning)};
-  ipc::LatestWriter<ipc::SupervisorStatus> status_writer(stack, "supervisor.status");
   auto mode_at = [&](int64_t t) {
+    ipc::SafetyMode m = modes.empty() ? ipc::SafetyMode::kRunning : ipc::SafetyMode::kStandby;
+    if (mode_cursor > 0) m = static_cast<ipc::SafetyMode>(modes[mode_cursor - 1].second);
     while (mode_cursor < modes.size() && modes[mode_cursor].first <= t) {
-      mode.store(modes[mode_cursor].second);
+      m = static_cast<ipc::SafetyMode>(modes[mode_cursor].second);
       ++mode_cursor;
     }
+    return m;
   };
-  if (!modes.empty()) mode.store(static_cast<uint32_t>(ipc::SafetyMode::kStandby));
-  mode_at(begin);
-  // Published by the loop (the channel's only writer) at the start and at each recorded mode change, stamped ten
-  // years ahead: the controllers' arming gate checks its age on the wall clock (drivers::SupervisorGate), and a
-  // replay must not depend on how fast this machine is (in recorded lockstep runs, a supervisor stalled beyond
-  // that bound by a loaded machine is a source of nondeterminism; see README.md).
-  auto publish_status = [&] {
-    ipc::SupervisorStatus s{};
-    s.mode = static_cast<ipc::SafetyMode>(mode.load());
-    s.num_processes = static_cast<uint32_t>(run.size());
-    ipc::CopyText(s.reason, "replay");
-    ipc::CopyText(s.stack, stack.c_str());
-    ipc::CopyText(s.config_path, rec.path.c_str());
-    status_writer.Publish(s, runtime::MonotonicNowNs() + 10LL * 365 * 86400 * 1'000'000'000LL);
-  };
-  publish_status();
+  StatusHeartbeat status(stack, mode_at(begin), static_cast<uint32_t>(run.size()), rec.path);
 
   daemon::ProcessManager pm(run, o.bin_dir, [&](const daemon::ProcessConfig& p) {
     std::vector<std::string> a{"--stack", stack, "--name", p.name, "--clock", "lockstep"};
@@ -371,11 +419,7 @@ ReplayResult Replay(const ReplayOptions& o) {
         ++res.injected_messages;
       }
     }
-    if (!modes.empty()) {
-      const uint32_t before = mode.load();
-      mode_at(t);
-      if (mode.load() != before) publish_status();
-    }
+    status.SetMode(mode_at(t));
     if (!master.AdvanceTo(t)) throw ReplayError("interrupted");
     ++res.steps;
     for (std::size_t k = 0; k < outputs.size(); ++k) {

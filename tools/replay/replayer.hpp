@@ -15,9 +15,10 @@
 //               health/log/supervisor channels never are.
 //   supervisor  not run: the replayer publishes supervisor.status itself — mode RUNNING for a lockstep
 //               recording (its time starts only once the stack is armed), the recorded mode at each instant for a
-//               wall-clock one (its supervisor.status stamps are on the same clock) — stamped ten years ahead, so
-//               the controllers' wall-clock freshness check of it (drivers::SupervisorGate) cannot depend on the
-//               machine's load during a replay.
+//               wall-clock one (its supervisor.status stamps are on the same clock) — every 10 ms from a thread of
+//               its own and at once on a mode change, stamped with the wall clock as a supervisor does, so the
+//               controllers' wall-clock check of its age (drivers::SupervisorGate) does not depend on how long
+//               one step of the clock takes.
 //   outputs     after each AdvanceTo the replayer reads every channel the running processes wrote in the
 //               recording (estimate, nmpc.plan, go2.command, arm.command) and keeps each new message.
 // Wall-clock recordings are replayed the same way on a lockstep grid anchored at the recording's first stamp.
