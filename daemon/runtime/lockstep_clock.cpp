@@ -43,10 +43,13 @@ LockstepClock::LockstepClock(const std::string& stack, const std::string& name, 
     LockstepParticipant& p = c->participants[i];
     uint32_t st = p.state.load(std::memory_order_acquire);
     // A slot is free, or held by a process that no longer exists (crash leftover).
-    const bool reclaimable = st == detail::kFree || !ipc::ProcessRunning(p.pid.load(std::memory_order_acquire));
+    const bool reclaimable =
+        st == detail::kFree || !ipc::ProcessRunning(p.pid.load(std::memory_order_acquire),
+                                                    p.start_time.load(std::memory_order_acquire));
     if (!reclaimable || st == detail::kClaiming) continue;
     if (!p.state.compare_exchange_strong(st, detail::kClaiming, std::memory_order_acq_rel)) continue;
     p.pid.store(me, std::memory_order_relaxed);
+    p.start_time.store(ipc::SelfStartTime(), std::memory_order_relaxed);
     p.period_ns = period_ns;
     p.rank = rank;
     p.next_due_ns.store(INT64_MAX, std::memory_order_relaxed);  // not due until its first WaitUntil
@@ -167,7 +170,8 @@ bool LockstepMaster::AdvanceTo(int64_t t) noexcept {
       ipc::FutexWait(&c->done_word, word, kMasterPollNs);
       LockstepParticipant& p = c->participants[pending];
       if (p.next_due_ns.load(std::memory_order_acquire) > t) continue;
-      if (!ipc::ProcessRunning(p.pid.load(std::memory_order_acquire))) {
+      if (!ipc::ProcessRunning(p.pid.load(std::memory_order_acquire),
+                               p.start_time.load(std::memory_order_acquire))) {
         p.state.store(detail::kFree, std::memory_order_release);  // died mid-cycle: drop it
       } else if (MonotonicNowNs() - wait_start > evict_after_ns_) {
         p.state.store(detail::kEvicted, std::memory_order_release);  // stalled (SIGSTOP, hang): go on without it

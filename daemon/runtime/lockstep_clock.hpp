@@ -41,6 +41,7 @@ struct alignas(64) LockstepParticipant {
   std::atomic<int64_t> next_due_ns;
   std::atomic<uint64_t> cycles;  // cycles started on this clock
   char name[32];
+  std::atomic<uint64_t> start_time;  // ipc::ProcessStartTime of pid: a reused pid is not this participant
 };
 
 struct alignas(64) LockstepControl {

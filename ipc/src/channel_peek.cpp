@@ -60,6 +60,8 @@ std::string ChannelPeek::type_name() const {
 int32_t ChannelPeek::writer_pid() const noexcept {
   return segment_.header()->writer_pid.load(std::memory_order_acquire);
 }
-bool ChannelPeek::WriterAlive() const noexcept { return ProcessAlive(writer_pid()); }
+bool ChannelPeek::WriterAlive() const noexcept {
+  return ProcessRunning(writer_pid(), segment_.header()->writer_start_time.load(std::memory_order_acquire));
+}
 
 }  // namespace locomanip::ipc

@@ -85,20 +85,53 @@ bool ProcessAlive(int32_t pid) noexcept {
   return ::kill(pid, 0) == 0 || errno == EPERM;
 }
 
-bool ProcessRunning(int32_t pid) noexcept {
-  if (!ProcessAlive(pid)) return false;
+namespace {
+
+// /proc/<pid>/stat: "pid (comm) S ppid ...", the state after the last ')', the start time its 20th field
+// after it (field 22 of the line). False when there is no such file (no /proc, or no such process).
+bool ReadProcStat(int32_t pid, char* state, uint64_t* start_time) noexcept {
   char path[64];
   std::snprintf(path, sizeof(path), "/proc/%d/stat", pid);
-  const int fd = ::open(path, O_RDONLY);
-  if (fd < 0) return true;  // no /proc: trust kill()
-  char buf[256];
+  const int fd = ::open(path, O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return false;
+  char buf[512];
   const ssize_t n = ::read(fd, buf, sizeof(buf) - 1);
   ::close(fd);
-  if (n <= 0) return true;
+  if (n <= 0) return false;
   buf[n] = '\0';
-  // Format: "pid (comm) S ...": the state follows the last ')'.
-  const char* close = std::strrchr(buf, ')');
-  return !(close != nullptr && close[1] == ' ' && (close[2] == 'Z' || close[2] == 'X'));
+  const char* p = std::strrchr(buf, ')');
+  if (p == nullptr || p[1] != ' ') return false;
+  *state = p[2];
+  *start_time = 0;
+  p += 2;  // the state field (field 3)
+  for (int field = 3; field < 22 && p != nullptr; ++field) {
+    p = std::strchr(p, ' ');
+    if (p != nullptr) ++p;
+  }
+  if (p != nullptr) *start_time = std::strtoull(p, nullptr, 10);
+  return true;
+}
+
+}  // namespace
+
+bool ProcessRunning(int32_t pid, uint64_t start_time) noexcept {
+  if (!ProcessAlive(pid)) return false;
+  char state = 0;
+  uint64_t started = 0;
+  if (!ReadProcStat(pid, &state, &started)) return true;  // no /proc: trust kill()
+  if (state == 'Z' || state == 'X') return false;
+  return start_time == 0 || started == 0 || started == start_time;
+}
+
+uint64_t ProcessStartTime(int32_t pid) noexcept {
+  char state = 0;
+  uint64_t started = 0;
+  return ReadProcStat(pid, &state, &started) ? started : 0;
+}
+
+uint64_t SelfStartTime() noexcept {
+  static const uint64_t self = ProcessStartTime(static_cast<int32_t>(::getpid()));
+  return self;
 }
 
 SharedSegment SharedSegment::OpenOrCreate(const std::string& stack, const SegmentSpec& spec) {
@@ -205,18 +238,38 @@ SharedSegment& SharedSegment::operator=(SharedSegment&& other) noexcept {
   return *this;
 }
 
+namespace {
+
+// The holder of a segment is running as the process that claimed it. A start time that does not match may
+// also be a claim in progress (its pid is stored first, its start time right after): look again a moment
+// later.
+bool HolderRunning(const SegmentHeader* h, int32_t holder) noexcept {
+  for (int look = 0; look < 2; ++look) {
+    const uint64_t start = h->writer_start_time.load(std::memory_order_acquire);
+    if (ProcessRunning(holder, start)) return true;
+    if (!ProcessRunning(holder)) return false;  // gone or a zombie whatever its start time
+    if (look == 0) ::usleep(2000);
+  }
+  return false;
+}
+
+}  // namespace
+
 void SharedSegment::ClaimWriter() {
   SegmentHeader* h = header();
   const int32_t me = static_cast<int32_t>(::getpid());
   int32_t holder = h->writer_pid.load(std::memory_order_acquire);
   for (;;) {
-    if (holder == me) break;
-    if (holder != 0 && ProcessAlive(holder)) {
+    if (holder == me)
+      throw Error("channel " + path_ + " already has a writer in this process (pid " + std::to_string(me) +
+                  "); each channel has exactly one writer");
+    if (holder != 0 && HolderRunning(h, holder)) {
       throw Error("channel " + path_ + " already has a live writer (pid " + std::to_string(holder) +
                   "); each channel has exactly one writer");
     }
     if (h->writer_pid.compare_exchange_weak(holder, me, std::memory_order_acq_rel)) break;
   }
+  h->writer_start_time.store(SelfStartTime(), std::memory_order_release);
   h->writer_epoch.fetch_add(1, std::memory_order_acq_rel);
   is_writer_ = true;
 }
@@ -263,7 +316,7 @@ int ReclaimStaleSegments(const std::string& stack) {
         const auto* h = static_cast<const SegmentHeader*>(p);
         const bool readable = h->magic == kSegmentMagic && h->initialised.load(std::memory_order_acquire) == 1;
         const int32_t writer = readable ? h->writer_pid.load(std::memory_order_acquire) : 0;
-        stale = !ProcessAlive(writer);
+        stale = writer == 0 || !HolderRunning(h, writer);
         ::munmap(p, sizeof(SegmentHeader));
       }
     }

@@ -55,6 +55,61 @@ TEST(Segment, SecondLiveWriterProcessIsRefusedWithItsPid) {
   EXPECT_NO_THROW(ipc::LatestWriter<PatternMsg>(stack.name(), "state"));
 }
 
+TEST(Segment, ASecondWriterInTheSameProcessIsRefused) {
+  TestStack stack;
+  ipc::LatestWriter<PatternMsg> writer(stack.name(), "state");
+  try {
+    ipc::LatestWriter<PatternMsg> second(stack.name(), "state");
+    ADD_FAILURE() << "a second writer object of one channel must be refused, in this process too";
+  } catch (const ipc::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("already has a writer in this process"), std::string::npos)
+        << e.what();
+  }
+}
+
+// Identity is (pid, start time): a live process whose start time is not the recorded writer's is another
+// process that got the dead writer's pid. Simulated by rewriting the recorded start time of a live, paused
+// writer.
+TEST(Segment, AReusedPidDoesNotMakeADeadWriterLookAlive) {
+  TestStack stack;
+  int ready[2];
+  ASSERT_EQ(pipe(ready), 0);
+  pid_t child = fork();
+  if (child == 0) {
+    ipc::LatestWriter<PatternMsg> writer(stack.name(), "state");
+    char c = 1;
+    (void)!write(ready[1], &c, 1);
+    pause();
+    _exit(0);
+  }
+  char c;
+  ASSERT_EQ(read(ready[0], &c, 1), 1);
+  const uint64_t started = ipc::ProcessStartTime(child);
+  ASSERT_NE(started, 0u);
+  EXPECT_NE(ipc::SelfStartTime(), 0u);
+  EXPECT_TRUE(ipc::ProcessRunning(child, started));
+  EXPECT_FALSE(ipc::ProcessRunning(child, started + 1));
+  ipc::LatestReader<PatternMsg> reader(stack.name(), "state");
+  EXPECT_EQ(reader.header()->writer_start_time.load(), started)
+      << "the claim records the writer's start time";
+  EXPECT_THROW(ipc::LatestWriter<PatternMsg>(stack.name(), "state"), ipc::Error)
+      << "the real writer is alive";
+  reader.header()->writer_start_time.store(started + 1);  // as if `child` were a later process with that pid
+  EXPECT_NO_THROW(ipc::LatestWriter<PatternMsg>(stack.name(), "state")) << "a reused pid is not the writer";
+  kill(child, SIGKILL);
+  waitpid(child, nullptr, 0);
+}
+
+TEST(Segment, AZombieIsNotRunning) {
+  pid_t child = fork();
+  if (child == 0) _exit(0);
+  for (int i = 0; i < 200 && ipc::ProcessRunning(child); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  EXPECT_TRUE(ipc::ProcessAlive(child)) << "not reaped yet: kill(pid, 0) still succeeds";
+  EXPECT_FALSE(ipc::ProcessRunning(child));
+  waitpid(child, nullptr, 0);
+}
+
 TEST(Segment, StaleSegmentsOfADeadStackAreReclaimedAndLiveOnesKept) {
   TestStack stack;
   pid_t child = fork();
