@@ -8,13 +8,14 @@ add_library(locomanip_go2_wire STATIC
   src/crc.cpp
   src/frame.cpp
   src/idl_convert.cpp
-  src/dds_link.cpp)
+  src/dds_link.cpp
+  src/foreign_writer_watch.cpp)
 # Headers are included as "drivers/go2/<name>.hpp" from the source root; the generated unitree_go.h comes
 # through the locomanip_go2_idl target's include directory.
 target_include_directories(locomanip_go2_wire PUBLIC ${PROJECT_SOURCE_DIR})
 # The idl target is an INTERFACE library carrying the generated .c as a source: link it PRIVATE so that the .c is
 # compiled into this library only, and export just its include directory.
-target_link_libraries(locomanip_go2_wire PRIVATE locomanip_go2_idl PUBLIC CycloneDDS::ddsc)
+target_link_libraries(locomanip_go2_wire PRIVATE locomanip_go2_idl PUBLIC CycloneDDS::ddsc Threads::Threads)
 target_include_directories(locomanip_go2_wire PUBLIC
   $<TARGET_PROPERTY:locomanip_go2_idl,INTERFACE_INCLUDE_DIRECTORIES>)
 target_compile_features(locomanip_go2_wire PUBLIC cxx_std_20)

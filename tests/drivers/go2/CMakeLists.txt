@@ -35,3 +35,8 @@ locomanip_add_gtest(go2_driver_process_test
   LABELS multiprocess
   TIMEOUT 120)
 add_dependencies(go2_driver_process_test locomanip-go2-driver)
+
+# Who else writes rt/lowcmd: the driver's foreign-writer watch and its monitor thread (real DDS, one process).
+locomanip_add_gtest(go2_foreign_writer_test
+  SOURCES foreign_writer_watch_test.cpp
+  LIBS locomanip_go2_wire)
