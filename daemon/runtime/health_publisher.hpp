@@ -23,6 +23,11 @@ class HealthPublisher {
   void SetCounter(int index, uint64_t value) noexcept;
   void SetState(ipc::ProcessState state) noexcept { record_.state = state; }
   void SetFault(uint32_t code, const char* text) noexcept;
+  // Ends a fault set with SetFault: code 0 and state running again (the status text is the caller's to set).
+  void ClearFault() noexcept {
+    record_.fault_code = 0;
+    if (record_.state == ipc::ProcessState::kFaulted) record_.state = ipc::ProcessState::kRunning;
+  }
   void SetStatusText(const char* text) noexcept { ipc::CopyText(record_.status_text, text); }
 
   // Called by PeriodicLoop once per cycle, inside the cycle.

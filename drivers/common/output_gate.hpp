@@ -22,7 +22,8 @@ enum class GateReason : uint32_t {
   kCommandStale = 3,
   kCommandSafe = 4,  // the controller itself asks for the safe mode
   kCommandInvalid = 5,
-  kEStop = 6,  // the e-stop latch is engaged (locomanip damp, a joystick or remote button)
+  kEStop = 6,             // the e-stop latch is engaged (locomanip damp, a joystick or remote button)
+  kForeignCommander = 7,  // Go2: another writer of rt/lowcmd is on the domain (foreign_writer_watch.hpp)
 };
 inline const char* ToString(GateReason r) noexcept {
   switch (r) {
@@ -34,6 +35,8 @@ inline const char* ToString(GateReason r) noexcept {
     case GateReason::kCommandInvalid: return "command-invalid";
     case GateReason::kEStop:
       return "e-stop";
+    case GateReason::kForeignCommander:
+      return "foreign-commander";
   }
   return "?";
 }

@@ -6,16 +6,24 @@
 //      the controller's command, clamped to the motor limits, or its own damping (kp = 0, kd = damping_kd) when the
 //      stack is not armed, the supervisor is stale, or the command is stale — whatever the supervisor does;
 //   3. publishes rt/lowcmd (head FE EF, level_flag 0xFF, CRC over the zero-padded image).
-// Real-robot bring-up (release sport mode, network interface, domain 0): README.md.
+// It must be the only writer of rt/lowcmd: a thread of its own looks for other writers on the domain every
+// --foreign-writer-poll-ms (drivers/go2/foreign_writer_watch.hpp). While there is one, the driver damps and
+// reports the fault "another LowCmd publisher on domain N: sport mode still on?" in its health record, so the
+// supervisor refuses to arm and, when the stack runs, goes to FAULT → DAMPING; the log names the writer's
+// process and host. Real-robot bring-up (release sport mode, network interface, domain 0): README.md.
 #include <CLI/CLI.hpp>
 
 #include <cmath>
+#include <string>
+#include <vector>
 
+#include "daemon/runtime/log.hpp"
 #include "daemon/runtime/periodic_loop.hpp"
 #include "daemon/runtime/process_context.hpp"
 #include "drivers/common/output_gate.hpp"
 #include "drivers/go2/constants.hpp"
 #include "drivers/go2/dds_link.hpp"
+#include "drivers/go2/foreign_writer_watch.hpp"
 #include "drivers/go2/go2_state_convert.hpp"
 #include "ipc/latest_channel.hpp"
 #include "ipc/messages/robot.hpp"
@@ -42,7 +50,29 @@ void FillDamping(go2::LowCmdImage* cmd, float damping_kd) noexcept {
   }
 }
 
-enum Counter { kAccepted, kRejected, kTickGaps, kDampingCycles, kStaleState, kLateState, kCommandsSent };
+enum Counter {
+  kAccepted,
+  kRejected,
+  kTickGaps,
+  kDampingCycles,
+  kStaleState,
+  kLateState,
+  kCommandsSent,
+  kForeignWriters
+};
+
+// ProcessHealth::fault_code while another rt/lowcmd writer is on the domain.
+constexpr uint32_t kFaultForeignCommander = 1;
+
+// The monitor thread's log lines: which writers appeared, or that they are gone.
+void LogForeignWriters(const std::vector<go2::ForeignWriter>& writers, uint32_t domain,
+                       const std::string& reason) {
+  if (writers.empty()) {
+    LOCOMANIP_LOG_INFO("rt/lowcmd: no other writer on domain %u any more", domain);
+    return;
+  }
+  for (const auto& w : writers) LOCOMANIP_LOG_WARN("%s (%s)", reason.c_str(), go2::Describe(w).c_str());
+}
 
 }  // namespace
 
@@ -56,6 +86,7 @@ int main(int argc, char** argv) {
   double lockstep_wait_ms = 2000;
   bool check_head = false;
   double lowstate_rate_hz = 1000.0;  // the simulator publishes every physics step; unitree_mujoco up to ~1 kHz (go2.md)
+  double foreign_poll_ms = 100;
   app.add_option("--domain", domain, "DDS domain: 0 on the robot, 1 for the simulator");
   app.add_option("--interface", interface, "network interface wired to the robot (\"lo\" for the simulator)");
   app.add_option("--command-timeout-ms", command_timeout_ms, "go2.command older than this → damping");
@@ -68,6 +99,9 @@ int main(int argc, char** argv) {
   app.add_option("--lowstate-rate-hz", lowstate_rate_hz,
                  "rate at which the robot publishes rt/lowstate: sets the tick step that is not a gap")
       ->check(CLI::Range(1.0, 10000.0));
+  app.add_option("--foreign-writer-poll-ms", foreign_poll_ms,
+                 "look for other rt/lowcmd writers on the domain this often (a non-real-time thread)")
+      ->check(CLI::Range(10.0, 10000.0));
   app.add_flag("--check-head", check_head, "also reject rt/lowstate with a wrong head/level_flag (our simulator)");
   CLI11_PARSE(app, argc, argv);
 
@@ -82,6 +116,15 @@ int main(int argc, char** argv) {
     ropts.tick_step = go2::TickStepForRate(lowstate_rate_hz);
     go2::LowStateReader state_in(participant, ropts);
     go2::LowCmdWriter cmd_out(participant);
+    const std::string foreign_reason = go2::ForeignCommanderReason(dds.domain_id);
+    go2::ForeignCommanderMonitor foreign(
+        participant, std::chrono::milliseconds(static_cast<int64_t>(foreign_poll_ms)),
+        [&](const std::vector<go2::ForeignWriter>& writers) {
+          LogForeignWriters(writers, dds.domain_id, foreign_reason);
+        },
+        [](const std::string& what) {
+          LOCOMANIP_LOG_ERROR("rt/lowcmd foreign-writer watch: %s", what.c_str());
+        });
 
     ipc::LatestWriter<ipc::Go2State> state_out(ctx.stack(), "go2.state");
     ipc::LatestReader<ipc::Go2Command> command_in(ctx.stack(), "go2.command");
@@ -91,9 +134,9 @@ int main(int argc, char** argv) {
     health.DeclareInput(0, "rt/lowstate");
     health.DeclareInput(1, "go2.command");
     health.DeclareInput(2, "supervisor.status");
-    const char* counters[] = {"accepted", "rejected", "tick_gaps", "damping_cycles", "stale_state", "late_state",
-                              "commands_sent"};
-    for (int i = 0; i < 7; ++i) health.DeclareCounter(i, counters[i]);
+    const char* counters[] = {"accepted",    "rejected",   "tick_gaps",     "damping_cycles",
+                              "stale_state", "late_state", "commands_sent", "foreign_lowcmd_writers"};
+    for (int i = 0; i < 8; ++i) health.DeclareCounter(i, counters[i]);
 
     const int64_t command_timeout = static_cast<int64_t>(command_timeout_ms * 1e6);
     const int64_t state_timeout = static_cast<int64_t>(state_timeout_ms * 1e6);
@@ -139,8 +182,11 @@ int main(int argc, char** argv) {
       ipc::Freshness sup_fresh;
       drivers::GateReason reason = gate.Check(runtime::MonotonicNowNs(), &sup_age, &sup_fresh);
       const ipc::Freshness cmd_fresh = command_in.Check(c.now_ns, command_timeout, &command);
+      const uint32_t foreign_writers = foreign.count();
       if (reason == drivers::GateReason::kPass) {
-        if (cmd_fresh != ipc::Freshness::kFresh) {
+        if (foreign_writers > 0) {
+          reason = drivers::GateReason::kForeignCommander;
+        } else if (cmd_fresh != ipc::Freshness::kFresh) {
           reason = drivers::GateReason::kCommandStale;
         } else if (command.mode != ipc::LegCommandMode::kActive) {
           reason = drivers::GateReason::kCommandSafe;
@@ -186,7 +232,15 @@ int main(int argc, char** argv) {
       health.SetCounter(kStaleState, stale_state);
       health.SetCounter(kLateState, late_state);
       health.SetCounter(kCommandsSent, sent);
-      health.SetStatusText(drivers::ToString(reason));
+      health.SetCounter(kForeignWriters, foreign_writers);
+      // A second commander is a fault of the driver's, whatever the gate says: the supervisor refuses to arm
+      // on it and leaves RUNNING for FAULT → DAMPING.
+      if (foreign_writers > 0) {
+        health.SetFault(kFaultForeignCommander, foreign_reason.c_str());
+      } else {
+        health.ClearFault();
+        health.SetStatusText(drivers::ToString(reason));
+      }
       return runtime::CycleAction::kContinue;
     });
     // Leaving: one last damping command so the motors are not left on a controller's last command.

@@ -34,7 +34,8 @@ locomanip_add_gtest(go2_driver_process_test
   LIBS locomanip_go2_wire locomanip_runtime
   LABELS multiprocess
   TIMEOUT 120)
-add_dependencies(go2_driver_process_test locomanip-go2-driver)
+target_compile_definitions(go2_driver_process_test PRIVATE GO2_DDS_ECHO_PATH="$<TARGET_FILE:go2_dds_echo>")
+add_dependencies(go2_driver_process_test locomanip-go2-driver go2_dds_echo)
 
 # Who else writes rt/lowcmd: the driver's foreign-writer watch and its monitor thread (real DDS, one process).
 locomanip_add_gtest(go2_foreign_writer_test

@@ -376,5 +376,139 @@ TEST(Go2DriverProcess, TheEStopLatchDampsArmedFreshCommandsUntilReleased) {
   ipc::UnlinkStack(stack);
 }
 
+// A second commander on the domain (issue #19 point 2: the Go2's sport mode still on, or any program
+// publishing rt/lowcmd), from a process of its own (go2_dds_echo --mode commander). The status stays RUNNING
+// and the commands fresh and active throughout. Claims: once the driver's health reports the fault ("another
+// LowCmd publisher on domain 223: sport mode still on?", state faulted, counter foreign_lowcmd_writers = 1),
+// no command published after that passes while the commander runs, only the driver's damping; when the
+// commander leaves, the fault clears and commands pass again. Domain 223: no other test uses it.
+TEST(Go2DriverProcess, AForeignLowCmdWriterDampsArmedFreshCommandsAndFaultsTheDriverUntilItLeaves) {
+  const std::string stack = "go2foreign" + std::to_string(getpid());
+  constexpr int kDomain = 223;
+  ipc::UnlinkStack(stack);
+  ipc::LatestWriter<ipc::SupervisorStatus> status(stack, "supervisor.status");
+  ipc::LatestWriter<ipc::Go2Command> command(stack, "go2.command");
+  ipc::LatestReader<ipc::ProcessHealth> driver_health(stack, "health.go2-driver");
+  Go2DdsConfig dds;
+  dds.domain_id = kDomain;
+  Go2DdsParticipant participant(dds);
+  LowStateWriter lowstate(participant);
+  ReaderOptions ropt = DefaultReaderOptions<LowCmdImage>();
+  ropt.reliability = Reliability::kReliable;
+  ropt.history_depth = 256;
+  LowCmdReader lowcmd(participant, ropt);
+  auto spawn = [](std::vector<std::string> args) {
+    const pid_t pid = fork();
+    if (pid == 0) {
+      std::vector<char*> argv;
+      for (auto& a : args) argv.push_back(a.data());
+      argv.push_back(nullptr);
+      execv(argv[0], argv.data());
+      _exit(127);
+    }
+    return pid;
+  };
+  struct Reaper {
+    pid_t pid;
+    ~Reaper() {
+      if (pid <= 0) return;
+      kill(pid, SIGKILL);
+      waitpid(pid, nullptr, 0);
+    }
+  };
+  Reaper driver{spawn({std::string(std::getenv("LOCOMANIP_BIN_DIR")) + "/locomanip-go2-driver", "--stack",
+                       stack, "--domain", std::to_string(kDomain), "--clock", "wall", "--command-timeout-ms",
+                       "200", "--damping-kd", "2.5"})};
+
+  // The robot and the stack: q marks the phase the command was published in (0 alone, 1 commander starting,
+  // 2 fault reported, 3 commander gone).
+  std::atomic<int> phase{0};
+  std::atomic<bool> stop{false};
+  std::thread robot([&] {
+    LowStateImage img{};
+    for (uint32_t tick = 0; !stop; ++tick) {
+      img.tick = tick;
+      lowstate.Write(img);
+      ipc::SupervisorStatus st{};
+      st.mode = ipc::SafetyMode::kRunning;
+      status.Publish(st, runtime::MonotonicNowNs());
+      ipc::Go2Command c{};
+      c.mode = ipc::LegCommandMode::kActive;
+      for (int i = 0; i < 12; ++i) {
+        c.q[i] = static_cast<float>(phase.load());
+        c.kp[i] = 33.f;
+        c.kd[i] = 1.5f;
+      }
+      command.Publish(c, runtime::MonotonicNowNs());
+      std::this_thread::sleep_for(2ms);
+    }
+  });
+  struct Joiner {
+    std::atomic<bool>& stop;
+    std::thread& t;
+    ~Joiner() {
+      stop = true;
+      t.join();
+    }
+  } joiner{stop, robot};
+  std::array<int, 4> passed{};
+  int damped = 0, foreign = 0;
+  auto collect = [&](const auto& done) {
+    for (const auto give_up = std::chrono::steady_clock::now() + 60s; !done();) {
+      if (std::chrono::steady_clock::now() > give_up) return false;
+      if (!lowcmd.WaitForData(50ms)) continue;
+      lowcmd.TakeEach([&](const LowCmdImage& cmd) {
+        const MotorCmdImage& m = cmd.motor_cmd[0];
+        if (m.kp == 33.f) ++passed[static_cast<std::size_t>(std::clamp(static_cast<int>(m.q), 0, 3))];
+        if (m.kp == 0.f && m.kd == 2.5f) ++damped;
+        if (m.kp == 0.f && m.kd == 0.f && m.q == 9.f) ++foreign;  // the commander's own samples
+      });
+    }
+    return true;
+  };
+  auto health_shows = [&](uint64_t writers, ipc::ProcessHealth* out) {
+    ipc::ProcessHealth h{};
+    if (!driver_health.Read(&h)) return false;
+    *out = h;
+    for (uint32_t k = 0; k < h.num_counters; ++k)
+      if (std::string(h.counters[k].name) == "foreign_lowcmd_writers") return h.counters[k].value == writers;
+    return false;
+  };
+  ASSERT_TRUE(collect([&] { return passed[0] >= 100; })) << "commands never passed";
+  ipc::ProcessHealth h{};
+  ASSERT_TRUE(health_shows(0, &h)) << "no counter foreign_lowcmd_writers = 0 in the driver's health";
+
+  phase = 1;
+  const int64_t commander_start = runtime::MonotonicNowNs();
+  Reaper commander{spawn(
+      {GO2_DDS_ECHO_PATH, "--domain", std::to_string(kDomain), "--mode", "commander", "--seconds", "120"})};
+  ASSERT_TRUE(collect([&] { return health_shows(1, &h); })) << "the driver never reported the second writer";
+  const double detect_ms = static_cast<double>(runtime::MonotonicNowNs() - commander_start) / 1e6;
+  EXPECT_EQ(h.state, ipc::ProcessState::kFaulted);
+  EXPECT_EQ(h.fault_code, 1u);
+  EXPECT_STREQ(h.status_text, "another LowCmd publisher on domain 223: sport mode still on?");
+  phase = 2;
+  const int damped_before = damped;
+  ASSERT_TRUE(collect([&] { return damped - damped_before >= 200; })) << "no damping with a second commander";
+  EXPECT_EQ(passed[2], 0) << "a command published after the fault was reported reached the motors";
+  EXPECT_GT(foreign, 0) << "the commander's samples never arrived: it was no second commander";
+
+  kill(commander.pid, SIGTERM);  // a clean exit deletes its participant: the writer is gone at once
+  waitpid(commander.pid, nullptr, 0);
+  commander.pid = -1;
+  phase = 3;
+  ASSERT_TRUE(collect([&] { return passed[3] >= 100; }))
+      << "commands did not pass again once the commander left";
+  ASSERT_TRUE(health_shows(0, &h));
+  EXPECT_EQ(h.state, ipc::ProcessState::kRunning);
+  EXPECT_EQ(h.fault_code, 0u);
+  std::printf(
+      "[ result   ] fault reported %.0f ms after the commander was started (process start and discovery "
+      "included); %d commands passed while it was reported, %d damped\n",
+      detect_ms, passed[2], damped - damped_before);
+  RecordProperty("detect_ms", std::to_string(detect_ms));
+  ipc::UnlinkStack(stack);
+}
+
 }  // namespace
 }  // namespace locomanip::go2

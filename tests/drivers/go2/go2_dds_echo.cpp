@@ -11,6 +11,8 @@
 // each
 //   carrying its index in `reserve`.
 // MODE inject-short-typed | inject-short-untyped | inject-raw: sends N impostor samples (impostor.hpp).
+// MODE commander: a second commander on rt/lowcmd, as the Go2's sport-mode service is: publishes sealed
+//   LowCmds at 500 Hz, limp (kp = kd = tau = 0, q = 9), until SIGTERM/SIGINT or S seconds.
 //
 // --history N (echo): KEEP_LAST depth of the LowCmd reader and of the LowState writer (default: those of
 // ReaderOptions and WriterOptions); with --reliable and a depth above the samples ever in flight, nothing is
@@ -125,6 +127,20 @@ int InjectFrames(Go2DdsParticipant& pp, const Args& a) {
   return 0;
 }
 
+int Commander(Go2DdsParticipant& pp, const Args& a) {
+  LowCmdWriter writer(pp);
+  LowCmdImage cmd = CanonicalLowCmd();
+  for (auto& m : cmd.motor_cmd) m.q = 9.f;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(a.seconds);
+  while (!g_stop && std::chrono::steady_clock::now() < deadline) {
+    writer.Write(cmd);
+    std::this_thread::sleep_for(2ms);
+  }
+  std::printf("commander written=%llu write_errors=%llu\n", static_cast<unsigned long long>(writer.written()),
+              static_cast<unsigned long long>(writer.write_errors()));
+  return 0;
+}
+
 int InjectImpostor(Go2DdsParticipant& pp, const Args& a, test::Impostor kind) {
   const dds_entity_t topic =
       dds_create_topic(pp.handle(), test::ImpostorDescriptor(kind), kTopicLowCmd, nullptr, nullptr);
@@ -192,6 +208,8 @@ int main(int argc, char** argv) {
     int rc = 2;
     if (a.mode == "echo")
       rc = Echo(pp, a);
+    else if (a.mode == "commander")
+      rc = Commander(pp, a);
     else if (a.mode == "inject-frames")
       rc = InjectFrames(pp, a);
     else if (a.mode == "inject-short-typed")
