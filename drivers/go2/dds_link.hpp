@@ -149,7 +149,13 @@ struct WireCounters {
   uint64_t dds_sample_rejected = 0;  // SAMPLE_REJECTED total_count (resource limits)
   uint64_t take_errors = 0;          // dds_take returned an error
   uint64_t superseded = 0;  // TakeLatest(): accepted samples overtaken by a newer one in the same call
+  // The writers of the valid-data samples, told apart by the sample info's publication_handle: on rt/lowcmd
+  // every writer commands the legs, and only one should exist (foreign_writer_watch.hpp). Distinct writers
+  // are tracked up to kMaxTrackedWriters (writers_seen stops there); a restarted peer is a new writer.
+  uint64_t writers_seen = 0;
+  uint64_t from_other_writers = 0;  // samples whose writer is not the first one seen (primary)
 };
+inline constexpr uint32_t kMaxTrackedWriters = 16;
 
 struct ReaderOptions {
   Reliability reliability = Reliability::kBestEffort;

@@ -389,6 +389,8 @@ int RunSimulator(const SimOptions& opt) {
         {"lowcmd_bad_head", U(wc.bad_head)},
         {"lowcmd_bad_level_flag", U(wc.bad_level_flag)},
         {"lowcmd_non_finite", U(wc.non_finite)},
+        {"lowcmd_writers_seen", U(wc.writers_seen)},
+        {"lowcmd_samples_from_other_writers", U(wc.from_other_writers)},
         {"lowstate_published", U(dds.lowstate_written())},
         {"lowstate_write_errors", U(dds.lowstate_write_errors())},
         {"command_timeouts_to_damping", U(motors.counters().timeout_events)},

@@ -311,6 +311,20 @@ struct Go2Reader<Image>::Impl {
   WireCounters counters;
   bool have_tick = false;
   uint32_t last_tick = 0;
+  std::array<dds_instance_handle_t, kMaxTrackedWriters> writers{};  // [0] is the primary writer
+
+  // Counts the writer of one valid sample (WireCounters::writers_seen, from_other_writers).
+  void CountWriter(dds_instance_handle_t writer) noexcept {
+    const std::size_t seen = static_cast<std::size_t>(counters.writers_seen);
+    if (seen > 0 && writer == writers[0]) return;  // the common case: the primary writer
+    if (seen > 0) ++counters.from_other_writers;
+    for (std::size_t i = 1; i < seen; ++i)
+      if (writers[i] == writer) return;
+    if (seen < writers.size()) {
+      writers[seen] = writer;
+      ++counters.writers_seen;
+    }
+  }
 
   void Track(const Image& image) noexcept {
     if constexpr (Traits::kHasTick) {
@@ -439,6 +453,7 @@ std::span<const Image> Go2Reader<Image>::TakeBatch(bool* more) noexcept {
   for (dds_return_t i = 0; i < n; ++i) {
     if (!m.infos[static_cast<size_t>(i)].valid_data) continue;  // dispose / unregister notifications
     ++m.counters.taken;
+    m.CountWriter(m.infos[static_cast<size_t>(i)].publication_handle);
     Image& image = m.accepted[k];
     FromIdl(m.samples[static_cast<size_t>(i)], &image);
     const FrameStatus status = CheckFrame(image, m.options.checks);

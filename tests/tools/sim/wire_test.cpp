@@ -252,6 +252,52 @@ TEST(SimWire, BadScenarioFileExitsWithStatus2NamingTheKey) {
   EXPECT_NE(out.find("mountains.yaml"), std::string::npos) << out;
 }
 
+// Two commanders on the simulator's domain (issue #19 point 2): our "driver" alone until the simulator has
+// accepted one of its commands (so it is the first writer seen), then a second participant's LowCmd writer
+// alongside it until the simulator has accepted 200 more. The summary counts both writers and the second's
+// samples; the first writer's own are never counted as foreign. Domain 224: no other test uses it.
+TEST(SimWire, ASecondLowCmdWriterIsCountedInTheSummary) {
+  TestStack stack("two");
+  const std::string scenario = test::WriteTempFile("hung_two.yaml", kHungRobot);
+  const std::string summary = test::TestDir() + "/sim_two_summary.json";
+  SimProcess sim({"--stack", stack.name(), "--clock", "wall", "--dds-domain", "224", "--scenario", scenario,
+                  "--summary-json", summary, "--duration", "0", "--quiet", "--command-timeout", "60"},
+                 "sim_two");
+  Driver d(224);
+  go2::Go2DdsParticipant other_participant(Driver::Config(224));
+  go2::LowCmdWriter other(other_participant);
+  ASSERT_TRUE(d.writer.WaitForReaders(1, std::chrono::seconds(30))) << sim.output();
+  ASSERT_TRUE(other.WaitForReaders(1, std::chrono::seconds(30))) << sim.output();
+  ipc::LatestReader<ipc::ProcessHealth> sim_health(stack.name(), "health.sim");
+  const go2::LowCmdImage cmd = Hold(Nominal(), 30, 1);
+  const int64_t give_up = runtime::MonotonicNowNs() + 60'000'000'000;
+  int64_t due = runtime::MonotonicNowNs();
+  while (SimCounter(sim_health, "lowcmd_accepted") < 1 && runtime::MonotonicNowNs() < give_up) {
+    runtime::WallClock().WaitUntil(due += 2'000'000);
+    d.writer.Write(cmd);
+  }
+  const double accepted_alone = SimCounter(sim_health, "lowcmd_accepted");
+  ASSERT_GE(accepted_alone, 1) << "the simulator never accepted the first writer's command";
+  uint64_t other_sent = 0;
+  while (SimCounter(sim_health, "lowcmd_accepted") < accepted_alone + 200 &&
+         runtime::MonotonicNowNs() < give_up) {
+    runtime::WallClock().WaitUntil(due += 2'000'000);
+    d.writer.Write(cmd);
+    other.Write(cmd);
+    ++other_sent;
+  }
+  EXPECT_EQ(sim.Stop(), 0) << sim.output();
+  const auto s = ReadSummary(summary);
+  EXPECT_EQ(Num(s, "lowcmd_writers_seen"), 2);
+  EXPECT_GE(Num(s, "lowcmd_samples_from_other_writers"), 1);
+  EXPECT_LE(Num(s, "lowcmd_samples_from_other_writers"), static_cast<double>(other_sent))
+      << "the first writer's samples were counted as another's";
+  std::printf(
+      "[ stats    ] second writer: %llu sent, %.0f received by the simulator; %.0f LowCmds received\n",
+      static_cast<unsigned long long>(other_sent), Num(s, "lowcmd_samples_from_other_writers"),
+      Num(s, "lowcmd_received"));
+}
+
 TEST(SimWire, RecordFramesWritesPngsOffscreen) {
   TestStack stack("png");
   const std::string dir = test::TestDir() + "/sim_frames_" + std::to_string(::getpid());
