@@ -106,15 +106,16 @@ struct OperatorRequest {
 };
 static_assert(sizeof(OperatorRequest) == 32 + 8 + 32);
 
+// v2: message 256 bytes (128 cut "cannot arm from DAMPING (clear the fault first: <a 128-byte reason>)").
 struct OperatorReply {
   static constexpr char kTypeName[] = "locomanip.OperatorReply";
-  static constexpr uint32_t kVersion = 1;
+  static constexpr uint32_t kVersion = 2;
   MsgHeader header;
   uint32_t accepted;  // 1 if the request changed or confirmed the mode
   SafetyMode mode;    // mode after the request
-  char message[128];
+  char message[256];
 };
-static_assert(sizeof(OperatorReply) == 32 + 8 + 128);
+static_assert(sizeof(OperatorReply) == 32 + 8 + 256);
 
 enum class LogLevel : uint32_t { kDebug = 0, kInfo = 1, kWarn = 2, kError = 3 };
 

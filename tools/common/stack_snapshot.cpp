@@ -90,6 +90,11 @@ StackSnapshot TakeSnapshot(const std::string& stack, double tol) {
                                     ": " + p.supervised.reason);
     else if (!p.rate_ok)
       s.unhealthy_reasons.push_back(std::string(p.supervised.name) + " rate out of band");
+    // A fault the process reports itself (e.g. the Go2 driver's second LowCmd publisher) is named even while
+    // the supervisor's mode does not show it, as in STANDBY, where it only refuses to arm.
+    if (p.has_health && p.health.state == ipc::ProcessState::kFaulted)
+      s.unhealthy_reasons.push_back(std::string(p.supervised.name) +
+                                    " reports a fault: " + p.health.status_text);
   }
   s.healthy = s.unhealthy_reasons.empty();
   return s;

@@ -41,3 +41,18 @@ add_dependencies(go2_driver_process_test locomanip-go2-driver go2_dds_echo)
 locomanip_add_gtest(go2_foreign_writer_test
   SOURCES foreign_writer_watch_test.cpp
   LIBS locomanip_go2_wire)
+
+# The same end to end: supervisor, simulator and driver on the wall clock, a second commander, the CLI (needs
+# the daemon and tools components too).
+if(TARGET locomanip-sim AND TARGET locomanip-supervisor AND TARGET locomanip_tools_common)
+  locomanip_add_gtest(go2_foreign_commander_stack_test
+    SOURCES foreign_commander_stack_test.cpp
+    LIBS locomanip_tools_common locomanip_runtime
+    LABELS integration multiprocess
+    TIMEOUT 600)
+  target_include_directories(go2_foreign_commander_stack_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/daemon)
+  target_compile_definitions(go2_foreign_commander_stack_test PRIVATE
+                             GO2_DDS_ECHO_PATH="$<TARGET_FILE:go2_dds_echo>")
+  add_dependencies(go2_foreign_commander_stack_test locomanip locomanip-supervisor locomanip-sim
+                   locomanip-go2-driver go2_dds_echo)
+endif()
