@@ -148,6 +148,7 @@ int main(int argc, char** argv) {
     uint64_t damping_cycles = 0, stale_state = 0, late_state = 0, sent = 0;
     int64_t last_state_ns = INT64_MIN / 2;
     drivers::GateReason last_reason = drivers::GateReason::kPass;
+    uint32_t last_foreign_writers = 0;
 
     ctx.Ready();
     runtime::PeriodicLoop loop(ctx.clock(), ctx.exact_period_ns(), &health);
@@ -237,10 +238,13 @@ int main(int argc, char** argv) {
       // on it and leaves RUNNING for FAULT → DAMPING.
       if (foreign_writers > 0) {
         health.SetFault(kFaultForeignCommander, foreign_reason.c_str());
+        // At once rather than at the next 100 ms publication: the supervisor acts on it.
+        if (last_foreign_writers == 0) health.PublishNow(c.now_ns);
       } else {
         health.ClearFault();
         health.SetStatusText(drivers::ToString(reason));
       }
+      last_foreign_writers = foreign_writers;
       return runtime::CycleAction::kContinue;
     });
     // Leaving: one last damping command so the motors are not left on a controller's last command.
