@@ -4,7 +4,7 @@
 // and host, and stops counting when it is deleted; endpoints that are not LowCmd writers (a LowCmd reader, a
 // LowState writer) do not count; the monitor's count and callback follow.
 //
-// Domains 221 and 222: no other test uses them (tests/README.md).
+// Domains 221 and 222: no other test uses them (tests/README.md lists the domains taken).
 #include <gtest/gtest.h>
 #include <unistd.h>
 

@@ -76,6 +76,33 @@ TEST(KinovaTransport, StandInDatagramTransport_SendBeforeThePeerExistsReportsPee
   EXPECT_EQ(master.counters().send_peer_unavailable, 1u);
 }
 
+// A second master on the arm's link (issue #19 point 2; drivers/kinova/README.md, "A second master"): the
+// stand-in is point to point, and the kernel refuses a datagram to a socket connected to another peer
+// (EPERM), so the second master's frames never reach the device — there is nothing for the device to count —
+// and the second master sees kPeerUnavailable; the first master and the device keep talking.
+TEST(KinovaTransport, StandInDatagramTransport_ASecondMasterCannotReachADeviceConnectedToTheFirst) {
+  const std::string name = UniqueLinkName("second");
+  DatagramCanTransport first = DatagramCanTransport::Open(DatagramCanConfig::ForLink(name, LinkEnd::kMaster));
+  DatagramCanTransport device =
+      DatagramCanTransport::Open(DatagramCanConfig::ForLink(name, LinkEnd::kDevice));
+  const can_frame f = SampleFrame();
+  can_frame got;
+  ASSERT_EQ(first.Send(f), TransportStatus::kOk);
+  ASSERT_EQ(device.Receive(&got, milliseconds(100)), TransportStatus::kOk);
+  // The second master binds the same path (Open unlinks the first one's file) and sends.
+  DatagramCanTransport second =
+      DatagramCanTransport::Open(DatagramCanConfig::ForLink(name, LinkEnd::kMaster));
+  EXPECT_EQ(second.Send(f), TransportStatus::kPeerUnavailable);
+  EXPECT_EQ(second.counters().last_errno, EPERM) << std::strerror(second.counters().last_errno);
+  EXPECT_EQ(device.Receive(&got, milliseconds(50)), TransportStatus::kNoFrame)
+      << "the second master got through";
+  ASSERT_EQ(first.Send(f), TransportStatus::kOk);
+  EXPECT_EQ(device.Receive(&got, milliseconds(100)), TransportStatus::kOk);
+  ASSERT_EQ(device.Send(f), TransportStatus::kOk);
+  EXPECT_EQ(first.Receive(&got, milliseconds(100)), TransportStatus::kOk);
+  EXPECT_EQ(second.Receive(&got, milliseconds(0)), TransportStatus::kNoFrame);
+}
+
 TEST(KinovaTransport, StandInDatagramTransport_TruncatedAndOversizedDatagramsAreDroppedAndCounted) {
   auto [a, b] = DatagramCanTransport::CreatePair();
   const can_frame f = SampleFrame();
