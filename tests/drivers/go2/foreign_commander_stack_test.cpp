@@ -19,6 +19,7 @@
 #include <chrono>
 #include <fstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "daemon/runtime/clock.hpp"
@@ -139,7 +140,16 @@ TEST(Go2ForeignCommanderStack, ArmingIsRefusedAndARunningStackDampsWhileASecondL
   // 2. It has left: the fault clears and the stack can be armed.
   ASSERT_TRUE(h.WaitFor([&](const auto& x) { return ForeignWriters(h, x) == 0; }, 60, &s))
       << "the driver still counts the writer that left";
-  const CommandResult clear = RunShell(h.Cli("clear --timeout 5"));
+  // The supervisor may have read the driver's previous record in the cycle that serves the request (a cycle
+  // descheduled between its health check and its requests on a loaded machine): ask again until it has seen
+  // the new one. Every refusal must still be the writer's.
+  CommandResult clear;
+  for (int i = 0; i < 50; ++i) {
+    clear = RunShell(h.Cli("clear --timeout 5"));
+    if (clear.exit_code == 0) break;
+    EXPECT_NE(clear.output.find(kReason), std::string::npos) << clear.output;
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
   ASSERT_EQ(clear.exit_code, 0) << clear.output;
   const CommandResult arm = RunShell(h.Cli("arm --timeout 5"));
   ASSERT_EQ(arm.exit_code, 0) << arm.output;
