@@ -7,6 +7,7 @@
 #include <cmath>
 #include <fstream>
 
+#include "dds_domain.hpp"
 #include "read_file.hpp"
 #include "stack_harness.hpp"
 
@@ -18,7 +19,8 @@ TEST(KinoCentroidalStack, TrotsForwardOnFlatGroundWithoutFalling) {
   const std::string source = std::getenv("LOCOMANIP_SOURCE_DIR");
   const std::string stack = "kc" + std::to_string(::getpid());
   const std::string out = "/tmp/locomanip_kinocentroidal_" + stack;
-  const int domain = 180 + static_cast<int>(::getpid() % 40);
+  const test::LockedDdsDomain locked;
+  const int domain = locked.id();
   // trot_forward: stand until 3 s, ramp to 0.5 m/s by 5 s, hold: 8 s command ≈ 2 m.
   const std::string cmd = BinDir() + "/locomanip run --config " + source +
                           "/config/sim.yaml --controller kinocentroidal" + " --stack " + stack +

@@ -11,6 +11,7 @@
 #include <cmath>
 #include <thread>
 
+#include "dds_domain.hpp"
 #include "deployment_edit.hpp"
 #include "ipc/latest_channel.hpp"
 #include "ipc/messages/estimate.hpp"
@@ -33,7 +34,8 @@ const ipc::NamedCounter* FindCounter(const ipc::ProcessHealth& h, const char* na
 }
 
 TEST(NmpcProcess, EstimateTracksTruthAndValidPlansCarryTheWeightAtSixtyHertz) {
-  const int domain = 100 + static_cast<int>((getpid() + 37) % 100);
+  const test::LockedDdsDomain locked;
+  const int domain = locked.id();
   // Lockstep: the supervisor's wall-clock verdicts (hang, eviction, start-up, the gates' supervisor
   // staleness) only bound a hang, so that the final mode asserted below, RUNNING, does not depend on the load
   // (deployment_edit.hpp).

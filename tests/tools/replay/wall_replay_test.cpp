@@ -51,13 +51,13 @@ std::string Bin(const std::string& name) {
 }
 
 // The stand controller's default stand-up (2.0 s, wbc/stand/stand_controller.hpp), so that the replay can
-// pass another --stand-up-s. DDS domain 115: no other test uses it (parallel tests must not hear each other's
+// pass another --stand-up-s. DDS domain 226: no other test uses it (parallel tests must not hear each other's
 // simulated robot).
 constexpr const char* kDeployment = R"(stack: wallreplay
 mode: simulation
 clock: wall
 variables:
-  dds_domain: "115"
+  dds_domain: "226"
   out_dir: out
 supervisor:
   rate_hz: 100

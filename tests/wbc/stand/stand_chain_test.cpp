@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "dds_domain.hpp"
 #include "deployment_edit.hpp"
 #include "ipc/latest_channel.hpp"
 #include "ipc/messages/robot.hpp"
@@ -36,7 +37,8 @@ double StanceHeight(const std::array<double, 12>& q_legs) {
 }
 
 TEST(StandChain, RobotStandsUpAndHoldsTheKinematicHeightWithinOneCentimetreForTenSeconds) {
-  const int domain = 100 + static_cast<int>(getpid() % 100);
+  const test::LockedDdsDomain locked;
+  const int domain = locked.id();
   // Lockstep: the run is a function of simulated time; the supervisor's wall-clock verdicts (hang, eviction,
   // start-up, the gates' supervisor staleness) only bound a hang, so that the final mode asserted below,
   // RUNNING, and the stand-up itself do not depend on the machine's load (deployment_edit.hpp).
