@@ -12,4 +12,6 @@ supervisor:
   auto_arm: false           # arming is an operator action: `locomanip arm`
   rearm_after_fault: false
   rt: {lock_memory: true, fifo_priority: 50, cpus: [0]}
+  settle_s: 1.5             # settle, then damp (daemon/README.md): give estimator, controller, arm driver
+                            # `fault_response: settle`; the Go2 driver and the robot link damp at once
 processes: []

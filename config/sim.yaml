@@ -45,6 +45,10 @@ supervisor:
   rate_grace_s: 2
   auto_arm: true           # in simulation the stack arms itself; on the robot arming is an operator action
   evict_after_s: 5
+  # Settle, then damp: a fault of a process with `fault_response: settle` (its loss leaves the leg chain working)
+  # or a soft `locomanip damp` while ARMED/RUNNING first passes SETTLING for this long, in which the Go2 driver
+  # lowers the legs to the rest pose itself (its --settle-s, 1 s), then DAMPING (daemon/README.md).
+  settle_s: 1.5
 processes:
   # The simulator is the robot (Unitree SDK2 DDS on domain 1 over lo, the arm's CAN frames over the stand-in link)
   # and owns simulated time.
@@ -72,6 +76,7 @@ processes:
     rate_hz: 500
     rank: 0
     args: ["--transport", "datagram", "--supervisor-timeout-ms", "3000"]
+    fault_response: settle   # the legs still work without the arm driver (the arm's own brakes hold it)
     channels:
       - {name: arm.state, max_age_ms: 100}
   # References (ipc::Reference on "reference") from a scripted trajectory; `--source joystick` or `remote` for a
@@ -91,6 +96,7 @@ processes:
     rate_hz: 500
     rank: 1
     args: ["--gait", "${gait}", "--gait-start-s", "${gait_start}"]
+    fault_response: settle   # the Go2 driver settles on joint encoders alone
     channels:
       # 100 ms as the others: at 20 ms a wall-clock run over blocks faulted on a 20.6 ms old estimate (a VM stall);
       # the WBC itself holds a safe stance after 20 ms without one (locomanip-wbc --estimate-timeout-ms).
@@ -121,5 +127,6 @@ processes:
     args: ["--gait", "${gait}", "--gait-start-s", "${gait_start}", "--supervisor-timeout-ms", "3000",
            "--dump-inputs", "${wbc_dump}", "--arm-pd-config", "${arm_pd_config}", "--world", "${world}",
            "--wbc-model", "${wbc_model}", "--arm-wrench", "${arm_wrench}"]
+    fault_response: settle
     channels:
       - {name: go2.command, max_age_ms: 100}

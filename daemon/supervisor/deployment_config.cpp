@@ -126,6 +126,7 @@ ProcessConfig ParseProcess(const ConfigNode& n, bool strict, const Variables& va
   p.rate_hz = n.GetDouble("rate_hz", 0, 0, 10'000);
   p.rank = static_cast<int>(n.GetInt("rank", 0, 0, 7));
   p.critical = n.GetBool("critical", true);
+  if (auto f = n.Optional("fault_response")) p.settle_on_fault = f->AsEnum({"damp", "settle"}) == "settle";
   p.clock_master = n.GetBool("clock_master", false);
   if (auto r = n.Optional("restart")) {
     const std::string pol =
@@ -205,6 +206,7 @@ DeploymentConfig Parse(const ConfigNode& root, const VariableOverrides& override
     c.rearm_after_fault = s->GetBool("rearm_after_fault", c.rearm_after_fault);
     c.stop_timeout_s = s->GetDouble("stop_timeout_s", c.stop_timeout_s, 0.1, 120);
     c.evict_after_s = s->GetDouble("evict_after_s", c.evict_after_s, 0.05, 600);
+    c.settle_s = s->GetDouble("settle_s", c.settle_s, 0, 10);
     if (auto bb = s->Optional("black_box")) c.black_box = ParseBlackBox(*bb, c.rate_hz, d.variables);
     if (auto rt = s->Optional("rt")) {
       c.rt = ParseRt(*rt, strict, d.variables);

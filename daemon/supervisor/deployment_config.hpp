@@ -29,6 +29,9 @@ struct ProcessConfig {
   double rate_hz = 0;                   // nominal loop rate; 0 = not periodic (no rate check)
   int rank = 0;                         // lockstep rank (0 drivers/sensors ... 7)
   bool critical = true;                 // death or hang → FAULT → DAMPING
+  // `fault_response: settle`: its fault leaves the leg chain working, so the stack settles before it damps
+  // (SETTLING, safety_state_machine.hpp); `damp` (default): the stack damps at once.
+  bool settle_on_fault = false;
   bool clock_master = false;            // owns the lockstep clock (the simulator); at most one
   RestartPolicy restart = RestartPolicy::kOnFailure;
   int max_restarts = 3;                 // within restart_window_s, then the process is failed (crash loop)
@@ -62,6 +65,7 @@ struct SupervisorConfig {
   bool rearm_after_fault = false;       // leave DAMPING by itself once the fault is gone (never on the robot)
   double stop_timeout_s = 5;            // SIGTERM → SIGKILL for children at shutdown
   double evict_after_s = 1.5;           // lockstep: the clock master skips a participant stalled this long
+  double settle_s = 0;                  // SETTLING before DAMPING (the Go2 driver lowers the trunk); 0: never
   BlackBoxConfig black_box;
   runtime::RtSettings rt;
 };

@@ -19,17 +19,29 @@ void SafetyStateMachine::OnStartupComplete(int64_t now) {
   if (options_.auto_arm) Enter(SafetyMode::kArmed, now, "armed automatically (auto_arm)");
 }
 
-void SafetyStateMachine::OnFault(int64_t now, const std::string& reason) {
-  if (mode_ == SafetyMode::kStopped) return;
-  // A second fault while already damping keeps the first reason: it is the root cause.
-  if (mode_ == SafetyMode::kDamping || mode_ == SafetyMode::kFault) return;
+void SafetyStateMachine::OnFault(int64_t now, const std::string& reason, FaultResponse response) {
+  if (mode_ == SafetyMode::kStopped || mode_ == SafetyMode::kDamping) return;
+  // A second fault keeps the first reason (it is the root cause), but a damp fault cuts a settle short.
+  if (mode_ == SafetyMode::kFault) {
+    if (response == FaultResponse::kDamp) settle_after_fault_ = false;
+    return;
+  }
+  if (mode_ == SafetyMode::kSettling) {
+    if (response == FaultResponse::kDamp) Enter(SafetyMode::kDamping, now, reason_ + "; then " + reason);
+    return;
+  }
+  settle_after_fault_ = response == FaultResponse::kSettle && CanSettle();
   Enter(SafetyMode::kFault, now, reason);
 }
 
 void SafetyStateMachine::OnTick(int64_t now, bool fault_active) {
   switch (mode_) {
     case SafetyMode::kFault:
-      Enter(SafetyMode::kDamping, now, reason_);
+      Enter(settle_after_fault_ ? SafetyMode::kSettling : SafetyMode::kDamping, now, reason_);
+      settle_after_fault_ = false;
+      break;
+    case SafetyMode::kSettling:
+      if (now - since_ns_ >= options_.settle_ns) Enter(SafetyMode::kDamping, now, reason_);
       break;
     case SafetyMode::kDamping:
       if (options_.rearm_after_fault && !fault_active) {
@@ -54,10 +66,22 @@ RequestResult SafetyStateMachine::OnRequest(int64_t now, ipc::OperatorCommand co
       return {true, "mode " + from + ": " + reason_};
     case ipc::OperatorCommand::kDamp:
       if (mode_ == SafetyMode::kStopped) return {false, "the stack is stopping"};
+      if (mode_ == SafetyMode::kSettling) return {true, "already settling, then damping"};
+      if (CanSettle()) {
+        Enter(SafetyMode::kSettling, now, "operator stop (locomanip damp): settling, then damping");
+        return {true, "settling, then damping (locomanip damp --now damps at once)"};
+      }
       Enter(SafetyMode::kDamping, now, "operator e-stop (locomanip damp)");
+      return {true, "damping now"};
+    case ipc::OperatorCommand::kDampNow:
+      if (mode_ == SafetyMode::kStopped) return {false, "the stack is stopping"};
+      Enter(SafetyMode::kDamping, now, "operator e-stop (locomanip damp --now)");
       return {true, "damping now"};
     case ipc::OperatorCommand::kArm:
       if (mode_ == SafetyMode::kArmed || mode_ == SafetyMode::kRunning) return {true, "already " + from};
+      if (mode_ == SafetyMode::kSettling)
+        return {false,
+                "cannot arm from SETTLING (it ends in DAMPING; then clear the fault: " + reason_ + ")"};
       if (mode_ != SafetyMode::kStandby)
         return {false, "cannot arm from " + from + (mode_ == SafetyMode::kDamping || mode_ == SafetyMode::kFault
                                                         ? " (clear the fault first: " + reason_ + ")"
@@ -72,6 +96,7 @@ RequestResult SafetyStateMachine::OnRequest(int64_t now, ipc::OperatorCommand co
       Enter(SafetyMode::kStandby, now, "disarmed by operator");
       return {true, "disarmed"};
     case ipc::OperatorCommand::kClear:
+      if (mode_ == SafetyMode::kSettling) return {false, "settling: clear once it is DAMPING"};
       if (mode_ != SafetyMode::kDamping && mode_ != SafetyMode::kFault) return {false, "no fault to clear (" + from + ")"};
       if (fault_active) return {false, "fault cause still present: " + active_fault_text};
       Enter(SafetyMode::kStandby, now, "fault cleared by operator (was: " + reason_ + ")");

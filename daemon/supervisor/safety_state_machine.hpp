@@ -3,11 +3,19 @@
 //   STARTING ──all processes up──► STANDBY ──arm──► ARMED ──healthy for arm_to_run_s──► RUNNING
 //       │                            ▲  ◄──disarm──────┴───────────────────────────────────┘
 //       │                            │ clear (cause gone) / rearm_after_fault
-//   any critical fault ──► FAULT ──(next tick)──► DAMPING ◄── damp (operator e-stop, from any mode)
+//   any critical fault ──► FAULT ──(next tick)──► DAMPING ◄── damp --now, e-stop latch (from any mode)
+//                            └─(settle fault while ARMED/RUNNING)─► SETTLING ──settle_ns──► DAMPING
+//                                               damp (ARMED/RUNNING) ─┘     └─ a damp fault, e-stop, damp
+//                                               --now
 //
 // FAULT is published for one supervisor cycle so the reason is recorded, then the stack is in DAMPING: Go2
-// motors kp = 0 with damping kd, the arm in its safe hold. Leaving DAMPING needs an explicit `clear` once the
-// cause is gone, unless the deployment sets rearm_after_fault (refused for production deployments).
+// motors kp = 0 with damping kd, the arm in its safe hold. Settle, then damp (Spot's SETTLE_THEN_CUT): a
+// fault that leaves the leg chain working (the process's `fault_response: settle`: estimator, controller, arm
+// driver) and a soft `damp` first pass SETTLING, in which the Go2 driver lowers the trunk to its rest pose
+// under its own joint PD, for settle_ns; a fault of the chain itself (`fault_response: damp`: the Go2 driver,
+// the robot link) damps at once, and so do `damp --now` and the e-stop latch. Leaving DAMPING needs an
+// explicit `clear` once the cause is gone, unless the deployment sets rearm_after_fault (refused for
+// production deployments).
 #pragma once
 
 #include <cstdint>
@@ -21,7 +29,12 @@ struct SafetyOptions {
   bool auto_arm = false;
   int64_t arm_to_run_ns = 200'000'000;
   bool rearm_after_fault = false;
+  int64_t settle_ns = 0;  // time in SETTLING before DAMPING; 0: every fault and every damp damps at once
 };
+
+// What a fault does to the robot: damp at once, or settle first (only from ARMED or RUNNING, where the legs
+// are under control; from any other mode it damps).
+enum class FaultResponse : uint8_t { kDamp, kSettle };
 
 struct RequestResult {
   bool accepted;
@@ -39,8 +52,9 @@ class SafetyStateMachine {
 
   // All processes report running for the first time.
   void OnStartupComplete(int64_t now);
-  // A critical failure (death, hang, stale key channel, startup timeout). Latches until cleared.
-  void OnFault(int64_t now, const std::string& reason);
+  // A critical failure (death, hang, stale key channel, startup timeout). Latches until cleared. A damp fault
+  // while SETTLING ends the settling at once (DAMPING, both reasons kept).
+  void OnFault(int64_t now, const std::string& reason, FaultResponse response = FaultResponse::kDamp);
   // Called every supervisor cycle. `fault_active` says whether some fault cause still exists.
   void OnTick(int64_t now, bool fault_active);
   // Operator requests (arm, disarm, damp, clear). `fault_active` as for OnTick.
@@ -54,7 +68,11 @@ class SafetyStateMachine {
 
  private:
   void Enter(ipc::SafetyMode mode, int64_t now, const std::string& reason);
+  bool CanSettle() const noexcept {
+    return options_.settle_ns > 0 && (mode_ == ipc::SafetyMode::kArmed || mode_ == ipc::SafetyMode::kRunning);
+  }
   SafetyOptions options_;
+  bool settle_after_fault_ = false;  // FAULT moves on to SETTLING instead of DAMPING
   ipc::SafetyMode mode_ = ipc::SafetyMode::kStarting;
   std::string reason_ = "starting processes";
   int64_t since_ns_ = 0;

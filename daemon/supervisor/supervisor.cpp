@@ -25,13 +25,18 @@ std::string FormatMs(int64_t ns) {
   os << std::fixed << static_cast<double>(ns) / 1e6 << " ms";
   return os.str();
 }
+// The deployment's `fault_response` of a process: whether its fault leaves the leg chain working.
+FaultResponse ResponseOf(const ProcessConfig& p) {
+  return p.settle_on_fault ? FaultResponse::kSettle : FaultResponse::kDamp;
+}
+
 }  // namespace
 
 Supervisor::Supervisor(DeploymentConfig config, std::string bin_dir)
     : config_(std::move(config)),
       bin_dir_(std::move(bin_dir)),
       safety_(SafetyOptions{config_.supervisor.auto_arm, Seconds(config_.supervisor.arm_to_run_s),
-                            config_.supervisor.rearm_after_fault}),
+                            config_.supervisor.rearm_after_fault, Seconds(config_.supervisor.settle_s)}),
       processes_(config_.processes, bin_dir_, [this](const ProcessConfig& p) { return StandardArgs(p); }) {
   const std::string& stack = config_.stack;
   // A live writer on any segment of this stack means another instance is running: refuse rather than fight it.
@@ -183,7 +188,7 @@ void Supervisor::CheckHealth(int64_t now, int64_t now_clock) {
     if (c.pid <= 0) continue;
     auto fault = [&](const std::string& why) {
       if (c.config.critical) {
-        safety_.OnFault(now, why);
+        safety_.OnFault(now, why, ResponseOf(c.config));
       } else {
         LOCOMANIP_LOG_WARN("non-critical: %s", why.c_str());
       }
@@ -361,7 +366,7 @@ void Supervisor::Cycle(int64_t now) {
   for (const ExitEvent& e : processes_.Reap(now, clock_now)) {
     const ChildStatus& c = processes_.children()[static_cast<std::size_t>(e.index)];
     watches_[static_cast<std::size_t>(e.index)].fault.clear();
-    if (c.config.critical) safety_.OnFault(now, c.config.name + " " + e.description);
+    if (c.config.critical) safety_.OnFault(now, c.config.name + " " + e.description, ResponseOf(c.config));
   }
   processes_.RestartDue(now, clock_now, clock_advancing);
   CheckHealth(now, stack_clock);
@@ -386,7 +391,9 @@ void Supervisor::Cycle(int64_t now) {
   const bool fault_entered = before == ipc::SafetyMode::kFault;
   safety_.OnTick(now, FaultActive(nullptr));
   if (safety_.mode() != before) {
-    const bool bad = safety_.mode() == ipc::SafetyMode::kFault || safety_.mode() == ipc::SafetyMode::kDamping;
+    const bool bad = safety_.mode() == ipc::SafetyMode::kFault ||
+                     safety_.mode() == ipc::SafetyMode::kDamping ||
+                     safety_.mode() == ipc::SafetyMode::kSettling;
     runtime::Log(bad ? ipc::LogLevel::kWarn : ipc::LogLevel::kInfo, "mode %s → %s: %s", ipc::ToString(before),
                  ipc::ToString(safety_.mode()), safety_.reason().c_str());
   }

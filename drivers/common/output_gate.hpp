@@ -1,10 +1,11 @@
-// The drivers' last safety layer: whether actuator commands from the controllers may pass, or the driver sends its
-// own safe command (Go2: damping; arm: hold). Commands pass only when
-//   - the supervisor's status is fresh (its heartbeat channel younger than supervisor_timeout) and its mode is
-//     ARMED or RUNNING, and
+// The drivers' last safety layer: whether actuator commands from the controllers may pass, or the driver
+// sends its own safe command (Go2: damping; arm: hold). Commands pass only when
+//   - the supervisor's status is fresh (its heartbeat channel younger than supervisor_timeout) and its
+//     mode is ARMED or RUNNING, and
 //   - the controller's command is fresh (younger than command_timeout) and asks for active control.
-// Anything else — a stale or absent supervisor, FAULT, DAMPING, STANDBY, a dead or late controller — gives the
-// safe command. Both checks run on the process's own clock (wall or lockstep) every cycle. @realtime.
+// Anything else — a stale or absent supervisor, FAULT, DAMPING, STANDBY, a dead or late controller — gives
+// the safe command; SETTLING (kSettle) gives the Go2 driver's settle (drivers/go2/settle_motion.hpp) and the
+// arm its hold. Both checks run on the process's own clock (wall or lockstep) every cycle. @realtime.
 #pragma once
 
 #include <cstdint>
@@ -24,6 +25,7 @@ enum class GateReason : uint32_t {
   kCommandInvalid = 5,
   kEStop = 6,             // the e-stop latch is engaged (locomanip damp, a joystick or remote button)
   kForeignCommander = 7,  // Go2: another writer of rt/lowcmd is on the domain (foreign_writer_watch.hpp)
+  kSettle = 8,            // the supervisor is SETTLING: the Go2 driver lowers the legs itself, the arm holds
 };
 inline const char* ToString(GateReason r) noexcept {
   switch (r) {
@@ -37,6 +39,8 @@ inline const char* ToString(GateReason r) noexcept {
       return "e-stop";
     case GateReason::kForeignCommander:
       return "foreign-commander";
+    case GateReason::kSettle:
+      return "settle";
   }
   return "?";
 }
@@ -56,6 +60,7 @@ class SupervisorGate {
     if (estop_.engaged()) return GateReason::kEStop;
     if (f != ipc::Freshness::kFresh) return GateReason::kSupervisorStale;
     mode_ = s.mode;
+    if (s.mode == ipc::SafetyMode::kSettling) return GateReason::kSettle;
     if (s.mode != ipc::SafetyMode::kArmed && s.mode != ipc::SafetyMode::kRunning) return GateReason::kNotArmed;
     return GateReason::kPass;
   }

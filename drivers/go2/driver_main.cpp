@@ -1,10 +1,14 @@
 // locomanip-go2-driver: the only writer of rt/lowcmd. Each 500 Hz cycle
-//   1. takes the newest rt/lowstate sample (wall clock: whatever has arrived; lockstep clock: waits, bounded, for
-//      the sample of this instant so the run is deterministic), checks it (CRC, finiteness; bad ones counted and
-//      dropped) and publishes it as go2.state;
-//   2. reads go2.command and supervisor.status and decides what goes to the motors (drivers/common/output_gate.hpp):
-//      the controller's command, clamped to the motor limits, or its own damping (kp = 0, kd = damping_kd) when the
-//      stack is not armed, the supervisor is stale, or the command is stale — whatever the supervisor does;
+//   1. takes the newest rt/lowstate sample (wall clock: whatever has arrived; lockstep clock: waits, bounded,
+//   for
+//      the sample of this instant so the run is deterministic), checks it (CRC, finiteness; bad ones counted
+//      and dropped) and publishes it as go2.state;
+//   2. reads go2.command and supervisor.status and decides what goes to the motors
+//   (drivers/common/output_gate.hpp):
+//      the controller's command, clamped to the motor limits, or its own damping (kp = 0, kd = damping_kd)
+//      when the stack is not armed, the supervisor is stale, or the command is stale — whatever the
+//      supervisor does; while the supervisor is SETTLING, its own settle (drivers/go2/settle_motion.hpp): the
+//      legs lowered from where they were to the rest pose under its own PD;
 //   3. publishes rt/lowcmd (head FE EF, level_flag 0xFF, CRC over the zero-padded image).
 // It must be the only writer of rt/lowcmd: a thread of its own looks for other writers on the domain every
 // --foreign-writer-poll-ms (drivers/go2/foreign_writer_watch.hpp). While there is one, the driver damps and
@@ -25,6 +29,7 @@
 #include "drivers/go2/dds_link.hpp"
 #include "drivers/go2/foreign_writer_watch.hpp"
 #include "drivers/go2/go2_state_convert.hpp"
+#include "drivers/go2/settle_motion.hpp"
 #include "ipc/latest_channel.hpp"
 #include "ipc/messages/robot.hpp"
 
@@ -87,6 +92,7 @@ int main(int argc, char** argv) {
   bool check_head = false;
   double lowstate_rate_hz = 1000.0;  // the simulator publishes every physics step; unitree_mujoco up to ~1 kHz (go2.md)
   double foreign_poll_ms = 100;
+  go2::SettleConfig settle_config;
   app.add_option("--domain", domain, "DDS domain: 0 on the robot, 1 for the simulator");
   app.add_option("--interface", interface, "network interface wired to the robot (\"lo\" for the simulator)");
   app.add_option("--command-timeout-ms", command_timeout_ms, "go2.command older than this → damping");
@@ -102,6 +108,13 @@ int main(int argc, char** argv) {
   app.add_option("--foreign-writer-poll-ms", foreign_poll_ms,
                  "look for other rt/lowcmd writers on the domain this often (a non-real-time thread)")
       ->check(CLI::Range(10.0, 10000.0));
+  app.add_option("--settle-s", settle_config.duration_s,
+                 "SETTLING: seconds to lower the legs from where they are to the rest pose (then held)")
+      ->check(CLI::Range(0.1, 10.0));
+  app.add_option("--settle-kp", settle_config.kp, "SETTLING: joint stiffness, N·m/rad")
+      ->check(CLI::Range(0.f, 300.f));
+  app.add_option("--settle-kd", settle_config.kd, "SETTLING: joint damping, N·m/(rad/s)")
+      ->check(CLI::Range(0.f, 20.f));
   app.add_flag("--check-head", check_head, "also reject rt/lowstate with a wrong head/level_flag (our simulator)");
   CLI11_PARSE(app, argc, argv);
 
@@ -149,6 +162,7 @@ int main(int argc, char** argv) {
     int64_t last_state_ns = INT64_MIN / 2;
     drivers::GateReason last_reason = drivers::GateReason::kPass;
     uint32_t last_foreign_writers = 0;
+    go2::SettleMotion settle(settle_config);
 
     ctx.Ready();
     runtime::PeriodicLoop loop(ctx.clock(), ctx.exact_period_ns(), &health);
@@ -184,6 +198,8 @@ int main(int argc, char** argv) {
       drivers::GateReason reason = gate.Check(runtime::MonotonicNowNs(), &sup_age, &sup_fresh);
       const ipc::Freshness cmd_fresh = command_in.Check(c.now_ns, command_timeout, &command);
       const uint32_t foreign_writers = foreign.count();
+      if (reason == drivers::GateReason::kSettle && foreign_writers > 0)
+        reason = drivers::GateReason::kForeignCommander;  // another commander: nothing of ours is trusted
       if (reason == drivers::GateReason::kPass) {
         if (foreign_writers > 0) {
           reason = drivers::GateReason::kForeignCommander;
@@ -209,7 +225,14 @@ int main(int argc, char** argv) {
           m.tau = std::clamp(command.tau[i], -limit, limit);
         }
       }
-      if (reason != drivers::GateReason::kPass) {
+      if (reason == drivers::GateReason::kSettle) {
+        // From the joint angles measured when SETTLING began; it ends when the supervisor damps.
+        if (!settle.active()) settle.Start(c.now_ns, image.motor_state);
+        settle.Fill(c.now_ns, &cmd);
+      } else {
+        settle.Reset();
+      }
+      if (reason != drivers::GateReason::kPass && reason != drivers::GateReason::kSettle) {
         FillDamping(&cmd, static_cast<float>(damping_kd));
         ++damping_cycles;
       }

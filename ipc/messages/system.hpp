@@ -74,6 +74,7 @@ enum class SafetyMode : uint32_t {
   kFault = 4,
   kDamping = 5,
   kStopped = 6,
+  kSettling = 7,  // a fault with the leg chain intact: the Go2 driver lowers the trunk, then DAMPING
 };
 const char* ToString(SafetyMode m) noexcept;
 
@@ -81,7 +82,7 @@ const char* ToString(SafetyMode m) noexcept;
 // states on kFault/kDamping or when this channel goes stale.
 struct SupervisorStatus {
   static constexpr char kTypeName[] = "locomanip.SupervisorStatus";
-  static constexpr uint32_t kVersion = 1;
+  static constexpr uint32_t kVersion = 2;  // 2: SafetyMode::kSettling
   MsgHeader header;
   SafetyMode mode;
   uint32_t num_processes;
@@ -94,11 +95,19 @@ struct SupervisorStatus {
 };
 static_assert(sizeof(SupervisorStatus) == 32 + 8 + 8 + 8 + 8 + 128 + 32 + 128);
 
-enum class OperatorCommand : uint32_t { kArm = 1, kDisarm = 2, kDamp = 3, kClear = 4, kStatus = 5 };
+// kDamp settles first where it can (SETTLING, then DAMPING); kDampNow damps at once.
+enum class OperatorCommand : uint32_t {
+  kArm = 1,
+  kDisarm = 2,
+  kDamp = 3,
+  kClear = 4,
+  kStatus = 5,
+  kDampNow = 6
+};
 
 struct OperatorRequest {
   static constexpr char kTypeName[] = "locomanip.OperatorRequest";
-  static constexpr uint32_t kVersion = 1;
+  static constexpr uint32_t kVersion = 2;  // 2: OperatorCommand::kDampNow
   MsgHeader header;
   OperatorCommand command;
   uint32_t reserved;

@@ -34,6 +34,8 @@ const char* ToString(SafetyMode m) noexcept {
     case SafetyMode::kFault: return "FAULT";
     case SafetyMode::kDamping: return "DAMPING";
     case SafetyMode::kStopped: return "STOPPED";
+    case SafetyMode::kSettling:
+      return "SETTLING";
   }
   return "UNKNOWN";
 }

@@ -91,5 +91,84 @@ TEST(SafetyStateMachine, RearmAfterFaultLeavesDampingOnlyOnceTheCauseIsGone) {
   EXPECT_EQ(sm.mode(), SafetyMode::kArmed);
 }
 
+// Settle, then damp: a fault that leaves the leg chain working, from RUNNING, passes SETTLING for settle_ns.
+SafetyStateMachine RunningWithSettle(int64_t settle_ns) {
+  SafetyStateMachine sm(
+      {.auto_arm = true, .arm_to_run_ns = 0, .rearm_after_fault = false, .settle_ns = settle_ns});
+  sm.OnStartupComplete(0);
+  sm.OnTick(1, false);
+  EXPECT_EQ(sm.mode(), SafetyMode::kRunning);
+  return sm;
+}
+
+TEST(SafetyStateMachine, ASettleFaultFromRunningSettlesThenDamps) {
+  SafetyStateMachine sm = RunningWithSettle(1000);
+  sm.OnFault(10, "estimator died", FaultResponse::kSettle);
+  EXPECT_EQ(sm.mode(), SafetyMode::kFault);  // published once, so the reason is recorded
+  sm.OnTick(11, true);
+  EXPECT_EQ(sm.mode(), SafetyMode::kSettling);
+  EXPECT_EQ(sm.reason(), "estimator died");
+  sm.OnTick(1010, true);
+  EXPECT_EQ(sm.mode(), SafetyMode::kSettling);
+  sm.OnTick(1011, true);
+  EXPECT_EQ(sm.mode(), SafetyMode::kDamping);
+  EXPECT_EQ(sm.reason(), "estimator died");
+}
+
+TEST(SafetyStateMachine, ADampFaultCutsASettleShortAndKeepsBothReasons) {
+  SafetyStateMachine sm = RunningWithSettle(1000);
+  sm.OnFault(10, "estimator died", FaultResponse::kSettle);
+  sm.OnTick(11, true);
+  ASSERT_EQ(sm.mode(), SafetyMode::kSettling);
+  sm.OnFault(20, "controller died", FaultResponse::kSettle);  // another settle fault: still settling
+  EXPECT_EQ(sm.mode(), SafetyMode::kSettling);
+  sm.OnFault(30, "go2-driver died", FaultResponse::kDamp);
+  EXPECT_EQ(sm.mode(), SafetyMode::kDamping);
+  EXPECT_EQ(sm.reason(), "estimator died; then go2-driver died");
+  // A damp fault in the same cycle as the settle fault: no settle at all.
+  SafetyStateMachine sm2 = RunningWithSettle(1000);
+  sm2.OnFault(10, "estimator died", FaultResponse::kSettle);
+  sm2.OnFault(10, "go2-driver died", FaultResponse::kDamp);
+  sm2.OnTick(11, true);
+  EXPECT_EQ(sm2.mode(), SafetyMode::kDamping);
+}
+
+TEST(SafetyStateMachine, SettlingIsOnlyFromArmedOrRunningAndOnlyWhenConfigured) {
+  SafetyStateMachine standby({.settle_ns = 1000});
+  standby.OnStartupComplete(0);
+  standby.OnFault(1, "estimator died", FaultResponse::kSettle);
+  standby.OnTick(2, true);
+  EXPECT_EQ(standby.mode(), SafetyMode::kDamping) << "the legs are not under control in STANDBY";
+  SafetyStateMachine off = RunningWithSettle(0);
+  off.OnFault(10, "estimator died", FaultResponse::kSettle);
+  off.OnTick(11, true);
+  EXPECT_EQ(off.mode(), SafetyMode::kDamping) << "settle_ns = 0: every fault damps at once";
+}
+
+TEST(SafetyStateMachine, DampSettlesDampNowAndTheEStopDampAtOnce) {
+  SafetyStateMachine sm = RunningWithSettle(1000);
+  RequestResult r = sm.OnRequest(10, OperatorCommand::kDamp, false, "");
+  EXPECT_TRUE(r.accepted);
+  EXPECT_EQ(sm.mode(), SafetyMode::kSettling);
+  EXPECT_NE(r.message.find("settling"), std::string::npos) << r.message;
+  EXPECT_FALSE(sm.OnRequest(11, OperatorCommand::kArm, false, "").accepted);
+  EXPECT_FALSE(sm.OnRequest(11, OperatorCommand::kClear, false, "").accepted);
+  EXPECT_FALSE(sm.OnRequest(11, OperatorCommand::kDisarm, false, "").accepted);
+  r = sm.OnRequest(12, OperatorCommand::kDampNow, false, "");
+  EXPECT_TRUE(r.accepted);
+  EXPECT_EQ(sm.mode(), SafetyMode::kDamping);
+  EXPECT_EQ(sm.reason(), "operator e-stop (locomanip damp --now)");
+
+  SafetyStateMachine latch = RunningWithSettle(1000);
+  latch.OnRequest(10, OperatorCommand::kDamp, false, "");
+  latch.OnEStop(11, "e-stop latch engaged (cli)");
+  EXPECT_EQ(latch.mode(), SafetyMode::kDamping);
+
+  SafetyStateMachine standby({.settle_ns = 1000});
+  standby.OnStartupComplete(0);
+  standby.OnRequest(1, OperatorCommand::kDamp, false, "");
+  EXPECT_EQ(standby.mode(), SafetyMode::kDamping) << "nothing to settle from STANDBY";
+}
+
 }  // namespace
 }  // namespace locomanip::daemon

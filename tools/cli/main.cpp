@@ -14,22 +14,25 @@
 namespace {
 
 void Usage(FILE* out) {
-  std::fprintf(out,
-               "usage: locomanip <command> [args]\n\n"
-               "stack control\n"
-               "  supervisor --config FILE   run the supervisor (daemon) in the foreground\n"
-               "  run [--config FILE] ...    one-shot: bring up the stack, run for --duration, summarise, stop\n"
-               "  health [--json] [--watch]  per-process health and the safety mode (exit 0 healthy, 1 not, 2 none)\n"
-               "  arm | disarm               enable / disable the controllers (STANDBY <-> ARMED)\n"
-               "  damp                       software e-stop: damping now, from any mode\n"
-               "  clear                      clear a latched fault once its cause is gone\n\n"
-               "other programs (locomanip-<name>)\n"
-               "  sim, teleop, nmpc, wbc, estimator       the stack's processes (run by the supervisor)\n"
-               "  record, replay, log                     MCAP recording, hardware-in-loop replay, log info/export\n"
-               "  plot DIR                                plots of a run (velocity.png, trajectory.png, arm_tracking.png)\n"
-               "  clock, ...                              see `locomanip <name> --help`\n"
-               "  bench <ipc|sim|nmpc|wbc|qp|estimator|terrain|robustness>  benchmarks and campaigns (locomanip-bench-<name>)\n\n"
-               "  --version                  print the version and git revision\n");
+  std::fprintf(
+      out,
+      "usage: locomanip <command> [args]\n\n"
+      "stack control\n"
+      "  supervisor --config FILE   run the supervisor (daemon) in the foreground\n"
+      "  run [--config FILE] ...    one-shot: bring up the stack, run for --duration, summarise, stop\n"
+      "  health [--json] [--watch]  per-process health and the safety mode (exit 0 healthy, 1 not, 2 none)\n"
+      "  arm | disarm               enable / disable the controllers (STANDBY <-> ARMED)\n"
+      "  damp [--now]               stop: settle (lower the legs), then damp; --now: damp at once\n"
+      "  clear                      clear a latched fault once its cause is gone\n\n"
+      "other programs (locomanip-<name>)\n"
+      "  sim, teleop, nmpc, wbc, estimator       the stack's processes (run by the supervisor)\n"
+      "  record, replay, log                     MCAP recording, hardware-in-loop replay, log info/export\n"
+      "  plot DIR                                plots of a run (velocity.png, trajectory.png, "
+      "arm_tracking.png)\n"
+      "  clock, ...                              see `locomanip <name> --help`\n"
+      "  bench <ipc|sim|nmpc|wbc|qp|estimator|terrain|robustness>  benchmarks and campaigns "
+      "(locomanip-bench-<name>)\n\n"
+      "  --version                  print the version and git revision\n");
 }
 
 }  // namespace

@@ -43,10 +43,16 @@ int OperatorCommand(const std::string& verb, std::vector<std::string> args) {
   CLI::App app{"locomanip " + verb + ": operator request to the supervisor"};
   std::string stack = ipc::DefaultStackName();
   const bool damp = verb == "damp", clear = verb == "clear";
-  // damp: the latch acts at once (the drivers read it every cycle); the supervisor gets 150 ms, so that the
-  // command returns within 200 ms whatever the supervisor's state.
+  // damp: the supervisor gets 150 ms, so that the command returns within 200 ms whatever its state. A soft
+  // damp asks it to settle first (SETTLING: the Go2 driver lowers the legs, then DAMPING); with no answer in
+  // time it falls back to the latch. --now engages the latch at once (the drivers read it every cycle), then
+  // tells the supervisor.
   double timeout_s = damp ? 0.15 : 2.0;
+  bool now = false;
   app.add_option("--stack", stack, "stack name (env LOCOMANIP_STACK, default main)");
+  if (damp)
+    app.add_flag("--now", now,
+                 "damp at once (the e-stop latch, which needs no supervisor) instead of settling first");
   app.add_option("--timeout", timeout_s, "seconds to wait for the supervisor's answer")
       ->capture_default_str();
   std::reverse(args.begin(), args.end());
@@ -74,16 +80,29 @@ int OperatorCommand(const std::string& verb, std::vector<std::string> args) {
   }
   const ipc::OperatorCommand command = verb == "arm"      ? ipc::OperatorCommand::kArm
                                        : verb == "disarm" ? ipc::OperatorCommand::kDisarm
+                                       : damp && now      ? ipc::OperatorCommand::kDampNow
                                        : damp             ? ipc::OperatorCommand::kDamp
                                                           : ipc::OperatorCommand::kClear;
+  const auto engage_latch = [&] {
+    ipc::EStopLatch(stack).Engage(ipc::EStopSource::kCli);
+    std::printf("e-stop latch engaged: both drivers damp now; `locomanip clear` releases it\n");
+  };
   try {
+    if (damp && has_supervisor && !now) {
+      // Soft: the supervisor settles, then damps. Anything but its acceptance engages the latch.
+      const int answer = AskSupervisor(verb, stack, command, timeout_s);
+      if (answer == 0) return 0;
+      engage_latch();
+      if (answer == 2)
+        std::fprintf(stderr, "locomanip damp: the latch holds the drivers damped without the supervisor\n");
+      return 0;
+    }
     if (damp || clear) {
       // The path that needs no supervisor first (ipc/estop_latch.hpp).
-      ipc::EStopLatch latch(stack);
       if (damp) {
-        latch.Engage(ipc::EStopSource::kCli);
-        std::printf("e-stop latch engaged: both drivers damp now; `locomanip clear` releases it\n");
+        engage_latch();
       } else {
+        ipc::EStopLatch latch(stack);
         const bool was = latch.engaged();
         latch.Release();
         if (was) std::printf("e-stop latch released\n");

@@ -457,7 +457,8 @@ int RunCommand(std::vector<std::string> args) {
       continue;
     }
     const auto mode = last.status.mode;
-    if (mode == ipc::SafetyMode::kFault || mode == ipc::SafetyMode::kDamping) {
+    if (mode == ipc::SafetyMode::kFault || mode == ipc::SafetyMode::kDamping ||
+        mode == ipc::SafetyMode::kSettling) {
       if (!faulted) {
         std::fprintf(stderr, "\nlocomanip run: FAULT: %s\n", last.status.reason);
         fault_wall = wall;

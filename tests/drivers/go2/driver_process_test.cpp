@@ -30,6 +30,7 @@
 #include <vector>
 
 #include "daemon/runtime/clock.hpp"
+#include "dds_domain.hpp"
 #include "drivers/go2/crc.hpp"
 #include "drivers/go2/dds_link.hpp"
 #include "ipc/estop_latch.hpp"
@@ -57,7 +58,8 @@ struct Sent {
 
 TEST(Go2DriverProcess, PassesArmedFreshCommandsAndDampsOnStaleCommandsOrWhenNotArmed) {
   const std::string stack = "go2drv" + std::to_string(getpid());
-  const int domain = 150 + static_cast<int>(getpid() % 50);
+  const test::LockedDdsDomain locked;
+  const int domain = locked.id();
   ipc::UnlinkStack(stack);
   ipc::LatestWriter<ipc::SupervisorStatus> status(stack, "supervisor.status");
   ipc::LatestWriter<ipc::Go2Command> command(stack, "go2.command");
@@ -283,7 +285,8 @@ TEST(Go2DriverProcess, PassesArmedFreshCommandsAndDampsOnStaleCommandsOrWhenNotA
 // just before), then only damping, with the health status "e-stop"; after Release() commands pass again.
 TEST(Go2DriverProcess, TheEStopLatchDampsArmedFreshCommandsUntilReleased) {
   const std::string stack = "go2estop" + std::to_string(getpid());
-  const int domain = 100 + static_cast<int>(getpid() % 50);
+  const test::LockedDdsDomain locked;
+  const int domain = locked.id();
   ipc::UnlinkStack(stack);
   ipc::LatestWriter<ipc::SupervisorStatus> status(stack, "supervisor.status");
   ipc::LatestWriter<ipc::Go2Command> command(stack, "go2.command");
@@ -373,6 +376,119 @@ TEST(Go2DriverProcess, TheEStopLatchDampsArmedFreshCommandsUntilReleased) {
   ASSERT_TRUE(collect([&] { return passed[2] >= 100; })) << "commands did not pass again after the release";
   std::printf("[ result   ] latched: %d passed after the engage, %d damped; released: %d passed\n", passed[1],
               damped - damped_before, passed[2]);
+  ipc::UnlinkStack(stack);
+}
+
+// Settle, then damp (issue #19 point 4): with the supervisor SETTLING, the driver ignores the controller and
+// lowers the legs itself, from the joint angles it measured when SETTLING began to the rest (crouch) pose
+// along a smoothstep over --settle-s, under its own PD (--settle-kp, --settle-kd), and holds it; DAMPING then
+// damps. Claims, from what the robot receives: no controller command passes once the settle began; the first
+// settle targets are the measured angles; the targets reach the rest pose and stay there; the velocity
+// targets are nonzero on the way and zero at the end; then DAMPING gives kp = 0.
+TEST(Go2DriverProcess, SettlingLowersTheLegsFromWhereTheyAreToTheRestPoseThenDamps) {
+  const std::string stack = "go2settle" + std::to_string(getpid());
+  const test::LockedDdsDomain locked;
+  const int domain = locked.id();
+  ipc::UnlinkStack(stack);
+  ipc::LatestWriter<ipc::SupervisorStatus> status(stack, "supervisor.status");
+  ipc::LatestWriter<ipc::Go2Command> command(stack, "go2.command");
+  Go2DdsConfig dds;
+  dds.domain_id = static_cast<uint32_t>(domain);
+  Go2DdsParticipant participant(dds);
+  LowStateWriter lowstate(participant);
+  ReaderOptions ropt = DefaultReaderOptions<LowCmdImage>();
+  ropt.reliability = Reliability::kReliable;
+  ropt.history_depth = 256;
+  LowCmdReader lowcmd(participant, ropt);
+  const pid_t driver = fork();
+  if (driver == 0) {
+    const std::string bin = std::string(std::getenv("LOCOMANIP_BIN_DIR")) + "/locomanip-go2-driver";
+    const std::string dom = std::to_string(domain);
+    execl(bin.c_str(), bin.c_str(), "--stack", stack.c_str(), "--domain", dom.c_str(), "--clock", "wall",
+          "--command-timeout-ms", "200", "--damping-kd", "2.5", "--settle-s", "0.4", "--settle-kp", "77",
+          "--settle-kd", "3.5", nullptr);
+    _exit(127);
+  }
+  struct Reaper {
+    pid_t pid;
+    ~Reaper() {
+      kill(pid, SIGKILL);
+      waitpid(pid, nullptr, 0);
+    }
+  } reaper{driver};
+  // Standing legs (hip 0.1, thigh 0.9, calf -1.8), a controller asking for kp 33, the mode set by the test.
+  const std::array<float, 3> standing = {0.1f, 0.9f, -1.8f};
+  const std::array<float, 3> rest = {0.f, 1.36f, -2.65f};
+  std::atomic<ipc::SafetyMode> mode{ipc::SafetyMode::kRunning};
+  std::atomic<bool> stop{false};
+  std::thread robot([&] {
+    LowStateImage img{};
+    for (int i = 0; i < 12; ++i) img.motor_state[i].q = standing[i % 3];
+    for (uint32_t tick = 0; !stop; ++tick) {
+      img.tick = tick;
+      lowstate.Write(img);
+      ipc::SupervisorStatus st{};
+      st.mode = mode.load();
+      status.Publish(st, runtime::MonotonicNowNs());
+      ipc::Go2Command c{};
+      c.mode = ipc::LegCommandMode::kActive;
+      for (int i = 0; i < 12; ++i) {
+        c.kp[i] = 33.f;
+        c.kd[i] = 1.5f;
+      }
+      command.Publish(c, runtime::MonotonicNowNs());
+      std::this_thread::sleep_for(2ms);
+    }
+  });
+  struct Joiner {
+    std::atomic<bool>& stop;
+    std::thread& t;
+    ~Joiner() {
+      stop = true;
+      t.join();
+    }
+  } joiner{stop, robot};
+  std::vector<LowCmdImage> settle;
+  int passed = 0, passed_while_settling = 0, damped_after = 0;
+  auto collect = [&](const auto& done) {
+    for (const auto give_up = std::chrono::steady_clock::now() + 60s; !done();) {
+      if (std::chrono::steady_clock::now() > give_up) return false;
+      if (!lowcmd.WaitForData(50ms)) continue;
+      lowcmd.TakeEach([&](const LowCmdImage& cmd) {
+        const MotorCmdImage& m = cmd.motor_cmd[1];
+        // In order (reliable): once the first settle command arrived, no controller command may follow.
+        if (m.kp == 33.f) (settle.empty() ? passed : passed_while_settling) += 1;
+        if (m.kp == 77.f) settle.push_back(cmd);
+        if (m.kp == 0.f && m.kd == 2.5f && mode.load() == ipc::SafetyMode::kDamping) ++damped_after;
+      });
+    }
+    return true;
+  };
+  ASSERT_TRUE(collect([&] { return passed >= 50; })) << "commands never passed while RUNNING";
+  mode = ipc::SafetyMode::kSettling;
+  // 0.4 s of motion, then at least 0.2 s of hold at 500 Hz.
+  ASSERT_TRUE(collect([&] { return settle.size() >= 300; })) << "no settle command: " << settle.size();
+  mode = ipc::SafetyMode::kDamping;
+  ASSERT_TRUE(collect([&] { return damped_after >= 50; })) << "no damping after SETTLING";
+  EXPECT_EQ(passed_while_settling, 0) << "controller commands passed after the settle began";
+  for (int i = 0; i < 12; ++i) {
+    const MotorCmdImage& first = settle.front().motor_cmd[i];
+    const MotorCmdImage& last = settle.back().motor_cmd[i];
+    EXPECT_NEAR(first.q, standing[i % 3], 0.05)
+        << "motor " << i << ": the settle starts from where the leg is";
+    EXPECT_FLOAT_EQ(last.q, rest[i % 3]) << "motor " << i << ": the settle ends at the rest pose";
+    EXPECT_FLOAT_EQ(last.dq, 0.f) << "motor " << i;
+    EXPECT_FLOAT_EQ(last.kd, 3.5f) << "motor " << i;
+    EXPECT_FLOAT_EQ(last.tau, 0.f) << "motor " << i;
+  }
+  // On the way: strictly between the two poses, moving towards the rest pose (calf: -1.8 → -2.65).
+  const MotorCmdImage& mid = settle[settle.size() / 4].motor_cmd[2];
+  EXPECT_LT(mid.q, standing[2]);
+  EXPECT_GT(mid.q, rest[2]);
+  EXPECT_LT(mid.dq, 0.f);
+  std::printf(
+      "[ result   ] settle: %zu commands, calf %.3f → %.3f rad; %d controller commands while settling\n",
+      settle.size(), settle.front().motor_cmd[2].q, settle.back().motor_cmd[2].q, passed_while_settling);
   ipc::UnlinkStack(stack);
 }
 
