@@ -1,14 +1,12 @@
 // locomanip-go2-driver: the only writer of rt/lowcmd. Each 500 Hz cycle
-//   1. takes the newest rt/lowstate sample (wall clock: whatever has arrived; lockstep clock: waits, bounded,
-//   for
-//      the sample of this instant so the run is deterministic), checks it (CRC, finiteness; bad ones counted
-//      and dropped) and publishes it as go2.state;
+//   1. takes the newest rt/lowstate sample (wall clock: whatever has arrived; lockstep clock: waits,
+//      bounded, for the sample of this instant so the run is deterministic), checks it (CRC, finiteness; bad
+//      ones counted and dropped) and publishes it as go2.state;
 //   2. reads go2.command and supervisor.status and decides what goes to the motors
-//   (drivers/common/output_gate.hpp):
-//      the controller's command, clamped to the motor limits, or its own damping (kp = 0, kd = damping_kd)
-//      when the stack is not armed, the supervisor is stale, or the command is stale — whatever the
-//      supervisor does; while the supervisor is SETTLING, its own settle (drivers/go2/settle_motion.hpp): the
-//      legs lowered from where they were to the rest pose under its own PD;
+//      (drivers/common/output_gate.hpp): the controller's command, clamped to the motor limits, or its own
+//      damping (kp = 0, kd = damping_kd) when the stack is not armed, the supervisor is stale, or the command
+//      is stale — whatever the supervisor does; while the supervisor is SETTLING, its own settle
+//      (drivers/go2/settle_motion.hpp): the legs lowered from where they were to the rest pose under its PD;
 //   3. publishes rt/lowcmd (head FE EF, level_flag 0xFF, CRC over the zero-padded image).
 // It must be the only writer of rt/lowcmd: a thread of its own looks for other writers on the domain every
 // --foreign-writer-poll-ms (drivers/go2/foreign_writer_watch.hpp). While there is one, the driver damps and
