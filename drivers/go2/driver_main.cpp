@@ -87,6 +87,7 @@ int main(int argc, char** argv) {
   std::string interface = "lo";
   double command_timeout_ms = 20, supervisor_timeout_ms = 200, state_timeout_ms = 20, damping_kd = 2.0;
   double lockstep_wait_ms = 2000;
+  double lockstep_match_wait_s = 20;
   bool check_head = false;
   double lowstate_rate_hz = 1000.0;  // the simulator publishes every physics step; unitree_mujoco up to ~1 kHz (go2.md)
   double foreign_poll_ms = 100;
@@ -162,6 +163,18 @@ int main(int argc, char** argv) {
     uint32_t last_foreign_writers = 0;
     go2::SettleMotion settle(settle_config);
 
+    if (lockstep) {
+      // Matched both ways from our side before declaring ourselves ready (time starts only once every process
+      // is ready and the stack armed). Discovery is asymmetric: the simulator waits until it sees our reader
+      // and writer, but a sample it sends before our reader has seen its writer is dropped here, and the
+      // first cycle then waits --lockstep-wait-ms for LowState(0) in vain, which the supervisor calls a hang
+      // (seen under load at start-up). On the wall clock nothing waits: the robot may be off, and the driver
+      // must damp.
+      const auto bound = std::chrono::milliseconds(static_cast<int64_t>(lockstep_match_wait_s * 1e3));
+      if (!state_in.WaitForWriters(1, bound) || !cmd_out.WaitForReaders(1, bound))
+        LOCOMANIP_LOG_WARN("lockstep: rt/lowstate writer or rt/lowcmd reader not matched within %.0f s",
+                           lockstep_match_wait_s);
+    }
     ctx.Ready();
     runtime::PeriodicLoop loop(ctx.clock(), ctx.exact_period_ns(), &health);
     loop.Run([&](const runtime::CycleInfo& c) {
