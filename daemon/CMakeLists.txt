@@ -7,6 +7,16 @@ target_include_directories(locomanip_runtime PUBLIC $<BUILD_INTERFACE:${PROJECT_
 target_link_libraries(locomanip_runtime PUBLIC locomanip_ipc CLI11::CLI11 Threads::Threads)
 locomanip_target_defaults(locomanip_runtime)
 
+# Preflight checks of the machine against a deployment (preflight/README.md): the supervisor runs those that need
+# no DDS at start-up; `locomanip check` (tools/check/) adds the configuration and the DDS domain.
+add_library(locomanip_preflight STATIC
+  preflight/environment.cpp preflight/deployment_facts.cpp preflight/cpu_list.cpp preflight/rt_limits_check.cpp
+  preflight/cpu_checks.cpp preflight/network_check.cpp preflight/can_check.cpp preflight/clock_check.cpp
+  preflight/shm_check.cpp preflight/criticality.cpp preflight/startup_checks.cpp)
+target_include_directories(locomanip_preflight PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
+target_link_libraries(locomanip_preflight PUBLIC locomanip_runtime)
+locomanip_target_defaults(locomanip_preflight)
+
 add_library(locomanip_supervisor STATIC
   supervisor/deployment_config.cpp supervisor/safety_state_machine.cpp supervisor/process_manager.cpp
   supervisor/systemd_notify.cpp supervisor/supervisor.cpp supervisor/black_box.cpp)

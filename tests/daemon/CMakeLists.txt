@@ -5,6 +5,8 @@ locomanip_target_defaults(fake_process)
 
 locomanip_add_gtest(daemon_unit_test SOURCES safety_state_machine_test.cpp deployment_config_test.cpp
                     LIBS locomanip_supervisor)
+# The preflight checks against each misconfiguration (fake sysfs/procfs, forked children with lowered limits).
+locomanip_add_gtest(daemon_preflight_test SOURCES preflight_test.cpp LIBS locomanip_preflight locomanip_supervisor)
 locomanip_add_gtest(daemon_clock_test SOURCES clock_test.cpp LIBS locomanip_runtime)
 locomanip_add_gtest(daemon_supervisor_test SOURCES supervisor_test.cpp systemd_test.cpp
                     LIBS locomanip_tools_common locomanip_supervisor LABELS integration TIMEOUT 600)
