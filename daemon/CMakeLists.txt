@@ -22,7 +22,7 @@ add_library(locomanip_supervisor STATIC
   supervisor/systemd_notify.cpp supervisor/supervisor.cpp supervisor/black_box.cpp)
 target_include_directories(locomanip_supervisor PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(locomanip_supervisor PUBLIC locomanip_runtime locomanip_config locomanip_record PkgConfig::SYSTEMD
-                      PRIVATE locomanip_version)
+                      locomanip_preflight PRIVATE locomanip_version)
 locomanip_target_defaults(locomanip_supervisor)
 
 add_executable(locomanip-supervisor supervisor/main.cpp)

@@ -15,6 +15,10 @@ void SafetyStateMachine::Enter(SafetyMode mode, int64_t now, const std::string& 
 
 void SafetyStateMachine::OnStartupComplete(int64_t now) {
   if (mode_ != SafetyMode::kStarting) return;
+  if (!arm_blocker_.empty()) {
+    Enter(SafetyMode::kStandby, now, "all processes running; arming refused: " + arm_blocker_);
+    return;
+  }
   Enter(SafetyMode::kStandby, now, "all processes running");
   if (options_.auto_arm) Enter(SafetyMode::kArmed, now, "armed automatically (auto_arm)");
 }
@@ -46,7 +50,8 @@ void SafetyStateMachine::OnTick(int64_t now, bool fault_active) {
     case SafetyMode::kDamping:
       if (options_.rearm_after_fault && !fault_active) {
         Enter(SafetyMode::kStandby, now, "fault cleared automatically (rearm_after_fault): " + reason_);
-        if (options_.auto_arm) Enter(SafetyMode::kArmed, now, "re-armed automatically (auto_arm)");
+        if (options_.auto_arm && arm_blocker_.empty())
+          Enter(SafetyMode::kArmed, now, "re-armed automatically (auto_arm)");
       }
       break;
     case SafetyMode::kArmed:
@@ -87,6 +92,7 @@ RequestResult SafetyStateMachine::OnRequest(int64_t now, ipc::OperatorCommand co
                                                         ? " (clear the fault first: " + reason_ + ")"
                                                         : " (wait for STANDBY)")};
       if (fault_active) return {false, "cannot arm: " + active_fault_text};
+      if (!arm_blocker_.empty()) return {false, "cannot arm: " + arm_blocker_};
       Enter(SafetyMode::kArmed, now, "armed by operator");
       return {true, "armed"};
     case ipc::OperatorCommand::kDisarm:

@@ -20,6 +20,7 @@
 
 #include <cstdint>
 #include <string>
+#include <utility>
 
 #include "ipc/messages/system.hpp"
 
@@ -50,8 +51,12 @@ class SafetyStateMachine {
   int64_t since_ns() const noexcept { return since_ns_; }
   uint64_t changes() const noexcept { return changes_; }
 
-  // All processes report running for the first time.
+  // All processes report running for the first time. With an arm blocker set, auto_arm does not arm.
   void OnStartupComplete(int64_t now);
+  // A reason arming is refused while the stack is otherwise healthy: a critical preflight finding
+  // (daemon/preflight/criticality.hpp). "" = none. Not a fault: nothing damps, only arm is refused.
+  void SetArmBlocker(std::string reason) { arm_blocker_ = std::move(reason); }
+  const std::string& arm_blocker() const noexcept { return arm_blocker_; }
   // A critical failure (death, hang, stale key channel, startup timeout). Latches until cleared. A damp fault
   // while SETTLING ends the settling at once (DAMPING, both reasons kept).
   void OnFault(int64_t now, const std::string& reason, FaultResponse response = FaultResponse::kDamp);
@@ -77,6 +82,7 @@ class SafetyStateMachine {
   std::string reason_ = "starting processes";
   int64_t since_ns_ = 0;
   uint64_t changes_ = 0;
+  std::string arm_blocker_;
 };
 
 }  // namespace locomanip::daemon

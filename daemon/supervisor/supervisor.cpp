@@ -6,6 +6,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "daemon/preflight/criticality.hpp"
+#include "daemon/preflight/startup_checks.hpp"
 #include "daemon/runtime/clock.hpp"
 #include "daemon/runtime/health_publisher.hpp"
 #include "daemon/runtime/lockstep_clock.hpp"
@@ -63,6 +65,8 @@ Supervisor::Supervisor(DeploymentConfig config, std::string bin_dir)
                          r.message.c_str());
     }
   }
+
+  RunPreflight(true);
 
   status_writer_ = std::make_unique<ipc::LatestWriter<ipc::SupervisorStatus>>(stack, "supervisor.status");
   table_writer_ = std::make_unique<ipc::LatestWriter<ipc::SupervisedProcesses>>(stack, "supervisor.processes");
@@ -305,8 +309,33 @@ std::string Supervisor::EStopText() const {
          std::to_string(estop_->engaged_by_pid()) + "): locomanip clear releases it";
 }
 
+void Supervisor::RunPreflight(bool log_all) {
+  preflight::Findings found = preflight::RunLocalChecks(config_);
+  for (std::size_t i = 0; i < found.size(); ++i) {
+    const preflight::Finding& f = found[i];
+    const bool changed =
+        i >= preflight_.size() || preflight_[i].status != f.status || preflight_[i].detail != f.detail;
+    if (!log_all && !changed) continue;
+    ipc::LogLevel level = ipc::LogLevel::kInfo;
+    if (f.critical) {
+      level = ipc::LogLevel::kError;
+    } else if (f.status == preflight::Status::kProblem || f.status == preflight::Status::kWarning ||
+               f.status == preflight::Status::kCannotCheck) {
+      level = ipc::LogLevel::kWarn;
+    }
+    runtime::Log(level, "preflight %s: %s%s: %s%s%s", f.check.c_str(), preflight::ToString(f.status),
+                 f.critical ? " (critical: arming refused)" : "", f.detail.c_str(),
+                 f.fix.empty() ? "" : "; fix: ", f.fix.c_str());
+  }
+  preflight_ = std::move(found);
+  safety_.SetArmBlocker(preflight::ArmBlocker(preflight_));
+}
+
 void Supervisor::ServeRequests(int64_t now) {
   requests_->Serve([&](const ipc::OperatorRequest& req) {
+    // A critical preflight finding refuses arming until it is gone: look again (the checks are cheap).
+    if (req.command == ipc::OperatorCommand::kArm && safety_.mode() == ipc::SafetyMode::kStandby)
+      RunPreflight(false);
     std::string text;
     const bool active = FaultActive(&text);
     const RequestResult r = safety_.OnRequest(now, req.command, active, text);

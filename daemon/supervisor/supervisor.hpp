@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "daemon/preflight/finding.hpp"
 #include "daemon/supervisor/black_box.hpp"
 #include "daemon/supervisor/deployment_config.hpp"
 #include "daemon/supervisor/process_manager.hpp"
@@ -33,8 +34,10 @@ namespace locomanip::daemon {
 
 class Supervisor {
  public:
-  // Set-up: reclaims stale segments of the stack (refuses if another instance is live), attaches shared memory,
-  // applies real-time settings. Throws std::runtime_error with a precise message on failure.
+  // Set-up: reclaims stale segments of the stack (refuses if another instance is live), attaches shared
+  // memory, applies real-time settings, runs the preflight checks that need no DDS
+  // (daemon/preflight/startup_checks.hpp: every finding logged; a critical one refuses arming until an arm
+  // request finds it gone). Throws std::runtime_error with a precise message on failure.
   Supervisor(DeploymentConfig config, std::string bin_dir);
   ~Supervisor();
   // Runs until SIGTERM/SIGINT. Returns the process exit code (0 normal stop).
@@ -62,6 +65,8 @@ class Supervisor {
   bool FaultActive(std::string* text) const;
   std::string EStopText() const;
   void StepBlackBox(int64_t now_wall, bool fault_entered);
+  // Runs the preflight checks and sets the arm blocker; logs every finding (all) or only those that changed.
+  void RunPreflight(bool log_all);
   void LogBlackBoxDump(const BlackBoxDump& d);
 
   DeploymentConfig config_;
@@ -75,6 +80,7 @@ class Supervisor {
   std::unique_ptr<ipc::Mailbox<ipc::OperatorRequest, ipc::OperatorReply>> requests_;
   std::unique_ptr<ipc::EStopLatch> estop_;  // the supervisor-free e-stop path, read every cycle
   std::unique_ptr<BlackBox> black_box_;
+  preflight::Findings preflight_;
   int64_t start_wall_ns_ = 0;
   bool startup_done_ = false;
   uint64_t heartbeat_ = 0;

@@ -25,6 +25,23 @@ TEST(SafetyStateMachine, AutoArmGoesToArmedThenRunningAfterTheSettleTime) {
   EXPECT_EQ(sm.mode(), SafetyMode::kRunning);
 }
 
+// A critical preflight finding (daemon/preflight/criticality.hpp) is no fault: nothing damps, but neither
+// auto_arm nor an operator arms while it stands, and the refusal names it.
+TEST(SafetyStateMachine, AnArmBlockerRefusesArmingWithItsReasonUntilItIsGone) {
+  SafetyStateMachine sm({.auto_arm = true, .arm_to_run_ns = 100, .rearm_after_fault = false});
+  sm.SetArmBlocker("preflight rt.rtprio: RLIMIT_RTPRIO is 0");
+  sm.OnStartupComplete(0);
+  EXPECT_EQ(sm.mode(), SafetyMode::kStandby) << "auto_arm armed past a critical finding";
+  EXPECT_EQ(sm.reason(), "all processes running; arming refused: preflight rt.rtprio: RLIMIT_RTPRIO is 0");
+  const RequestResult r = sm.OnRequest(1, OperatorCommand::kArm, false, "");
+  EXPECT_FALSE(r.accepted);
+  EXPECT_EQ(r.message, "cannot arm: preflight rt.rtprio: RLIMIT_RTPRIO is 0");
+  EXPECT_EQ(sm.mode(), SafetyMode::kStandby);
+  sm.SetArmBlocker("");
+  EXPECT_TRUE(sm.OnRequest(2, OperatorCommand::kArm, false, "").accepted);
+  EXPECT_EQ(sm.mode(), SafetyMode::kArmed);
+}
+
 TEST(SafetyStateMachine, FaultIsPublishedThenDampsAndKeepsTheRootCause) {
   SafetyStateMachine sm({});
   sm.OnStartupComplete(0);

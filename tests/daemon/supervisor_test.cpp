@@ -364,6 +364,52 @@ TEST(Supervisor, BadConfigIsReportedWithFileKeyAndExpectation) {
   EXPECT_NE(r.output.find("configuration error: /nonexistent.yaml: cannot open"), std::string::npos) << r.output;
 }
 
+// A critical preflight finding (daemon/preflight/): a production deployment whose DDS interface is `lo` but
+// whose robot must be in 192.168.123.0/24. The stack comes up (nothing damps), the start-up log names the
+// finding and its fix, and `arm` is refused with the finding in the reason; the same deployment with a subnet
+// `lo` is in arms, so it is the finding that refuses.
+std::string ProductionOnLo(const std::string& subnet) {
+  std::string yaml = TwoProcesses();
+  yaml.replace(yaml.find("mode: simulation"), 16,
+               "mode: production\nvariables: {dds_interface: lo, robot_subnet: " + subnet + "}");
+  return yaml;
+}
+
+TEST(Supervisor, ACriticalPreflightFindingRefusesArmingWithTheFindingNamed) {
+  StackHarness h(ProductionOnLo("192.168.123.0/24"));
+  h.Start();
+  tools::StackSnapshot s;
+  ASSERT_TRUE(h.WaitFor([](const auto& s) { return ModeIs(s, SafetyMode::kStandby); }, 60, &s)) << h.Log();
+  EXPECT_NE(std::string(s.status.reason).find("arming refused: preflight dds.interface"), std::string::npos)
+      << s.status.reason;
+  const std::string log = h.Log();
+  EXPECT_NE(log.find("preflight dds.interface: problem (critical: arming refused): lo is up but carries "
+                     "127.0.0.1/8, none in the robot's subnet 192.168.123.0/24"),
+            std::string::npos)
+      << log;
+  EXPECT_NE(log.find("fix: give it an address there: `ip addr add 192.168.123.99/24 dev lo`"),
+            std::string::npos)
+      << log;
+  EXPECT_NE(log.find("preflight shm: ok"), std::string::npos) << "every finding is logged: " << log;
+  auto arm = RunShell(h.Cli("arm"));
+  EXPECT_EQ(arm.exit_code, 1) << arm.output;
+  EXPECT_NE(
+      arm.output.find("cannot arm: preflight dds.interface: lo is up but carries 127.0.0.1/8, none in the "
+                      "robot's subnet 192.168.123.0/24"),
+      std::string::npos)
+      << arm.output;
+  EXPECT_TRUE(ModeIs(h.Snapshot(), SafetyMode::kStandby));
+}
+
+TEST(Supervisor, WithoutACriticalPreflightFindingTheSameProductionStackArms) {
+  StackHarness h(ProductionOnLo("127.0.0.0/8"));
+  h.Start();
+  ASSERT_TRUE(h.WaitFor([](const auto& s) { return ModeIs(s, SafetyMode::kStandby); }, 60)) << h.Log();
+  auto arm = RunShell(h.Cli("arm"));
+  EXPECT_EQ(arm.exit_code, 0) << arm.output << h.Log();
+  EXPECT_NE(arm.output.find("accepted: armed"), std::string::npos) << arm.output;
+}
+
 // On the lockstep clock rates are in simulated time, exact whatever the load. The supervisor's wall-clock
 // verdicts (a hang: 60 s without progress; an eviction from the clock: 60 s) are set to bound only a real
 // hang, so that the RUNNING mode the test waits for depends on no timing: a participant merely slowed down by
