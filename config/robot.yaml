@@ -3,6 +3,16 @@
 stack: main
 mode: production
 clock: wall
+# The robot's links, for the preflight (`locomanip check`, and the supervisor at start-up: daemon/preflight/README.md)
+# and for the drivers' args once the processes are listed: the NIC wired to the robot (the one `ip -br addr` shows
+# with 192.168.123.x: change it to yours), the real robot's DDS domain, the subnet that NIC must be in (the robot is
+# 192.168.123.161, go2.md §1.10), the arm's SocketCAN interface.
+variables:
+  dds_interface: eth0
+  dds_domain: "0"
+  robot_subnet: 192.168.123.0/24
+  can_interface: can0
+  require_isolated_cpus: "false"   # "true": a pinned CPU outside isolcpus= is a problem, not a warning
 supervisor:
   rate_hz: 100
   startup_timeout_s: 30

@@ -9,12 +9,14 @@ target_include_directories(locomanip_tools_common PUBLIC $<BUILD_INTERFACE:${PRO
 target_link_libraries(locomanip_tools_common PUBLIC locomanip_runtime locomanip_config)
 locomanip_target_defaults(locomanip_tools_common)
 
-add_executable(locomanip cli/main.cpp cli/health_command.cpp cli/operator_command.cpp cli/run_command.cpp)
-target_link_libraries(locomanip PRIVATE locomanip_tools_common locomanip_supervisor locomanip_version CLI11::CLI11)
+add_executable(locomanip cli/main.cpp cli/health_command.cpp cli/operator_command.cpp cli/run_command.cpp
+                         cli/check_command.cpp)
+target_link_libraries(locomanip PRIVATE locomanip_tools_common locomanip_supervisor locomanip_check locomanip_version
+                      CLI11::CLI11)
 locomanip_target_defaults(locomanip)
 install(TARGETS locomanip RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
-foreach(sub bench sim teleop plot record replay)
+foreach(sub check bench sim teleop plot record replay)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
     add_subdirectory(${sub})
   endif()

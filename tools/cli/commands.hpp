@@ -12,5 +12,6 @@ namespace locomanip::tools {
 int HealthCommand(std::vector<std::string> args);
 int OperatorCommand(const std::string& verb, std::vector<std::string> args);  // arm, disarm, damp, clear
 int RunCommand(std::vector<std::string> args);
+int CheckCommand(std::vector<std::string> args);  // preflight: tools/check/README.md
 
 }  // namespace locomanip::tools

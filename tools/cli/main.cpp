@@ -1,6 +1,7 @@
-// `locomanip`: the one command users type. Git-style: built-in subcommands (health, arm, disarm, damp, clear, run)
-// are handled here; any other `locomanip NAME ARGS...` executes the sibling program `locomanip-NAME ARGS...`
-// (supervisor, sim, bench, record, replay, ...), so heavy dependencies stay out of this binary.
+// `locomanip`: the one command users type. Git-style: built-in subcommands (health, arm, disarm, damp, clear,
+// run, check) are handled here; any other `locomanip NAME ARGS...` executes the sibling program
+// `locomanip-NAME ARGS...` (supervisor, sim, bench, record, replay, ...), so heavy dependencies stay out of
+// this binary.
 #include <unistd.h>
 
 #include <cstdio>
@@ -23,7 +24,9 @@ void Usage(FILE* out) {
       "  health [--json] [--watch]  per-process health and the safety mode (exit 0 healthy, 1 not, 2 none)\n"
       "  arm | disarm               enable / disable the controllers (STANDBY <-> ARMED)\n"
       "  damp [--now]               stop: settle (lower the legs), then damp; --now: damp at once\n"
-      "  clear                      clear a latched fault once its cause is gone\n\n"
+      "  clear                      clear a latched fault once its cause is gone\n"
+      "  check [--config FILE]      preflight: RT limits, CPUs, DDS/CAN links, clock, shm, config\n"
+      "                             (--json; exit 0 ok, 1 problems, 2 cannot check)\n\n"
       "other programs (locomanip-<name>)\n"
       "  sim, teleop, nmpc, wbc, estimator       the stack's processes (run by the supervisor)\n"
       "  record, replay, log                     MCAP recording, hardware-in-loop replay, log info/export\n"
@@ -53,6 +56,7 @@ int main(int argc, char** argv) {
   if (cmd == "health") return tools::HealthCommand(args);
   if (cmd == "arm" || cmd == "disarm" || cmd == "damp" || cmd == "clear") return tools::OperatorCommand(cmd, args);
   if (cmd == "run") return tools::RunCommand(args);
+  if (cmd == "check") return tools::CheckCommand(args);
 
   // `locomanip bench NAME ...` runs locomanip-bench-NAME (ipc, sim, nmpc, wbc, qp, terrain, robustness).
   std::string name = cmd;
