@@ -2,7 +2,7 @@
 // file, the DDS domain on real Cyclone DDS (go2_dds_echo plays the robot and, with --mode commander, a second
 // LowCmd publisher), the exit-code and JSON semantics, and the command itself on config/sim.yaml.
 //
-// DDS domains 226 (a second commander), 227 (nobody there) and 228 (the command on sim.yaml): no other test
+// DDS domains 227 (nobody there), 228 (the command on sim.yaml) and 229 (a second commander): no other test
 // uses them (tests/README.md lists the domains taken).
 #include <gtest/gtest.h>
 #include <signal.h>
@@ -100,14 +100,14 @@ TEST(CheckConfig, ABrokenDeploymentFileIsACriticalProblemNamingFileKeyAndTheFix)
 }
 
 TEST(CheckDdsDomain, ASecondLowCmdPublisherIsACriticalProblemNamingItAndTheRobotIsFound) {
-  Echo robot({"--domain", "226", "--mode", "echo", "--seconds", "60"});
-  Echo commander({"--domain", "226", "--mode", "commander", "--seconds", "60"});
+  Echo robot({"--domain", "229", "--mode", "echo", "--seconds", "60"});
+  Echo commander({"--domain", "229", "--mode", "commander", "--seconds", "60"});
   // Returns as soon as both are seen; the bound is for a loaded machine.
-  const preflight::Findings f = CheckDdsDomain(OnDomain(226, false), true, 20s);
+  const preflight::Findings f = CheckDdsDomain(OnDomain(229, false), true, 20s);
   ASSERT_EQ(f.size(), 2u);
   const Finding& writers = Find(f, "dds.lowcmd_writers");
   EXPECT_EQ(writers.status, Status::kProblem) << writers.detail;
-  EXPECT_TRUE(Has(writers.detail, "another LowCmd publisher on domain 226: sport mode still on?"))
+  EXPECT_TRUE(Has(writers.detail, "another LowCmd publisher on domain 229: sport mode still on?"))
       << writers.detail;
   EXPECT_TRUE(Has(writers.detail, "go2_dds_echo")) << "the writer's process is named: " << writers.detail;
   EXPECT_TRUE(Has(writers.fix, "sport mode")) << writers.fix;
