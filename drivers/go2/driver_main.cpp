@@ -209,12 +209,12 @@ int main(int argc, char** argv) {
       drivers::GateReason reason = gate.Check(runtime::MonotonicNowNs(), &sup_age, &sup_fresh);
       const ipc::Freshness cmd_fresh = command_in.Check(c.now_ns, command_timeout, &command);
       const uint32_t foreign_writers = foreign.count();
-      if (reason == drivers::GateReason::kSettle && foreign_writers > 0)
-        reason = drivers::GateReason::kForeignCommander;  // another commander: nothing of ours is trusted
+      // Another commander on the domain: neither the controller's command nor our own settle is sent.
+      if ((reason == drivers::GateReason::kPass || reason == drivers::GateReason::kSettle) &&
+          foreign_writers > 0)
+        reason = drivers::GateReason::kForeignCommander;
       if (reason == drivers::GateReason::kPass) {
-        if (foreign_writers > 0) {
-          reason = drivers::GateReason::kForeignCommander;
-        } else if (cmd_fresh != ipc::Freshness::kFresh) {
+        if (cmd_fresh != ipc::Freshness::kFresh) {
           reason = drivers::GateReason::kCommandStale;
         } else if (command.mode != ipc::LegCommandMode::kActive) {
           reason = drivers::GateReason::kCommandSafe;
