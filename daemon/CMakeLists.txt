@@ -19,7 +19,8 @@ locomanip_target_defaults(locomanip_preflight)
 
 add_library(locomanip_supervisor STATIC
   supervisor/deployment_config.cpp supervisor/safety_state_machine.cpp supervisor/process_manager.cpp
-  supervisor/systemd_notify.cpp supervisor/supervisor.cpp supervisor/black_box.cpp)
+  supervisor/systemd_notify.cpp supervisor/supervisor.cpp supervisor/black_box.cpp
+  supervisor/process_command_line.cpp)
 target_include_directories(locomanip_supervisor PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(locomanip_supervisor PUBLIC locomanip_runtime locomanip_config locomanip_record PkgConfig::SYSTEMD
                       locomanip_preflight PRIVATE locomanip_version)

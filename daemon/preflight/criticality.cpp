@@ -8,7 +8,7 @@ namespace {
 enum class Weight { kAlways, kProduction, kNever };
 
 Weight WeightOf(const std::string& check) {
-  static const std::set<std::string> always{"config", "shm", "dds.lowcmd_writers"};
+  static const std::set<std::string> always{"config", "config.processes", "shm", "dds.lowcmd_writers"};
   static const std::set<std::string> production{"rt.rtprio",    "rt.memlock",    "cpu.online",
                                                 "cpu.isolated", "dds.interface", "dds.lowstate",
                                                 "can.interface"};

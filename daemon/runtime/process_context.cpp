@@ -1,5 +1,7 @@
 #include "daemon/runtime/process_context.hpp"
 
+#include <cstdio>
+#include <cstdlib>
 #include <sstream>
 
 #include "daemon/runtime/lockstep_clock.hpp"
@@ -34,6 +36,17 @@ void AddProcessOptions(CLI::App& app, ProcessOptions& o, const std::string& defa
          "--max-clock-skew-ms", o.max_clock_skew_ms,
          "a message stamped further ahead of this process's clock is not fresh (clock steps, mixed clocks)")
       ->check(CLI::Range(0.0, 10000.0));
+  // The deployment check (`locomanip check`, tools/check/process_args_check.hpp) starts every process of a
+  // deployment with its full command line and this flag: a misspelt option or a bad value is then found
+  // before the robot is powered, not at start-up. It runs after the whole command line parsed and validated,
+  // and before the process opens anything (no shared memory, no real-time settings, no files).
+  app.add_flag("--check-args", o.check_args,
+               "parse and validate the command line, print \"arguments ok\" and exit 0");
+  app.final_callback([&app, &o]() {
+    if (!o.check_args) return;
+    std::printf("%s: arguments ok\n", app.get_name().empty() ? "process" : app.get_name().c_str());
+    std::exit(0);
+  });
 }
 
 ProcessContext::ProcessContext(const ProcessOptions& options, bool participate_in_lockstep) : options_(options) {

@@ -32,6 +32,9 @@ struct ProcessOptions {
   double lockstep_stop_at_s = 0;           // clock masters: hold simulated time at this instant (0: never)
   // A stamp further ahead of this process's time is not fresh (ipc::MaxClockSkewNs, latest_channel.hpp).
   double max_clock_skew_ms = static_cast<double>(ipc::kDefaultMaxClockSkewNs) / 1e6;
+  // --check-args: the command line is parsed and validated, then the process exits 0 before it opens anything
+  // (AddProcessOptions installs the exit as CLI11's final callback).
+  bool check_args = false;
 };
 
 void AddProcessOptions(CLI::App& app, ProcessOptions& options, const std::string& default_name,

@@ -13,6 +13,7 @@
 
 #include "daemon/runtime/clock.hpp"
 #include "daemon/runtime/log.hpp"
+#include "daemon/supervisor/process_command_line.hpp"
 
 namespace locomanip::daemon {
 
@@ -27,8 +28,7 @@ ProcessManager::ProcessManager(std::vector<ProcessConfig> processes, std::string
 }
 
 std::string ProcessManager::ResolveExecutable(const std::string& exe) const {
-  if (!exe.empty() && exe[0] == '/') return exe;
-  return bin_dir_ + "/" + exe;
+  return ResolveProcessExecutable(bin_dir_, exe);
 }
 
 bool ProcessManager::Spawn(int index, int64_t now_ns) {

@@ -14,6 +14,7 @@
 #include "daemon/runtime/log.hpp"
 #include "daemon/runtime/periodic_loop.hpp"
 #include "daemon/runtime/rt_setup.hpp"
+#include "daemon/supervisor/process_command_line.hpp"
 #include "locomanip/version.hpp"
 
 namespace locomanip::daemon {
@@ -39,7 +40,8 @@ Supervisor::Supervisor(DeploymentConfig config, std::string bin_dir)
       bin_dir_(std::move(bin_dir)),
       safety_(SafetyOptions{config_.supervisor.auto_arm, Seconds(config_.supervisor.arm_to_run_s),
                             config_.supervisor.rearm_after_fault, Seconds(config_.supervisor.settle_s)}),
-      processes_(config_.processes, bin_dir_, [this](const ProcessConfig& p) { return StandardArgs(p); }) {
+      processes_(config_.processes, bin_dir_,
+                 [this](const ProcessConfig& p) { return StandardProcessArgs(config_, p); }) {
   const std::string& stack = config_.stack;
   // A live writer on any segment of this stack means another instance is running: refuse rather than fight it.
   for (const auto& channel : ipc::ListChannels(stack)) {
@@ -100,41 +102,6 @@ Supervisor::Supervisor(DeploymentConfig config, std::string bin_dir)
 }
 
 Supervisor::~Supervisor() = default;
-
-std::vector<std::string> Supervisor::StandardArgs(const ProcessConfig& p) const {
-  std::vector<std::string> a{"--stack", config_.stack, "--name", p.name, "--clock", ToString(config_.clock)};
-  if (p.rate_hz > 0) {
-    std::ostringstream rate;
-    rate << p.rate_hz;
-    a.insert(a.end(), {"--rate", rate.str()});
-  }
-  a.insert(a.end(), {"--rank", std::to_string(p.rank)});
-  std::ostringstream skew;
-  skew << config_.max_clock_skew_ms;
-  a.insert(a.end(), {"--max-clock-skew-ms", skew.str()});
-  if (p.rt.fifo_priority > 0) a.insert(a.end(), {"--rt-fifo", std::to_string(p.rt.fifo_priority)});
-  if (!p.rt.cpus.empty()) {
-    std::string cpus;
-    for (int c : p.rt.cpus) cpus += (cpus.empty() ? "" : ",") + std::to_string(c);
-    a.insert(a.end(), {"--rt-cpus", cpus});
-  }
-  if (p.rt.lock_memory) a.push_back("--rt-lock-memory");
-  if (p.rt.strict) a.push_back("--rt-strict");
-  if (p.clock_master && config_.clock == ClockKind::kLockstep) {
-    int participants = 0;
-    for (const auto& q : config_.processes) participants += (!q.clock_master && q.rate_hz > 0) ? 1 : 0;
-    std::ostringstream evict;
-    evict << config_.supervisor.evict_after_s;
-    a.insert(a.end(), {"--lockstep-participants", std::to_string(participants), "--lockstep-evict-after", evict.str(),
-                       "--lockstep-start-when-armed"});
-    if (config_.lockstep_stop_at_s > 0) {
-      std::ostringstream stop;
-      stop << config_.lockstep_stop_at_s;
-      a.insert(a.end(), {"--lockstep-stop-at", stop.str()});
-    }
-  }
-  return a;
-}
 
 int64_t Supervisor::StackClockNow() const {
   if (config_.clock == ClockKind::kWall) return runtime::MonotonicNowNs();

@@ -56,7 +56,6 @@ class Supervisor {
     bool off_rate = false;         // its achieved rate is outside the band (reported once per episode)
   };
 
-  std::vector<std::string> StandardArgs(const ProcessConfig& p) const;
   void Cycle(int64_t now_wall);
   void CheckHealth(int64_t now_wall, int64_t now_clock);
   void ServeRequests(int64_t now_wall);

@@ -1,6 +1,7 @@
 #include "locomanip/mpc/config.hpp"
 
 #include <cstdlib>
+#include <fstream>
 #include <limits>
 
 #include "config/loader/config_node.hpp"
@@ -202,7 +203,10 @@ NmpcConfig ParseNmpcConfig(const std::string& yaml_text, const std::string& sour
 
 std::string DefaultNmpcConfigPath() {
   if (const char* env = std::getenv("LOCOMANIP_NMPC_CONFIG"); env != nullptr && *env != '\0') return env;
-  return LOCOMANIP_MPC_DEFAULT_CONFIG;
+  // The source tree when running from a build directory; the installed copy (cmake --install, the .deb) on
+  // the robot, where the source tree is not.
+  if (std::ifstream(LOCOMANIP_MPC_DEFAULT_CONFIG).good()) return LOCOMANIP_MPC_DEFAULT_CONFIG;
+  return "/etc/locomanip/nmpc.yaml";
 }
 
 }  // namespace locomanip::mpc

@@ -6,6 +6,7 @@
 #include "daemon/preflight/startup_checks.hpp"
 #include "tools/check/config_check.hpp"
 #include "tools/check/dds_domain_check.hpp"
+#include "tools/check/process_args_check.hpp"
 
 namespace locomanip::tools {
 
@@ -13,8 +14,9 @@ preflight::Findings RunAllChecks(const CheckOptions& o) {
   LoadedDeployment loaded = CheckDeploymentConfig(o.config_path, o.overrides);
   preflight::Findings out{loaded.finding};
   if (!loaded.config) {
-    for (const char* check : {"rt.rtprio", "rt.memlock", "cpu.online", "cpu.isolated", "cpu.governor",
-                              "dds.interface", "can.interface", "shm", "dds.lowstate", "dds.lowcmd_writers"})
+    for (const char* check :
+         {"config.processes", "rt.rtprio", "rt.memlock", "cpu.online", "cpu.isolated", "cpu.governor",
+          "dds.interface", "can.interface", "shm", "dds.lowstate", "dds.lowcmd_writers"})
       out.push_back(
           {check, preflight::Status::kCannotCheck, false, "needs the deployment, which did not load", ""});
     out.push_back(preflight::CheckClockSync(o.env));
@@ -23,6 +25,11 @@ preflight::Findings RunAllChecks(const CheckOptions& o) {
   }
   daemon::DeploymentConfig& config = *loaded.config;
   if (!o.stack.empty()) config.stack = o.stack;
+  if (o.bin_dir.empty())
+    out.push_back(
+        {"config.processes", preflight::Status::kNotApplicable, false, "not checked (no bin_dir)", ""});
+  else
+    out.push_back(CheckProcessArguments(config, o.bin_dir));
   for (auto& f : preflight::RunLocalChecks(config, o.env)) out.push_back(std::move(f));
   const preflight::DeploymentFacts facts = preflight::GatherFacts(config);
   if (o.dds) {

@@ -1,6 +1,7 @@
-// Every check of `locomanip check`, in order: the deployment file, the local checks the supervisor also runs
-// (daemon/preflight/startup_checks.hpp), then the DDS domain (dds_domain_check.hpp). When the file does not
-// load, the checks that need it are listed as cannot_check and only the clock is looked at.
+// Every check of `locomanip check`, in order: the deployment file, its processes' command lines, the local
+// checks the supervisor also runs (daemon/preflight/startup_checks.hpp), then the DDS domain
+// (dds_domain_check.hpp). When the file does not load, the checks that need it are listed as cannot_check and
+// only the clock is looked at.
 #pragma once
 
 #include <chrono>
@@ -17,6 +18,10 @@ struct CheckOptions {
   daemon::VariableOverrides overrides;
   std::string stack;  // "" = the deployment's
   bool dds = true;    // join the DDS domain (takes `dds_wait`)
+  // Where the deployment's relative executables are (the supervisor's directory): each process is started
+  // with
+  // --check-args (process_args_check.hpp). "" skips that check (not_applicable).
+  std::string bin_dir;
   std::chrono::milliseconds dds_wait{1000};
   preflight::Environment env = preflight::Environment::Real();
 };

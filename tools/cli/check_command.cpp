@@ -18,6 +18,7 @@ int CheckCommand(std::vector<std::string> args) {
       "check"};
   CheckOptions options;
   options.config_path = FindDefaultConfig();
+  options.bin_dir = SelfDirectory();
   std::vector<std::string> vars;
   bool json = false, no_dds = false;
   int dds_wait_ms = 1000;
@@ -31,6 +32,9 @@ int CheckCommand(std::vector<std::string> args) {
   app.add_option("--dds-wait-ms", dds_wait_ms,
                  "how long to listen on the DDS domain for rt/lowstate and rt/lowcmd writers")
       ->check(CLI::Range(0, 60000));
+  app.add_option(
+      "--bin-dir", options.bin_dir,
+      "where the deployment's processes are (default: this program's directory, as the supervisor's)");
   app.add_flag("--no-dds", no_dds,
                "do not join the DDS domain (the checks the supervisor runs at start-up only)");
   std::reverse(args.begin(), args.end());

@@ -1,6 +1,7 @@
 #include "locomanip/mpc/kinocentroidal/config.hpp"
 
 #include <cstdlib>
+#include <fstream>
 #include <limits>
 
 #include "config/loader/config_node.hpp"
@@ -88,7 +89,10 @@ KinoConfig ParseKinoConfig(const std::string& yaml_text, const std::string& sour
 std::string DefaultKinoConfigPath() {
   if (const char* env = std::getenv("LOCOMANIP_KINOCENTROIDAL_CONFIG"); env != nullptr && *env != '\0')
     return env;
-  return LOCOMANIP_KINOCENTROIDAL_DEFAULT_CONFIG;
+  // The source tree from a build directory; the installed copy on the robot (as DefaultNmpcConfigPath).
+  if (std::ifstream(LOCOMANIP_KINOCENTROIDAL_DEFAULT_CONFIG).good())
+    return LOCOMANIP_KINOCENTROIDAL_DEFAULT_CONFIG;
+  return "/etc/locomanip/kinocentroidal.yaml";
 }
 
 }  // namespace locomanip::mpc::kinocentroidal

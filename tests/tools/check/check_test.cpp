@@ -182,9 +182,10 @@ TEST(CheckCommand, JsonOnSimYamlFollowsTheSchemaAndTheExitCodeAgreesWithTheFindi
     unknown |= status == "cannot_check";
   }
   EXPECT_EQ(r.exit_code, problem ? 1 : unknown ? 2 : 0) << r.output;
-  EXPECT_EQ(checks, (std::set<std::string>{"config", "rt.rtprio", "rt.memlock", "cpu.online", "cpu.isolated",
-                                           "cpu.governor", "dds.interface", "can.interface", "clock.sync",
-                                           "shm", "dds.lowstate", "dds.lowcmd_writers"}));
+  EXPECT_EQ(checks,
+            (std::set<std::string>{"config", "config.processes", "rt.rtprio", "rt.memlock", "cpu.online",
+                                   "cpu.isolated", "cpu.governor", "dds.interface", "can.interface",
+                                   "clock.sync", "shm", "dds.lowstate", "dds.lowcmd_writers"}));
 
   // The table: the same verdict, a row per finding.
   const std::string table_cmd = cmd.substr(0, cmd.find(" --json")) + cmd.substr(cmd.find(" --json") + 7);
