@@ -6,8 +6,15 @@ target_include_directories(locomanip_wbc_whole_body PUBLIC $<BUILD_INTERFACE:${P
 target_link_libraries(locomanip_wbc_whole_body PUBLIC locomanip_model locomanip_ipc locomanip_wbc_qp locomanip_mpc)
 locomanip_target_defaults(locomanip_wbc_whole_body)
 
+# One cycle of the WBC process (wbc_cycle.hpp): the mode machine's actions and each mode's commands, for the
+# process and its unit tests.
+add_library(locomanip_wbc_cycle STATIC wbc_cycle.cpp)
+target_include_directories(locomanip_wbc_cycle PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
+target_link_libraries(locomanip_wbc_cycle PUBLIC locomanip_wbc_whole_body locomanip_wbc_stand)
+locomanip_target_defaults(locomanip_wbc_cycle)
+
 add_executable(locomanip-wbc wbc_main.cpp)
-target_link_libraries(locomanip-wbc PRIVATE locomanip_wbc_whole_body locomanip_wbc_stand locomanip_runtime
+target_link_libraries(locomanip-wbc PRIVATE locomanip_wbc_cycle locomanip_runtime
                                             locomanip_mpc_kinocentroidal CLI11::CLI11)
 locomanip_target_defaults(locomanip-wbc)
 install(TARGETS locomanip-wbc RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

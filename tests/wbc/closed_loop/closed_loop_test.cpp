@@ -155,7 +155,11 @@ TEST(ClosedLoop, WbcKeepsTheRobotUpWhenTheNmpcIsKilledMidTrot) {
   // The WBC's modes after the kill, from the stack log: settling (no usable plan), then tracking again, never
   // the stand controller's safe stance.
   const std::string log = ReadFile(run.out + "/stack.log");
-  const auto killed_at = log.find("killed by signal 9");
+  // The NMPC's kill, not another process's: on an overloaded machine the supervisor's wall-clock hang check
+  // may kill and restart a starved process too (ARCHITECTURE.md, "Clocks and determinism").
+  const auto nmpc_line = log.find("nmpc (pid");
+  const auto killed_at =
+      nmpc_line == std::string::npos ? nmpc_line : log.find("killed by signal 9", nmpc_line);
   ASSERT_NE(killed_at, std::string::npos) << log;
   const auto tracking_before = log.rfind("controller: tracking", killed_at);
   ASSERT_NE(tracking_before, std::string::npos) << log;
