@@ -2,7 +2,6 @@
 
 #include <fcntl.h>
 #include <limits.h>
-#include <sys/file.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -90,26 +89,6 @@ pid_t Launch(const std::vector<std::string>& argv, const std::string& log_path) 
   }
   if (pid > 0) ::setpgid(pid, pid);
   return pid;
-}
-
-int AcquireDomain(int first, int last, const std::string& lock_dir, int* fd_out) {
-  for (int d = first; d < last && d <= kMaxDdsDomain; ++d) {
-    const std::string path = lock_dir + "/locomanip-dds-domain-" + std::to_string(d) + ".lock";
-    const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
-    if (fd < 0) continue;
-    if (::flock(fd, LOCK_EX | LOCK_NB) == 0) {
-      *fd_out = fd;
-      return d;
-    }
-    ::close(fd);
-  }
-  return -1;
-}
-
-std::string DefaultLockDir() {
-  for (const char* dir : {"/run/lock", "/tmp"})
-    if (::access(dir, W_OK | X_OK) == 0) return dir;
-  return ".";
 }
 
 void ResetDirectory(const std::string& path) {

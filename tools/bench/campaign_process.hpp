@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "tools/common/dds_domain_lock.hpp"
 #include "tools/common/install_paths.hpp"
 
 namespace locomanip::tools::bench {
@@ -17,8 +18,10 @@ using tools::FindDefaultConfig;  // config/sim.yaml here, beside the build, in t
                                  // /etc/locomanip
 using tools::SelfDirectory;  // the directory of this executable (its siblings: locomanip, the plot scripts)
 
-inline constexpr int kMaxDdsDomain =
-    232;  // RTPS port mapping: 7400 + 250 * domain + offsets must stay below 65536
+// The host-wide DDS domain locks (tools/common/dds_domain_lock.hpp): one domain per running child.
+using tools::AcquireDomain;
+using tools::DefaultLockDir;
+using tools::kMaxDdsDomain;
 
 std::string ReadFile(const std::string& path);                           // "" if unreadable
 bool WriteFileAtomic(const std::string& path, const std::string& text);  // temp file + rename
@@ -56,13 +59,6 @@ std::string CampaignStatusLine(const CampaignCounts& c, double elapsed_s);
 // fork + exec of argv in its own process group (a stuck child is killed with its supervisor and stack), stdin
 // from /dev/null, stdout and stderr to log_path. Returns the pid, -1 if fork failed; exit 127 if exec failed.
 pid_t Launch(const std::vector<std::string>& argv, const std::string& log_path);
-
-// A DDS domain for one child: the first of [first, last) (and ≤ kMaxDdsDomain) whose lock file in lock_dir
-// this process can flock. Held (fd open) while the child runs, released on close or when the process dies, so
-// concurrent benches on one host (shards of GNU parallel, Slurm array tasks sharing a node) never share a
-// domain. Returns -1 if none is free.
-int AcquireDomain(int first, int last, const std::string& lock_dir, int* fd_out);
-std::string DefaultLockDir();  // /run/lock, else /tmp, else .
 
 // path removed with its contents and created empty (a trial's folder before its launch; errors surface as the
 // child's missing outputs).
