@@ -29,13 +29,15 @@ endif()
 
 # locomanip-bench-terrain: the rough-terrain campaign (README.md), one `locomanip run` per seeded episode; its plots
 # come from locomanip-plot-terrain (plot_terrain.py, copied like tools/plot's script).
-# What both campaign programs share to run `locomanip run`s as children (campaign_process.hpp).
-add_library(locomanip_bench_campaign STATIC campaign_process.cpp)
+# What both campaign programs share to run `locomanip run`s as children (campaign_process.hpp), their job loop
+# (campaign_jobs.hpp) and the result-record pieces they write alike (campaign_records.hpp).
+add_library(locomanip_bench_campaign STATIC campaign_process.cpp campaign_jobs.cpp campaign_records.cpp)
 target_include_directories(locomanip_bench_campaign PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(locomanip_bench_campaign PUBLIC locomanip_tools_common locomanip_runtime locomanip_ipc)
 locomanip_target_defaults(locomanip_bench_campaign)
-add_library(locomanip_bench_terrain STATIC terrain_bench.cpp episode_statistics.cpp)
+add_library(locomanip_bench_terrain STATIC terrain_bench.cpp episode_statistics.cpp terrain_campaign.cpp)
 target_include_directories(locomanip_bench_terrain PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
+target_link_libraries(locomanip_bench_terrain PUBLIC locomanip_bench_campaign)
 locomanip_target_defaults(locomanip_bench_terrain)
 add_executable(locomanip-bench-terrain terrain_bench_main.cpp)
 target_link_libraries(locomanip-bench-terrain PRIVATE locomanip_bench_terrain locomanip_bench_campaign locomanip_tools_common
@@ -56,9 +58,9 @@ install(PROGRAMS ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}/locomanip-plot-terrain DESTIN
 
 # locomanip-bench-robustness: the robustness suites (config/robustness/README.md), one `locomanip run` per trial;
 # pass/fail plots of the bisections from locomanip-plot-robustness (robustness_plot.py, copied like the above).
-add_library(locomanip_bench_robustness STATIC robustness_suite.cpp robustness_results.cpp)
+add_library(locomanip_bench_robustness STATIC robustness_suite.cpp robustness_results.cpp robustness_campaign.cpp)
 target_include_directories(locomanip_bench_robustness PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
-target_link_libraries(locomanip_bench_robustness PUBLIC locomanip_bench_terrain locomanip_config)
+target_link_libraries(locomanip_bench_robustness PUBLIC locomanip_bench_terrain locomanip_bench_campaign locomanip_config)
 locomanip_target_defaults(locomanip_bench_robustness)
 add_executable(locomanip-bench-robustness robustness_main.cpp)
 target_link_libraries(locomanip-bench-robustness PRIVATE locomanip_bench_robustness locomanip_bench_campaign locomanip_tools_common

@@ -31,9 +31,7 @@ std::optional<Trial> JudgeTrial(const Suite& suite, const std::string& controlle
     return std::nullopt;
   };
   if (summary.empty()) return fail("no summary.json");
-  const std::string setup_error = Text(summary, "setup_error");
-  if (!setup_error.empty()) return fail("locomanip run: " + setup_error);
-  if (Bool(summary, "aborted")) return fail("interrupted");
+  if (const std::string why = RunSetupError(summary); !why.empty()) return fail(why);
   if (!summary.count("distance_m") || !summary.count("fell"))
     return fail(
         "the summary has no simulator keys (distance_m, fell): the simulator wrote no sim_summary.json");
@@ -60,9 +58,8 @@ std::optional<Trial> JudgeTrial(const Suite& suite, const std::string& controlle
   if (const std::string why = NotAControllerResult(t.faulted, t.fault_reason, summary); !why.empty())
     return fail(why);
   const double ran = Number(summary, "ran_s", t.sim_time_s);
-  if (!t.fell && !t.faulted && std::isfinite(ran) && ran + 1e-3 < suite.duration_s)
-    return fail("the run stopped at t = " + G(ran, "%.2f") + " s of " + G(suite.duration_s, "%.2f") +
-                " s without a fault");
+  if (const std::string why = CutShortError(t.fell, t.faulted, ran, suite.duration_s); !why.empty())
+    return fail(why);
   t.pass = true;
   for (const Criterion& c : suite.pass) {
     const CriterionResult r = CheckCriterion(c, summary);

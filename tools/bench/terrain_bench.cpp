@@ -305,6 +305,19 @@ std::string NotAControllerResult(bool faulted, const std::string& fault_reason, 
   return "";
 }
 
+std::string RunSetupError(const FlatJson& run) {
+  if (const std::string setup_error = Text(run, "setup_error"); !setup_error.empty())
+    return "locomanip run: " + setup_error;
+  if (Bool(run, "aborted")) return "interrupted";
+  return "";
+}
+
+std::string CutShortError(bool fell, bool faulted, double ran_s, double duration_s) {
+  if (fell || faulted || !std::isfinite(ran_s) || ran_s + 1e-3 >= duration_s) return "";
+  return "the run stopped at t = " + Fmt("%.2f", ran_s) + " s of " + Fmt("%.2f", duration_s) +
+         " s without a fault";
+}
+
 std::string RestartedProcesses(const FlatJson& run, const std::string& killed) {
   // {"sim":{"restarts":0,…},"nmpc":{"restarts":3,"state":"failed",…},…}: one nested object per process.
   const auto it = run.find("processes");
@@ -417,9 +430,7 @@ std::optional<Episode> ClassifyEpisode(int64_t seed, const std::string& controll
     return std::nullopt;
   };
   if (sim.empty()) return fail("no simulator summary (sim_summary.json)");
-  const std::string setup_error = Text(run, "setup_error");
-  if (!setup_error.empty()) return fail("locomanip run: " + setup_error);
-  if (Bool(run, "aborted")) return fail("interrupted");
+  if (const std::string why = RunSetupError(run); !why.empty()) return fail(why);
   Episode e;
   e.seed = seed;
   e.controller = controller;
@@ -461,9 +472,8 @@ std::optional<Episode> ClassifyEpisode(int64_t seed, const std::string& controll
   if (const std::string why = NotAControllerResult(e.faulted, e.fault_reason, run, spec.killed_process);
       !why.empty())
     return fail(why);
-  if (!fell && !e.faulted && std::isfinite(ran_s) && ran_s + 1e-3 < spec.duration_s)
-    return fail("the run stopped at t = " + Fmt("%.2f", ran_s) + " s of " + Fmt("%.2f", spec.duration_s) +
-                " s without a fault");
+  if (const std::string why = CutShortError(fell, e.faulted, ran_s, spec.duration_s); !why.empty())
+    return fail(why);
 
   if (fell) {
     const double t_fall = Number(sim, "fall_time_s");

@@ -53,6 +53,13 @@ std::string RestartedProcesses(const FlatJson& run, const std::string& killed = 
 std::string NotAControllerResult(bool faulted, const std::string& fault_reason, const FlatJson& run,
                                  const std::string& killed = "");
 
+// The two other reasons both benches give a run no result (checked before and after NotAControllerResult):
+// RunSetupError: `locomanip run` reported a set-up error ("locomanip run: …") or was interrupted
+// ("interrupted"); CutShortError: it stopped before `duration_s` with neither a fall nor a fault ("the run
+// stopped at t = 3.20 s of 30.00 s without a fault"). "" when neither applies.
+std::string RunSetupError(const FlatJson& run);
+std::string CutShortError(bool fell, bool faulted, double ran_s, double duration_s);
+
 // The top-level members of one JSON object. Nested objects and arrays are kept as raw text (kComposite). With
 // `lenient`, an object cut short at the end of the text yields the members read so far (the run summary of some
 // versions lacks its closing brace). Returns nullopt with *error set on malformed text.

@@ -4,12 +4,16 @@
 if(TARGET locomanip_bench_campaign)
   # The child-process handling both campaign programs share (campaign_process.hpp), on sh / sleep children.
   locomanip_add_gtest(campaign_process_test SOURCES campaign_process_test.cpp LIBS locomanip_bench_campaign)
+  # Their job loop (campaign_jobs.hpp) with a scripted job source.
+  locomanip_add_gtest(campaign_jobs_test SOURCES campaign_jobs_test.cpp LIBS locomanip_bench_campaign)
 endif()
 if(NOT TARGET locomanip_bench_terrain)
   return()
 endif()
 locomanip_add_gtest(terrain_bench_unit_test SOURCES terrain_bench_unit_test.cpp LIBS locomanip_bench_terrain locomanip_tools_common)
 locomanip_add_gtest(episode_statistics_test SOURCES episode_statistics_test.cpp LIBS locomanip_bench_terrain locomanip_tools_common)
+# The run side (terrain_campaign.hpp): resume, names, the run command, the job source on a stand-in locomanip.
+locomanip_add_gtest(terrain_campaign_test SOURCES terrain_campaign_test.cpp LIBS locomanip_bench_terrain)
 
 set(stack locomanip locomanip-supervisor locomanip-sim locomanip-go2-driver locomanip-kinova-driver locomanip-teleop
     locomanip-estimator locomanip-nmpc locomanip-wbc)

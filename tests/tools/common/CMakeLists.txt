@@ -1,5 +1,7 @@
-# Tests of tools/common: the shared helpers of the front command and the benches (world variations, presets).
-locomanip_add_gtest(tools_common_world_test SOURCES world_preset_test.cpp LIBS locomanip_tools_common)
+# Tests of tools/common: the shared helpers of the front command and the benches (world variations, presets, the
+# condition of a run).
+locomanip_add_gtest(tools_common_world_test SOURCES world_preset_test.cpp run_condition_test.cpp
+                    LIBS locomanip_tools_common)
 target_compile_definitions(tools_common_world_test PRIVATE LOCOMANIP_TEST_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
 # The DDS domain locks (header-only: tests/support/dds_domain.hpp uses them in every build).
 locomanip_add_gtest(tools_common_dds_domain_lock_test SOURCES dds_domain_lock_test.cpp)
