@@ -33,6 +33,7 @@
 #include "tools/common/child_process.hpp"
 #include "tools/common/json_writer.hpp"
 #include "tools/common/preset.hpp"
+#include "tools/common/run_condition.hpp"
 #include "tools/common/scheduled_kill.hpp"
 #include "tools/common/stack_snapshot.hpp"
 #include "tools/common/world_option.hpp"
@@ -206,331 +207,327 @@ void PrintEvaluation(const std::string& sim) {
   }
 }
 
-// --world-set (the preset's keys first, then the explicit ones): the run's world, derived from --world or
-// else the deployment's default world, written to OUT/world.yaml. Returns the derived file ("" when nothing
-// is set).
-std::string DeriveRunWorld(const std::vector<std::string>& world_set, const std::string& world,
-                           const std::string& config_path, const std::string& out_abs,
-                           config::WorldSpec* spec) {
-  if (world_set.empty()) return "";
-  std::string base;
-  if (!world.empty()) {
-    base = ResolveWorld(world, config_path, spec);
-  } else {
-    const auto probe = daemon::LoadDeploymentConfig(config_path);
-    if (!probe.variables.count("world"))
-      throw config::ConfigError("--world-set: " + config_path + " declares no variable 'world'");
-    base = probe.variables.at("world");
-  }
-  return DeriveWorld(base, world_set, out_abs + "/world.yaml", spec);
-}
-
-}  // namespace
-
-int RunCommand(std::vector<std::string> args) {
-  CLI::App app{"locomanip run: bring up the stack, run it for a duration, summarise, stop"};
+// The command line of `locomanip run`, as given.
+struct RunOptions {
   std::string config_path, scenario, controller, clock, summary_json, out_dir = "out/run", stack_override;
   std::string record_video, record, world, preset_name;
-  std::vector<std::string> world_set;
+  std::vector<std::string> world_set, vars, kill_texts;
   double duration = 10;
   int64_t seed = -1;
   bool verbose = false, no_arm = false;
-  std::vector<std::string> vars;
-  app.add_option("--config", config_path, "deployment YAML (default: config/sim.yaml)");
-  app.add_option("--scenario", scenario, "scenario YAML for the simulator (variable 'scenario')");
+};
+
+void AddRunOptions(CLI::App& app, RunOptions& o) {
+  app.add_option("--config", o.config_path, "deployment YAML (default: config/sim.yaml)");
+  app.add_option("--scenario", o.scenario, "scenario YAML for the simulator (variable 'scenario')");
   app.add_option(
-      "--controller", controller,
+      "--controller", o.controller,
       "decomposition (NMPC + WBC, default) | kinocentroidal (the baseline NMPC + WBC + arm PD) | stand "
       "(variables 'controller', 'gait', 'nmpc', 'arm_pd_config')");
-  app.add_option("--clock", clock, "wall | lockstep (overrides the config)")
+  app.add_option("--clock", o.clock, "wall | lockstep (overrides the config)")
       ->check(CLI::IsMember({"wall", "lockstep"}));
-  app.add_option("--duration", duration, "seconds to run: simulated on the lockstep clock, wall otherwise")
+  app.add_option("--duration", o.duration, "seconds to run: simulated on the lockstep clock, wall otherwise")
       ->check(CLI::PositiveNumber);
-  app.add_option("--seed", seed, "seed for everything random (variable 'seed')");
-  app.add_option("--world", world,
+  app.add_option("--seed", o.seed, "seed for everything random (variable 'seed')");
+  app.add_option("--world", o.world,
                  "ideal | realistic | FILE: the world the stack runs in (config/worlds/; variable 'world', "
                  "default the deployment's)");
   app.add_option(
-      "--world-set", world_set,
+      "--world-set", o.world_set,
       "KEY.PATH=VALUE: change one key of the world (compute.cpu_scale=1.56; config/worlds/README.md); "
       "the run's world is then OUT/world.yaml, named after every change; repeatable");
   app.add_option(
-      "--preset", preset_name,
+      "--preset", o.preset_name,
       "NAME|FILE: a named condition (config/presets/: paper): deployment variables and world keys, "
       "as defaults under --var and --world-set");
-  app.add_option("--summary-json", summary_json, "also write the summary to this JSON file");
-  app.add_option("--out", out_dir, "directory for the run's log and artefacts");
-  app.add_option("--stack", stack_override, "override the config's stack name");
-  app.add_option("--record-video", record_video, "render the run to this video (variable 'video')");
-  app.add_option("--record", record,
+  app.add_option("--summary-json", o.summary_json, "also write the summary to this JSON file");
+  app.add_option("--out", o.out_dir, "directory for the run's log and artefacts");
+  app.add_option("--stack", o.stack_override, "override the config's stack name");
+  app.add_option("--record-video", o.record_video, "render the run to this video (variable 'video')");
+  app.add_option("--record", o.record,
                  "record every channel from time 0 into this MCAP file (locomanip-record)");
-  app.add_option("--var", vars, "NAME=VALUE: any other variable of the config");
-  app.add_flag("--verbose", verbose, "show the stack's log on stderr instead of writing it to OUT/stack.log");
-  app.add_flag("--no-arm", no_arm, "do not arm the stack (it stays in STANDBY)");
-  std::vector<std::string> kill_texts;
-  app.add_option(
-      "--kill", kill_texts,
-      "PROCESS@SECONDS: SIGKILL that process at that run time (simulated on the lockstep clock); repeatable");
-  std::reverse(args.begin(), args.end());
-  try {
-    app.parse(args);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e);
-  }
-  if (config_path.empty()) config_path = FindDefaultConfig();
-  std::vector<ScheduledKill> kills;
-  try {
-    for (const auto& k : kill_texts) kills.push_back(ParseScheduledKill(k));
-  } catch (const std::invalid_argument& e) {
-    std::fprintf(stderr, "locomanip run: %s\n", e.what());
-    return 2;
-  }
+  app.add_option("--var", o.vars, "NAME=VALUE: any other variable of the config");
+  app.add_flag("--verbose", o.verbose,
+               "show the stack's log on stderr instead of writing it to OUT/stack.log");
+  app.add_flag("--no-arm", o.no_arm, "do not arm the stack (it stays in STANDBY)");
+  app.add_option("--kill", o.kill_texts,
+                 "PROCESS@SECONDS: SIGKILL that process at that run time (simulated on the lockstep clock); "
+                 "repeatable");
+}
 
-  daemon::VariableOverrides overrides;
+// What the run is set up with before anything starts.
+struct RunSetup {
+  RunCondition condition;
+  daemon::VariableOverrides overrides;  // every variable the run sets
+  std::vector<std::string> vars;        // the same as --var arguments of the supervisor, in order
+  std::vector<ScheduledKill> kills;
+  std::string out_abs;
+  daemon::DeploymentConfig config;
+  config::WorldSpec world_spec;  // the world the run is in (the deployment's default one included)
+  std::string stack;
+  bool lockstep = false;
+};
+
+// Fails with its message on stderr: the exit status 2 of a set-up error.
+bool Refuse(const std::string& message) {
+  std::fprintf(stderr, "locomanip run: %s\n", message.c_str());
+  return false;
+}
+
+// The deployment variables of the run: --var, then the preset's (tools/common/run_condition.hpp), then the
+// defaults --controller maps to (a variable given with --var wins: `--controller decomposition --var
+// gait=stand` is the decomposition stack standing in place), then the run's own (scenario, seed, video,
+// world).
+bool ComposeVariables(const RunOptions& o, RunSetup* s) {
   auto set_var = [&](const std::string& k, const std::string& v) {
-    overrides[k] = v;
-    vars.push_back(k + "=" + v);
+    s->overrides[k] = v;
+    s->vars.push_back(k + "=" + v);
   };
-  std::vector<std::string> given = vars;
-  vars.clear();
-  // --controller supplies defaults for the variables it maps to; a variable given with --var wins (e.g.
-  // `--controller decomposition --var gait=stand`: the decomposition stack standing in place).
   auto set_default = [&](const std::string& k, const std::string& v) {
-    for (const auto& g : given)
+    for (const auto& g : o.vars)
       if (g.compare(0, k.size() + 1, k + "=") == 0) return;
     set_var(k, v);
   };
-  for (const auto& v : given) {
+  for (const auto& v : o.vars) {
     const auto eq = v.find('=');
-    if (eq == std::string::npos || eq == 0) {
-      std::fprintf(stderr, "locomanip run: --var %s: expected NAME=VALUE\n", v.c_str());
-      return 2;
-    }
+    if (eq == std::string::npos || eq == 0) return Refuse("--var " + v + ": expected NAME=VALUE");
     set_var(v.substr(0, eq), v.substr(eq + 1));
   }
-  Preset preset;
-  if (!preset_name.empty()) {
-    try {
-      preset = LoadPreset(preset_name, config_path);
-    } catch (const config::ConfigError& e) {
-      std::fprintf(stderr, "locomanip run: %s\n", e.what());
-      return 2;
-    }
-    for (const auto& [k, v] : preset.variables) set_default(k, v);
-    world_set.insert(world_set.begin(), preset.world_set.begin(), preset.world_set.end());
+  // The preset's variables under the explicit ones; the world resolved, or derived into OUT/world.yaml from
+  // --world or else the deployment's default world.
+  try {
+    ConditionOptions options{o.world, o.world_set, o.preset_name, o.vars, nullptr};
+    options.deployment_world = [&o] {
+      const auto probe = daemon::LoadDeploymentConfig(o.config_path);
+      if (!probe.variables.count("world"))
+        throw config::ConfigError(o.config_path + " declares no variable 'world'");
+      return probe.variables.at("world");
+    };
+    s->condition = ResolveRunCondition(options, o.config_path, o.out_dir);
+  } catch (const config::ConfigError& e) {
+    return Refuse(e.what());
   }
-  if (!scenario.empty()) set_var("scenario", scenario);
+  for (std::size_t i = o.vars.size(); i < s->condition.variables.size(); ++i) {
+    const std::string& v = s->condition.variables[i];
+    set_var(v.substr(0, v.find('=')), v.substr(v.find('=') + 1));
+  }
+  if (!o.scenario.empty()) set_var("scenario", o.scenario);
   // --controller decomposition = the paper's stack (NMPC + WBC, trotting); kinocentroidal = the paper's
   // baseline (Section IV-D: the kino-centroidal NMPC, the same WBC, the arm tracked by the joint PD of the
   // config's kinocentroidal.yaml); stand = the stand controller alone. Anything else names a
   // locomanip-<controller> program with the config's gait.
-  if (controller == "decomposition") {
+  if (o.controller == "decomposition") {
     set_default("controller", "wbc");
     set_default("gait", "trot");
-  } else if (controller == "kinocentroidal") {
+  } else if (o.controller == "kinocentroidal") {
     set_default("controller", "wbc");
     set_default("gait", "trot");
     set_default("nmpc", "nmpc-kinocentroidal");
     const std::filesystem::path kino =
-        std::filesystem::path(config_path).parent_path() / "kinocentroidal.yaml";
+        std::filesystem::path(o.config_path).parent_path() / "kinocentroidal.yaml";
     set_default("arm_pd_config", std::filesystem::absolute(kino).string());
     // Used by --var wbc_model=locomotion only: the baseline plans no λ_int, its arm's weight is the wrench.
     set_default("arm_wrench", "gravity");
-  } else if (controller == "stand") {
+  } else if (o.controller == "stand") {
     set_default("controller", "stand");
     set_default("gait", "stand");
-  } else if (!controller.empty()) {
-    set_default("controller", controller);
+  } else if (!o.controller.empty()) {
+    set_default("controller", o.controller);
   }
-  if (seed >= 0) set_var("seed", std::to_string(seed));
-  if (!record_video.empty()) set_var("video", record_video);
-  config::WorldSpec world_spec;
-  if (!world.empty()) {
-    try {
-      set_var("world", ResolveWorld(world, config_path, &world_spec));
-    } catch (const config::ConfigError& e) {
-      std::fprintf(stderr, "locomanip run: --world %s: %s\n", world.c_str(), e.what());
-      return 2;
-    }
-  }
-  std::filesystem::create_directories(out_dir);
-  const std::string out_abs = std::filesystem::canonical(out_dir).string();
-  // Artefacts of an earlier run in the same folder must not be mistaken for this run's.
+  if (o.seed >= 0) set_var("seed", std::to_string(o.seed));
+  if (!o.record_video.empty()) set_var("video", o.record_video);
+  if (!s->condition.world_file.empty()) set_var("world", s->condition.world_file);
+  return true;
+}
+
+// The output folder (without an earlier run's artefacts) and the deployment with the run's variables.
+bool LoadDeployment(const RunOptions& o, RunSetup* s) {
+  std::filesystem::create_directories(o.out_dir);
+  s->out_abs = std::filesystem::canonical(o.out_dir).string();
+  // Artefacts of an earlier run in the same folder must not be mistaken for this run's (the world this run
+  // derived is its own).
   for (const char* stale : {"sim_summary.json", "summary.json", "series.csv", "velocity.png",
-                            "trajectory.png", "arm_tracking.png", "world.yaml"})
-    std::filesystem::remove(out_abs + "/" + stale);
+                            "trajectory.png", "arm_tracking.png"})
+    std::filesystem::remove(s->out_abs + "/" + stale);
+  if (!s->condition.world_derived) std::filesystem::remove(s->out_abs + "/world.yaml");
   try {
-    const std::string derived = DeriveRunWorld(world_set, world, config_path, out_abs, &world_spec);
-    if (!derived.empty()) {
-      set_var("world", derived);
-      world = derived;
+    auto probe = daemon::LoadDeploymentConfig(o.config_path);
+    if (probe.variables.count("out_dir")) {
+      s->overrides["out_dir"] = s->out_abs;
+      s->vars.push_back("out_dir=" + s->out_abs);
     }
+    s->config = daemon::LoadDeploymentConfig(o.config_path, s->overrides);
   } catch (const config::ConfigError& e) {
-    std::fprintf(stderr, "locomanip run: --world-set: %s\n", e.what());
-    return 2;
+    return Refuse(std::string("configuration error: ") + e.what());
   }
-
-  daemon::DeploymentConfig config;
-  try {
-    auto probe = daemon::LoadDeploymentConfig(config_path);
-    if (probe.variables.count("out_dir")) set_var("out_dir", out_abs);
-    config = daemon::LoadDeploymentConfig(config_path, overrides);
-  } catch (const config::ConfigError& e) {
-    std::fprintf(stderr, "locomanip run: configuration error: %s\n", e.what());
-    return 2;
-  }
-  if (!world.empty() && !config.variables.count("world")) {
-    std::fprintf(stderr, "locomanip run: --world: %s declares no variable 'world'\n", config_path.c_str());
-    return 2;
-  }
-  if (world.empty() && config.variables.count("world")) {  // the deployment's default world
+  const bool world_given = !s->condition.world_file.empty();
+  if (world_given && !s->config.variables.count("world"))
+    return Refuse("--world: " + o.config_path + " declares no variable 'world'");
+  s->world_spec = s->condition.world;
+  if (!world_given && s->config.variables.count("world")) {  // the deployment's default world
     try {
-      world_spec = config::LoadWorld(config.variables.at("world"));
+      s->world_spec = config::LoadWorld(s->config.variables.at("world"));
     } catch (const config::ConfigError& e) {
-      std::fprintf(stderr, "locomanip run: configuration error: %s\n", e.what());
-      return 2;
+      return Refuse(std::string("configuration error: ") + e.what());
     }
   }
-  const std::string stack = stack_override.empty() ? config.stack : stack_override;
-  const bool lockstep = clock.empty() ? config.clock == daemon::ClockKind::kLockstep : clock == "lockstep";
+  s->stack = o.stack_override.empty() ? s->config.stack : o.stack_override;
+  s->lockstep = o.clock.empty() ? s->config.clock == daemon::ClockKind::kLockstep : o.clock == "lockstep";
+  return true;
+}
 
-  // Start the supervisor.
-  std::vector<std::string> sup_args{SelfDirectory() + "/locomanip-supervisor", "--config", config_path,
-                                    "--stack", stack};
-  if (!clock.empty()) sup_args.insert(sup_args.end(), {"--clock", clock});
+// Forks the supervisor of the run's stack (its log in OUT/stack.log unless --verbose). Returns its pid.
+pid_t StartSupervisor(const RunOptions& o, const RunSetup& s) {
+  std::vector<std::string> sup_args{SelfDirectory() + "/locomanip-supervisor", "--config", o.config_path,
+                                    "--stack", s.stack};
+  if (!o.clock.empty()) sup_args.insert(sup_args.end(), {"--clock", o.clock});
   // On the lockstep clock the run may go many times faster than real time: the clock master itself stops time
   // at the end, so the run lasts exactly --duration simulated seconds.
-  if (lockstep) {
+  if (s.lockstep) {
     std::ostringstream stop;
-    stop << duration;
+    stop << o.duration;
     sup_args.insert(sup_args.end(), {"--lockstep-stop-at", stop.str()});
   }
-  for (const auto& v : vars) sup_args.insert(sup_args.end(), {"--var", v});
+  for (const auto& v : s.vars) sup_args.insert(sup_args.end(), {"--var", v});
   // The recorder is a process of the supervisor (daemon/supervisor/deployment_config.hpp AddRecorderProcess):
   // it starts with the stack, records from time 0 and finishes the file when the stack stops.
-  if (!record.empty())
-    sup_args.insert(sup_args.end(), {"--record", std::filesystem::absolute(record).string()});
-  const std::string log_path = out_abs + "/stack.log";
+  if (!o.record.empty())
+    sup_args.insert(sup_args.end(), {"--record", std::filesystem::absolute(o.record).string()});
+  const std::string log_path = s.out_abs + "/stack.log";
   runtime::InstallStopSignalHandlers();
   const pid_t sup = ::fork();
   if (sup == 0) {
-    if (!verbose) RedirectOutputToFile(log_path);
+    if (!o.verbose) RedirectOutputToFile(log_path);
     ::signal(SIGINT, SIG_IGN);  // Ctrl-C is handled by `run`, which then stops the supervisor in order
     ExecOrExit127(sup_args);
   }
-  std::fprintf(stderr, "locomanip run: %s, stack '%s', %s clock, %.1f s%s\n", config_path.c_str(),
-               stack.c_str(), lockstep ? "lockstep" : "wall", duration,
-               verbose ? "" : (", log " + log_path).c_str());
+  std::fprintf(stderr, "locomanip run: %s, stack '%s', %s clock, %.1f s%s\n", o.config_path.c_str(),
+               s.stack.c_str(), s.lockstep ? "lockstep" : "wall", o.duration,
+               o.verbose ? "" : (", log " + log_path).c_str());
+  return sup;
+}
 
-  auto supervisor_alive = [&]() {
-    int status;
-    return ::waitpid(sup, &status, WNOHANG) == 0;
-  };
-  const int64_t t_start = runtime::MonotonicNowNs();
+// How the run went, as the watch loop saw it.
+struct RunOutcome {
   bool faulted = false, armed = false, aborted = false;
   std::string fault_reason, setup_error;
-  StackSnapshot last;
-  int64_t run_start_clock = -1;
-  double elapsed = 0;
-  // A terminal gets a progress line redrawn in place; a log file or pipe one line every 5 s.
+  StackSnapshot last;  // the final snapshot
+  double elapsed = 0;  // run time: simulated on the lockstep clock
+};
+
+// Lockstep: simulated time reached the end when the master began its last instant; waits until every
+// participant has finished that instant (asked for a later cycle), so the last instant is complete in the
+// recording (--record) and in the outputs, whatever the machine's load.
+void WaitForTheLastInstant(const std::string& stack) {
+  for (int i = 0; i < 1000 && !runtime::StopRequested().load(); ++i) {
+    int64_t now = 0;
+    bool done = true;
+    for (const auto& p : runtime::InspectLockstepClock(stack, &now, nullptr, nullptr))
+      done &= p.evicted || p.next_due_ns > now;
+    if (done) return;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+}
+
+// Watches the stack until the run's time is up, a fault has been in the record for 2 s, the operator
+// interrupts, or the set-up fails: arms it once it is in STANDBY, sends the scheduled kills, draws the
+// progress line (a terminal: redrawn in place; a log file or pipe: one line every 5 s). `t_start`: the
+// supervisor's start (wall, monotonic).
+RunOutcome WatchRun(const RunOptions& o, RunSetup& s, pid_t sup, int64_t t_start) {
+  RunOutcome r;
+  int64_t run_start_clock = -1, last_clock_seen = -1;
   const bool tty = ::isatty(2) != 0;
-  double last_progress_wall = -1e9;
-  double fault_wall = -1, last_clock_change_wall = 0;
-  int64_t last_clock_seen = -1;
+  double last_progress_wall = -1e9, fault_wall = -1, last_clock_change_wall = 0;
   for (;;) {
     if (runtime::StopRequested().load()) {
-      aborted = true;
-      break;
+      r.aborted = true;
+      return r;
     }
-    if (!supervisor_alive()) {
-      setup_error = "the supervisor exited early; see " + (verbose ? std::string("the log above") : log_path);
-      break;
+    int status;
+    if (::waitpid(sup, &status, WNOHANG) != 0) {
+      r.setup_error = "the supervisor exited early; see " +
+                      (o.verbose ? std::string("the log above") : s.out_abs + "/stack.log");
+      return r;
     }
-    last = TakeSnapshot(stack);
+    r.last = TakeSnapshot(s.stack);
     const double wall = static_cast<double>(runtime::MonotonicNowNs() - t_start) / 1e9;
-    if (!last.running) {
+    if (!r.last.running) {
       if (wall > 15) {
-        setup_error = "the supervisor did not publish its status within 15 s";
-        break;
+        r.setup_error = "the supervisor did not publish its status within 15 s";
+        return r;
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
       continue;
     }
-    const auto mode = last.status.mode;
+    const auto mode = r.last.status.mode;
     if (mode == ipc::SafetyMode::kFault || mode == ipc::SafetyMode::kDamping ||
         mode == ipc::SafetyMode::kSettling) {
-      if (!faulted) {
-        std::fprintf(stderr, "\nlocomanip run: FAULT: %s\n", last.status.reason);
+      if (!r.faulted) {
+        std::fprintf(stderr, "\nlocomanip run: FAULT: %s\n", r.last.status.reason);
         fault_wall = wall;
-        fault_reason = last.status.reason;
+        r.fault_reason = r.last.status.reason;
       }
-      faulted = true;
+      r.faulted = true;
     }
     // A fault ends the run (after 2 s of wall time, so the damping that follows is in the record).
-    if (faulted && wall - fault_wall > 2.0) break;
-    if (lockstep && last.clock_now_ns != last_clock_seen) {
-      last_clock_seen = last.clock_now_ns;
+    if (r.faulted && wall - fault_wall > 2.0) return r;
+    if (s.lockstep && r.last.clock_now_ns != last_clock_seen) {
+      last_clock_seen = r.last.clock_now_ns;
       last_clock_change_wall = wall;
     }
-    if (mode == ipc::SafetyMode::kStandby && !armed && !no_arm && !faulted) {
+    if (mode == ipc::SafetyMode::kStandby && !r.armed && !o.no_arm && !r.faulted) {
       std::string msg;
-      armed = SendOperator(stack, ipc::OperatorCommand::kArm, &msg);
-      if (!armed) std::fprintf(stderr, "locomanip run: arm refused: %s\n", msg.c_str());
+      r.armed = SendOperator(s.stack, ipc::OperatorCommand::kArm, &msg);
+      if (!r.armed) std::fprintf(stderr, "locomanip run: arm refused: %s\n", msg.c_str());
     }
-    if (mode == ipc::SafetyMode::kArmed || mode == ipc::SafetyMode::kRunning) armed = true;
-    const bool started = mode != ipc::SafetyMode::kStarting;
+    if (mode == ipc::SafetyMode::kArmed || mode == ipc::SafetyMode::kRunning) r.armed = true;
     // Lockstep: simulated time starts at 0 when the stack is armed, so the run's time is the clock itself.
-    if (started && run_start_clock < 0) run_start_clock = lockstep ? 0 : runtime::MonotonicNowNs();
+    if (mode != ipc::SafetyMode::kStarting && run_start_clock < 0)
+      run_start_clock = s.lockstep ? 0 : runtime::MonotonicNowNs();
     if (run_start_clock >= 0) {
-      const int64_t now = lockstep ? last.clock_now_ns : runtime::MonotonicNowNs();
-      elapsed = static_cast<double>(now - run_start_clock) / 1e9;
-      if (lockstep) elapsed = std::min(elapsed, duration);
+      const int64_t now = s.lockstep ? r.last.clock_now_ns : runtime::MonotonicNowNs();
+      r.elapsed = static_cast<double>(now - run_start_clock) / 1e9;
+      if (s.lockstep) r.elapsed = std::min(r.elapsed, o.duration);
     }
-    for (auto& k : kills)
-      if (run_start_clock >= 0 && KillIfDue(k, elapsed, last))
+    for (auto& k : s.kills)
+      if (run_start_clock >= 0 && KillIfDue(k, r.elapsed, r.last))
         std::fprintf(stderr, "\nlocomanip run: --kill: SIGKILL to %s (pid %d) at t = %.2f s\n",
                      k.process.c_str(), k.pid, k.done_at_s);
-    int up = 0;
-    for (const auto& p : last.processes) up += p.supervised.state == ipc::SupervisedState::kRunning ? 1 : 0;
-    const double rate = wall > 0.1 ? elapsed / wall : 0;
-    const double eta = rate > 0 ? (duration - elapsed) / rate : 0;
     if (tty || wall - last_progress_wall >= 5.0) {
+      int up = 0;
+      for (const auto& p : r.last.processes)
+        up += p.supervised.state == ipc::SupervisedState::kRunning ? 1 : 0;
+      const double rate = wall > 0.1 ? r.elapsed / wall : 0;
+      const double eta = rate > 0 ? (o.duration - r.elapsed) / rate : 0;
       std::fprintf(
           stderr, "%s  t = %6.2f / %.2f s  %-8s  %d/%zu processes running  %.1fx real time  ETA %4.0f s   %s",
-          tty ? "\r" : "", elapsed, duration, ipc::ToString(mode), up, last.processes.size(), rate,
+          tty ? "\r" : "", r.elapsed, o.duration, ipc::ToString(mode), up, r.last.processes.size(), rate,
           std::max(0.0, eta), tty ? "" : "\n");
       last_progress_wall = wall;
     }
-    if (elapsed >= duration) {
-      // Lockstep: simulated time reached the end when the master began its last instant; wait until every
-      // participant has finished that instant (asked for a later cycle), so the last instant is complete in
-      // the recording (--record) and in the outputs, whatever the machine's load.
-      for (int i = 0; lockstep && i < 1000 && !runtime::StopRequested().load(); ++i) {
-        int64_t now = 0;
-        bool done = true;
-        for (const auto& p : runtime::InspectLockstepClock(stack, &now, nullptr, nullptr))
-          done &= p.evicted || p.next_due_ns > now;
-        if (done) break;
-        std::this_thread::sleep_for(std::chrono::milliseconds(10));
-      }
-      break;
+    if (r.elapsed >= o.duration) {
+      if (s.lockstep) WaitForTheLastInstant(s.stack);
+      return r;
     }
-    if (lockstep && run_start_clock >= 0 && wall - last_clock_change_wall > 60.0 && elapsed < duration) {
-      setup_error = "simulated time has not advanced for 60 s (is the clock master waiting for something?)";
-      break;
+    if (s.lockstep && run_start_clock >= 0 && wall - last_clock_change_wall > 60.0 &&
+        r.elapsed < o.duration) {
+      r.setup_error = "simulated time has not advanced for 60 s (is the clock master waiting for something?)";
+      return r;
     }
-    if (wall > 15 + config.supervisor.startup_timeout_s && mode == ipc::SafetyMode::kStarting) {
-      setup_error = "the stack did not leave STARTING";
-      break;
+    if (wall > 15 + s.config.supervisor.startup_timeout_s && mode == ipc::SafetyMode::kStarting) {
+      r.setup_error = "the stack did not leave STARTING";
+      return r;
     }
     // A kill due within a second is sent on time: poll every millisecond until then (a lockstep run may go at
     // many times real time).
     bool kill_near = false;
-    for (const auto& k : kills) kill_near |= !k.done && k.at_s - elapsed < 1.0;
+    for (const auto& k : s.kills) kill_near |= !k.done && k.at_s - r.elapsed < 1.0;
     std::this_thread::sleep_for(std::chrono::milliseconds(kill_near ? 1 : 100));
   }
-  std::fprintf(stderr, "\n");
-  const StackSnapshot final_snapshot = last;
+}
+
+// SIGTERM to the supervisor (it stops the stack in order), SIGKILL if it is not gone within 15 s.
+void StopSupervisor(pid_t sup) {
   ::kill(sup, SIGTERM);
   int status = 0;
   for (int i = 0; i < 300; ++i) {
@@ -541,26 +538,29 @@ int RunCommand(std::vector<std::string> args) {
       ::waitpid(sup, &status, 0);
     }
   }
-  const double wall_s = static_cast<double>(runtime::MonotonicNowNs() - t_start) / 1e9;
+}
 
+// The run's own summary keys; the simulator's keys and the plots are spliced in before its closing brace.
+std::string RunSummaryJson(const RunOptions& o, const RunSetup& s, const RunOutcome& r, double wall_s) {
+  const StackSnapshot& last = r.last;
   JsonWriter j;
   j.BeginObject();
-  j.Field("config", config_path);
-  j.Field("stack", stack);
-  j.Field("clock", lockstep ? "lockstep" : "wall");
-  WriteWorldSummary(world_spec, j);
-  j.Field("preset", preset.name);
-  j.Field("preset_file", preset.source);
-  j.Field("duration_s", duration);
-  j.Field("ran_s", elapsed);
+  j.Field("config", o.config_path);
+  j.Field("stack", s.stack);
+  j.Field("clock", s.lockstep ? "lockstep" : "wall");
+  WriteWorldSummary(s.world_spec, j);
+  j.Field("preset", s.condition.preset.name);
+  j.Field("preset_file", s.condition.preset.source);
+  j.Field("duration_s", o.duration);
+  j.Field("ran_s", r.elapsed);
   j.Field("wall_time_s", wall_s);
-  j.Field("faulted", faulted);
-  j.Field("fault_reason", fault_reason);
-  j.Field("aborted", aborted);
-  j.Field("setup_error", setup_error);
-  j.Field("final_mode", final_snapshot.running ? ipc::ToString(final_snapshot.status.mode) : "none");
+  j.Field("faulted", r.faulted);
+  j.Field("fault_reason", r.fault_reason);
+  j.Field("aborted", r.aborted);
+  j.Field("setup_error", r.setup_error);
+  j.Field("final_mode", last.running ? ipc::ToString(last.status.mode) : "none");
   j.Key("kills").BeginArray();
-  for (const auto& k : kills) {
+  for (const auto& k : s.kills) {
     j.BeginObject();
     j.Field("process", k.process);
     j.Field("at_s", k.at_s);
@@ -571,7 +571,7 @@ int RunCommand(std::vector<std::string> args) {
   }
   j.EndArray();
   j.Key("processes").BeginObject();
-  for (const auto& p : final_snapshot.processes) {
+  for (const auto& p : last.processes) {
     j.Key(p.supervised.name).BeginObject();
     j.Field("restarts", p.supervised.restarts);
     j.Field("state", ipc::ToString(p.supervised.state));
@@ -586,37 +586,28 @@ int RunCommand(std::vector<std::string> args) {
     j.EndObject();
   }
   j.EndObject();  // processes
-  j.EndObject();  // the summary; the simulator's keys and the plots are spliced in before its closing brace
-  std::string json = j.str();
-  // A simulator writes its ground-truth summary (distance, falls, ...) as a flat JSON object: merge its keys.
-  const std::string sim_summary = out_abs + "/sim_summary.json";
-  std::string sim;
-  if (std::filesystem::exists(sim_summary)) {
-    sim = ReadFile(sim_summary);
-    const auto open = sim.find('{'), close = sim.rfind('}');
-    if (open != std::string::npos && close != std::string::npos && close > open + 1)
-      json = json.substr(0, json.size() - 1) + "," + sim.substr(open + 1, close - open - 1) + "}";
-  }
-  // The plots of the simulator's series; their paths join the summary.
-  const std::vector<std::string> plots = sim.empty() ? std::vector<std::string>{} : PlotRun(out_abs);
-  {
-    JsonWriter p;
-    p.BeginObject();
-    p.Key("plots").BeginArray();
-    for (const auto& png : plots) p.Value(png);
-    p.EndArray();
-    p.EndObject();
-    const std::string text = p.str();
-    json = json.substr(0, json.size() - 1) + "," + text.substr(1);
-  }
+  j.EndObject();
+  return j.str();
+}
 
+// `json` with the members of the flat object `members_json` spliced in before its closing brace.
+std::string SpliceMembers(const std::string& json, const std::string& members_json) {
+  const auto open = members_json.find('{'), close = members_json.rfind('}');
+  if (open == std::string::npos || close == std::string::npos || close <= open + 1) return json;
+  return json.substr(0, json.size() - 1) + "," + members_json.substr(open + 1, close - open - 1) + "}";
+}
+
+// The console summary: the run, every process's rate and cycle times, the world, the evaluation, the plots.
+void PrintRunSummary(const RunSetup& s, const RunOutcome& r, double wall_s, const std::string& sim,
+                     const std::vector<std::string>& plots) {
+  const StackSnapshot& last = r.last;
   std::printf("\nsummary (%s clock): ran %.2f s in %.1f s wall, final mode %s%s\n",
-              lockstep ? "lockstep" : "wall", elapsed, wall_s,
-              final_snapshot.running ? ipc::ToString(final_snapshot.status.mode) : "none",
-              faulted ? (", FAULT: " + fault_reason).c_str() : "");
+              s.lockstep ? "lockstep" : "wall", r.elapsed, wall_s,
+              last.running ? ipc::ToString(last.status.mode) : "none",
+              r.faulted ? (", FAULT: " + r.fault_reason).c_str() : "");
   std::printf("%-16s %9s %10s %10s %10s %8s %4s\n", "process", "rate_hz", "p50_ms", "p99_ms", "max_ms",
               "misses", "rst");
-  for (const auto& p : final_snapshot.processes) {
+  for (const auto& p : last.processes) {
     if (!p.has_health) {
       std::printf("%-16s %9s\n", p.supervised.name, ipc::ToString(p.supervised.state));
       continue;
@@ -626,24 +617,76 @@ int RunCommand(std::vector<std::string> args) {
                 p.health.cycle_p99_us / 1e3, p.health.cycle_max_us / 1e3,
                 static_cast<unsigned long long>(p.health.overruns), p.supervised.restarts);
   }
-  std::printf("%s\n", DescribeWorld(world_spec).c_str());
+  std::printf("%s\n", DescribeWorld(s.world_spec).c_str());
+  const Preset& preset = s.condition.preset;
   if (!preset.name.empty())
     std::printf("preset: %s (%s): %s\n", preset.name.c_str(), preset.source.c_str(),
                 preset.description.c_str());
   if (!sim.empty()) PrintEvaluation(sim);
   for (const auto& png : plots) std::printf("plot: %s\n", png.c_str());
-  if (!setup_error.empty()) std::printf("error: %s\n", setup_error.c_str());
-  std::ofstream(out_abs + "/summary.json") << json << "\n";
-  if (!summary_json.empty()) {
-    std::ofstream out(summary_json);
+  if (!r.setup_error.empty()) std::printf("error: %s\n", r.setup_error.c_str());
+}
+
+// The summary with the simulator's ground-truth keys (distance, falls, ...: its flat sim_summary.json) and
+// the plots of its series, on stdout, in OUT/summary.json and --summary-json. Returns the exit status.
+int ReportRun(const RunOptions& o, const RunSetup& s, const RunOutcome& r, double wall_s) {
+  std::string json = RunSummaryJson(o, s, r, wall_s);
+  const std::string sim_summary = s.out_abs + "/sim_summary.json";
+  std::string sim;
+  if (std::filesystem::exists(sim_summary)) {
+    sim = ReadFile(sim_summary);
+    json = SpliceMembers(json, sim);
+  }
+  const std::vector<std::string> plots = sim.empty() ? std::vector<std::string>{} : PlotRun(s.out_abs);
+  JsonWriter p;
+  p.BeginObject();
+  p.Key("plots").BeginArray();
+  for (const auto& png : plots) p.Value(png);
+  p.EndArray();
+  p.EndObject();
+  json = json.substr(0, json.size() - 1) + "," + p.str().substr(1);
+  PrintRunSummary(s, r, wall_s, sim, plots);
+  std::ofstream(s.out_abs + "/summary.json") << json << "\n";
+  if (!o.summary_json.empty()) {
+    std::ofstream out(o.summary_json);
     if (!out) {
-      std::fprintf(stderr, "locomanip run: cannot write %s\n", summary_json.c_str());
+      std::fprintf(stderr, "locomanip run: cannot write %s\n", o.summary_json.c_str());
       return 2;
     }
     out << json << "\n";
   }
-  if (!setup_error.empty()) return 2;
-  return faulted || aborted ? 1 : 0;
+  if (!r.setup_error.empty()) return 2;
+  return r.faulted || r.aborted ? 1 : 0;
+}
+
+}  // namespace
+
+int RunCommand(std::vector<std::string> args) {
+  CLI::App app{"locomanip run: bring up the stack, run it for a duration, summarise, stop"};
+  RunOptions o;
+  AddRunOptions(app, o);
+  std::reverse(args.begin(), args.end());
+  try {
+    app.parse(args);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  if (o.config_path.empty()) o.config_path = FindDefaultConfig();
+  RunSetup s;
+  try {
+    for (const auto& k : o.kill_texts) s.kills.push_back(ParseScheduledKill(k));
+  } catch (const std::invalid_argument& e) {
+    Refuse(e.what());
+    return 2;
+  }
+  if (!ComposeVariables(o, &s) || !LoadDeployment(o, &s)) return 2;
+  const pid_t sup = StartSupervisor(o, s);
+  const int64_t t_start = runtime::MonotonicNowNs();
+  const RunOutcome r = WatchRun(o, s, sup, t_start);
+  std::fprintf(stderr, "\n");
+  StopSupervisor(sup);
+  const double wall_s = static_cast<double>(runtime::MonotonicNowNs() - t_start) / 1e9;
+  return ReportRun(o, s, r, wall_s);
 }
 
 }  // namespace locomanip::tools
