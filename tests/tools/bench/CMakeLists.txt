@@ -37,6 +37,8 @@ endif()
 # robustness_smoke_test. DDS domains 30-39 (the runner locks each one it uses).
 if(TARGET locomanip_bench_robustness)
   locomanip_add_gtest(robustness_unit_test SOURCES robustness_unit_test.cpp LIBS locomanip_bench_robustness locomanip_sim)
+  # The run side (robustness_campaign.hpp): next trials, the job source on a stand-in locomanip.
+  locomanip_add_gtest(robustness_campaign_test SOURCES robustness_campaign_test.cpp LIBS locomanip_bench_robustness)
   if(have_stack)
     locomanip_add_gtest(robustness_smoke_test
       SOURCES robustness_smoke_test.cpp
