@@ -1,7 +1,8 @@
 // `locomanip bench terrain`: the paper's rough-terrain campaign (Fig. 6). The pieces that need no process: seed sets
 // and shards, a small reader of flat JSON objects (the simulator's summary, our episode lines), the classification
 // of one episode from its run's outputs, and the campaign summary. The orchestration (one `locomanip run` per
-// episode, in parallel, resumable) is in terrain_bench_main.cpp. README.md describes the method and the files.
+// episode, in parallel, resumable) is in terrain_campaign.hpp on the shared job loop (campaign_jobs.hpp).
+// README.md describes the method and the files.
 #pragma once
 
 #include <cmath>
