@@ -1,7 +1,8 @@
 // `locomanip bench terrain`: the paper's rough-terrain campaign (Fig. 6). The pieces that need no process: seed sets
 // and shards, a small reader of flat JSON objects (the simulator's summary, our episode lines), the classification
 // of one episode from its run's outputs, and the campaign summary. The orchestration (one `locomanip run` per
-// episode, in parallel, resumable) is in terrain_bench_main.cpp. README.md describes the method and the files.
+// episode, in parallel, resumable) is in terrain_campaign.hpp on the shared job loop (campaign_jobs.hpp).
+// README.md describes the method and the files.
 #pragma once
 
 #include <cmath>
@@ -52,6 +53,13 @@ std::string RestartedProcesses(const FlatJson& run, const std::string& killed = 
 // run). Both benches report such a run as an error, to be run again on resume. `run`: run_summary.json.
 std::string NotAControllerResult(bool faulted, const std::string& fault_reason, const FlatJson& run,
                                  const std::string& killed = "");
+
+// The two other reasons both benches give a run no result (checked before and after NotAControllerResult):
+// RunSetupError: `locomanip run` reported a set-up error ("locomanip run: …") or was interrupted
+// ("interrupted"); CutShortError: it stopped before `duration_s` with neither a fall nor a fault ("the run
+// stopped at t = 3.20 s of 30.00 s without a fault"). "" when neither applies.
+std::string RunSetupError(const FlatJson& run);
+std::string CutShortError(bool fell, bool faulted, double ran_s, double duration_s);
 
 // The top-level members of one JSON object. Nested objects and arrays are kept as raw text (kComposite). With
 // `lenient`, an object cut short at the end of the text yields the members read so far (the run summary of some
