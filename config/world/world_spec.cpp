@@ -67,6 +67,13 @@ LinkSpec ReadLink(const ConfigNode& n) {
   s.delay_ms = n.GetDouble("delay_ms", 0.0, 0.0, 100.0);
   s.jitter_ms = n.GetDouble("jitter_ms", 0.0, 0.0, 100.0);
   s.loss_probability = n.GetDouble("loss_probability", 0.0, 0.0, 0.5);
+  if (const auto o = n.Optional("outage_s")) {
+    const std::vector<double> span = o->AsDoubleVector(2);
+    if (span[0] < 0 || span[1] <= span[0])
+      o->Fail("an empty or negative span", "[from, to] seconds of simulated time with 0 <= from < to");
+    s.outage_from_s = span[0];
+    s.outage_to_s = span[1];
+  }
   n.Allow({"source"});
   n.CheckNoUnknownKeys();
   return s;

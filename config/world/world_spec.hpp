@@ -20,6 +20,8 @@
 // RT class: setup only (allocates).
 #pragma once
 
+#include <cstdint>
+
 #include <array>
 #include <optional>
 #include <string>
@@ -82,7 +84,18 @@ struct LinkSpec {  // the robot state's way to the driver (LowState over Etherne
   double delay_ms = 0.0;
   double jitter_ms = 0.0;         // uniform in [0, jitter_ms] added to delay_ms, order preserved
   double loss_probability = 0.0;  // each sample dropped independently
-  bool enabled() const noexcept { return delay_ms > 0 || jitter_ms > 0 || loss_probability > 0; }
+  // `outage_s: [from, to]`: the cable cut in [from, to) of simulated time, both ways: nothing is sent to the
+  // driver and nothing it sends arrives (the fault bench's link cuts, tools/bench/README.md). -1: none. On
+  // the lockstep clock a cut LowState link stalls the Go2 driver's lockstep wait: use it on the wall clock.
+  double outage_from_s = -1.0, outage_to_s = -1.0;
+  bool has_outage() const noexcept { return outage_to_s > outage_from_s && outage_from_s >= 0; }
+  bool InOutage(int64_t now_ns) const noexcept {
+    const double t = static_cast<double>(now_ns) * 1e-9;
+    return has_outage() && t >= outage_from_s && t < outage_to_s;
+  }
+  bool enabled() const noexcept {
+    return delay_ms > 0 || jitter_ms > 0 || loss_probability > 0 || has_outage();
+  }
 };
 
 struct SensorSpec {

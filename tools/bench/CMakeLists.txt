@@ -70,3 +70,18 @@ install(TARGETS locomanip-bench-robustness RUNTIME DESTINATION ${CMAKE_INSTALL_B
 configure_file(robustness_plot.py ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}/locomanip-plot-robustness @ONLY
                FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)
 install(PROGRAMS ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}/locomanip-plot-robustness DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+# locomanip-bench-faults (`locomanip bench faults`): the fault matrix on the wall clock (faults.py, copied like the
+# plots); the smoke test below runs two of its cases.
+configure_file(faults.py ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}/locomanip-bench-faults @ONLY
+               FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)
+install(PROGRAMS ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}/locomanip-bench-faults DESTINATION ${CMAKE_INSTALL_BINDIR})
+if(LOCOMANIP_BUILD_TESTS)
+  # Smoke (issue #19 point 6): two cases of the matrix on the wall clock, each reaching its defined state
+  # (SETTLING after the estimator's SIGKILL and after the arm's CAN link is cut), and the JSON's schema. Alone
+  # (RUN_SERIAL): a wall-clock stack under `ctest -j` load misses its rates and faults before the injection.
+  add_test(NAME BenchFaults.SmokeTwoCasesReachTheirDefinedStatesAndTheJsonHasItsSchema
+           COMMAND /bin/sh -c "$<TARGET_FILE_DIR:locomanip>/locomanip bench faults --only kill-estimator cut-can --dds-domain 230 --out ${CMAKE_BINARY_DIR}/tests/bench-faults-smoke --json > ${CMAKE_BINARY_DIR}/tests/bench-faults-smoke.json && ${LOCOMANIP_PLOT_PYTHON} -c \"import json,sys; d=json.load(open(sys.argv[1])); c=d['cases']; assert [x['name'] for x in c]==['kill-estimator','cut-can'], c; assert all(set(x)>={'name','defined_state','reached','ms_to_defined_state','fell'} and x['reached'] and x['defined_state']=='SETTLING' and x['ms_to_defined_state']>0 for x in c), c\" ${CMAKE_BINARY_DIR}/tests/bench-faults-smoke.json")
+  set_tests_properties(BenchFaults.SmokeTwoCasesReachTheirDefinedStatesAndTheJsonHasItsSchema PROPERTIES
+                       LABELS "bench;multiprocess" TIMEOUT 300 RUN_SERIAL TRUE)
+endif()

@@ -54,8 +54,11 @@ void CanBridge::Receive(int64_t now_ns) noexcept {
   rx_.Clear();
   can_frame frame;
   const bool delayed = world_ && world_->command_delay_ns > 0;
+  // A cut arm link (the world's arm_link.outage_s) loses the master's frames too.
+  const bool cut = world_ && world_->link && world_->link->spec().InOutage(now_ns);
   while (transport_.Receive(&frame, std::chrono::nanoseconds(0)) == kinova::TransportStatus::kOk) {
     ++counters_.frames_received;
+    if (cut) continue;
     if (delayed) {
       if (!world_->commands.Push(now_ns + world_->command_delay_ns, frame)) ++counters_.rx_overflow;
       continue;
@@ -84,6 +87,10 @@ void CanBridge::SendReplies(int64_t now_ns) noexcept {
     return;
   }
   world::LinkModel& link = *world_->link;
+  if (link.spec().InOutage(now_ns)) {  // the link is cut: no feedback reaches the master
+    for (std::size_t i = 0; i < tx_.view().size(); ++i) link.CountCut();
+    return;
+  }
   for (const can_frame& f : tx_.view()) {
     int64_t release = 0;
     if (link.Offer(now_ns, &release) && !world_->replies.Push(release, f)) link.CountOverflow();

@@ -73,7 +73,11 @@ const world::LinkCounters* DdsBridge::link_counters() const noexcept {
 }
 
 uint32_t DdsBridge::Drain(LegMotors* motors, int64_t now_ns) noexcept {
+  // A cut cable (the world's lowstate_link.outage_s) cuts both ways: what the driver sends is lost too, and
+  // the motors' own command watchdog takes over as on the robot.
+  const bool cut = world_ && world_->link && world_->link->spec().InOutage(now_ns);
   return reader_.TakeEach([&](const go2::LowCmdImage& cmd) {
+    if (cut) return;
     motors->Accept(cmd, now_ns);
     last_crc_ = cmd.crc;
   });
@@ -177,6 +181,10 @@ void DdsBridge::ApplySensors(const Physics& physics) noexcept {
 
 void DdsBridge::SendThroughLink(int64_t now_ns) noexcept {
   World& w = *world_;
+  if (w.link->spec().InOutage(now_ns)) {  // the cable is cut: nothing reaches the driver
+    w.link->CountCut();
+    return;
+  }
   int64_t release = 0;
   if (w.link->Offer(now_ns, &release) && !w.in_flight.Push(release, state_)) w.link->CountOverflow();
   while (w.in_flight.PopDue(now_ns, &w.delivered)) w.has_delivered = true;

@@ -9,6 +9,8 @@
 #include <memory>
 
 #include "alloc_guard.hpp"
+#include "config/loader/config_node.hpp"
+#include "config/world/world_spec.hpp"
 #include "tests/tools/sim/world_stats.hpp"
 #include "tools/sim/world/delay_line.hpp"
 #include "tools/sim/world/link_model.hpp"
@@ -81,6 +83,34 @@ TEST(SimWorldLink, DisabledLinkIsTransparent) {
   int64_t release = 0;
   ASSERT_TRUE(link.Offer(5'000'000, &release));
   EXPECT_EQ(release, 5'000'000);
+}
+
+}  // namespace
+}  // namespace locomanip::sim::world
+
+namespace locomanip::sim::world {
+namespace {
+
+// The link cut of the fault bench (`outage_s: [from, to]`): the spec reads it, knows its span, refuses an
+// empty or negative one naming the key; a link with only an outage is enabled.
+TEST(SimWorldLink, AnOutageIsReadAsAHalfOpenSpanAndAnEmptyOneIsRefused) {
+  const std::string head = "name: cut\nsensors:\n  lowstate_link:\n    outage_s: ";
+  const config::WorldSpec w = config::ParseWorld(head + "[8, 9.5]\n", "cut.yaml");
+  const config::LinkSpec& l = w.sensors.lowstate_link;
+  EXPECT_TRUE(l.enabled());
+  EXPECT_FALSE(l.InOutage(7'999'999'999));
+  EXPECT_TRUE(l.InOutage(8'000'000'000));
+  EXPECT_TRUE(l.InOutage(9'499'999'999));
+  EXPECT_FALSE(l.InOutage(9'500'000'000));
+  EXPECT_FALSE(w.sensors.arm_link.has_outage());
+  for (const char* bad : {"[9, 8]", "[-1, 2]", "[3]"}) {
+    try {
+      config::ParseWorld(head + bad + "\n", "cut.yaml");
+      ADD_FAILURE() << bad << " was accepted";
+    } catch (const config::ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find("sensors.lowstate_link.outage_s"), std::string::npos) << e.what();
+    }
+  }
 }
 
 }  // namespace

@@ -19,6 +19,7 @@ struct LinkCounters {
   uint64_t offered = 0;
   uint64_t lost = 0;
   uint64_t overflows = 0;  // the bridge's delay line was full (counted by the bridge through CountOverflow)
+  uint64_t cut = 0;        // not sent during the spec's outage (counted by the bridge through CountCut)
 };
 
 class LinkModel {
@@ -28,6 +29,7 @@ class LinkModel {
   // A sample sent at now_ns: false if lost, else true and *release_ns = its arrival time.
   bool Offer(int64_t now_ns, int64_t* release_ns) noexcept;
   void CountOverflow() noexcept { ++counters_.overflows; }
+  void CountCut() noexcept { ++counters_.cut; }
 
   bool enabled() const noexcept { return spec_.enabled(); }
   const config::LinkSpec& spec() const noexcept { return spec_; }

@@ -19,8 +19,11 @@ std::string Str(const std::string& s) {
   return out + "\"";
 }
 std::string Link(const config::LinkSpec& l) {
+  // The outage only when there is one: the summaries of every other world stay as they were.
+  const std::string outage =
+      l.has_outage() ? ",\"outage_s\":[" + Num(l.outage_from_s) + "," + Num(l.outage_to_s) + "]" : "";
   return "{\"delay_ms\":" + Num(l.delay_ms) + ",\"jitter_ms\":" + Num(l.jitter_ms) +
-         ",\"loss_probability\":" + Num(l.loss_probability) + "}";
+         ",\"loss_probability\":" + Num(l.loss_probability) + outage + "}";
 }
 std::string Encoder(const config::EncoderSpec& e) {
   return "{\"resolution_rad\":" + Num(e.resolution_rad) + ",\"noise_rad\":" + Num(e.noise_rad) +
@@ -28,8 +31,9 @@ std::string Encoder(const config::EncoderSpec& e) {
 }
 std::string Counters(const LinkCounters* c) {
   if (!c) return "null";
+  const std::string cut = c->cut > 0 ? ",\"cut\":" + std::to_string(c->cut) : "";
   return "{\"offered\":" + std::to_string(c->offered) + ",\"lost\":" + std::to_string(c->lost) +
-         ",\"overflows\":" + std::to_string(c->overflows) + "}";
+         ",\"overflows\":" + std::to_string(c->overflows) + cut + "}";
 }
 
 }  // namespace

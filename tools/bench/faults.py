@@ -1,0 +1,326 @@
+#!@LOCOMANIP_PLOT_PYTHON@
+"""locomanip bench faults: the fault matrix of issue #19, on the wall clock, during a trot over blocks.
+
+Each case is one `locomanip run --clock wall` of the decomposition stack (config/sim.yaml, the realistic world,
+trot_blocks, recorded), with one fault injected while it trots:
+  kill-P       SIGKILL of process P
+  stop-P       SIGSTOP of process P for 1 s, then SIGCONT
+  cut-dds      the simulator's LowState link cut both ways (world key sensors.lowstate_link.outage_s)
+  cut-can      the arm's CAN link cut both ways (sensors.arm_link.outage_s)
+  foreign      a second rt/lowcmd writer on the stack's DDS domain (go2_dds_echo --mode commander)
+  damp-stopped `locomanip damp` while the supervisor is SIGSTOPped (the e-stop latch path)
+
+Each case has a defined state (the safety design of daemon/README.md): DAMPING for the robot's link or the Go2
+driver, SETTLING (then DAMPING) where the leg chain still works, the WBC's plan-hold (then its own settle, and
+tracking again after the restart) for the NMPC, nothing for teleop, the drivers' e-stop gate for `damp` without a
+supervisor. From the recording it measures the time from the fault to that state: the supervisor's mode (what
+`locomanip health` shows), and the Go2 driver's output gate (what the robot gets), whichever comes last; the mode
+and reason shown; whether the robot fell (a damped robot lies down by design: `fall_expected`); whether the
+black box was written.
+
+  locomanip bench faults [--only NAME ...] [--out DIR] [--json] [--dds-domain N] [--list]
+
+Writes DIR/faults.json ({cases: [{name, defined_state, reached, ms_to_defined_state, fell, ...}]}), DIR/faults.md
+and DIR/faults.png; exit 0 when every case reached its defined state, 1 otherwise, 2 on bad usage. Needs a quiet
+machine: a loaded one delays every process, and the times measure the load.
+"""
+import argparse
+import csv
+import glob
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+BIN = os.path.dirname(os.path.realpath(__file__))
+LOCOMANIP = os.path.join(BIN, 'locomanip')
+LOG_TOOL = os.path.join(BIN, 'locomanip-log')
+ECHO = os.path.join(BIN, 'go2_dds_echo')
+BLACK_BOX_DIR = '/tmp/locomanip-blackbox'  # config/sim.yaml's default (daemon/supervisor/deployment_config.hpp)
+FAULT_AFTER_RUNNING_S = 7.0  # the trot is under way over the blocks by then
+RUN_S = 14.0
+STOP_S = 1.0
+SAFETY_MODES = {0: 'STARTING', 1: 'STANDBY', 2: 'ARMED', 3: 'RUNNING', 4: 'FAULT', 5: 'DAMPING', 6: 'STOPPED',
+                7: 'SETTLING'}
+
+
+def case_table():
+    """name → (kind, target, defined state). The defined state names what is measured (see the module doc)."""
+    cases = {}
+    for p, defined in [('go2-driver', 'DAMPING'), ('kinova-driver', 'SETTLING'), ('estimator', 'SETTLING'),
+                       ('controller', 'SETTLING'), ('nmpc', 'plan-hold'), ('teleop', 'RUNNING')]:
+        cases['kill-' + p] = ('kill', p, defined)
+        cases['stop-' + p] = ('stop', p, defined)
+    cases['cut-dds'] = ('cut', 'lowstate_link', 'DAMPING')
+    cases['cut-can'] = ('cut', 'arm_link', 'SETTLING')
+    cases['foreign'] = ('foreign', None, 'DAMPING')
+    cases['damp-stopped'] = ('damp-stopped', None, 'e-stop')
+    return cases
+
+
+def health(stack):
+    r = subprocess.run([LOCOMANIP, 'health', '--stack', stack, '--json'], capture_output=True, text=True)
+    try:
+        return json.loads(r.stdout)
+    except json.JSONDecodeError:
+        return None
+
+
+def pid_of(snapshot, name):
+    if name == 'supervisor':
+        return snapshot['supervisor']['pid']
+    for p in snapshot['processes']:
+        if p['name'] == name:
+            return p['pid']
+    return None
+
+
+def export(rec, channel, out_csv):
+    r = subprocess.run([LOG_TOOL, 'export', rec, '--channel', channel, '--csv', out_csv], capture_output=True,
+                       text=True)
+    if r.returncode != 0:
+        return []
+    with open(out_csv) as f:
+        return list(csv.DictReader(f))
+
+
+class Injector:
+    """Injects the case's fault into a running stack; `at_ns` is CLOCK_MONOTONIC at the injection (the stack's
+    wall clock), `notes` what the injection itself measured."""
+
+    def __init__(self, kind, target, stack, domain, out):
+        self.kind, self.target, self.stack, self.domain, self.out = kind, target, stack, domain, out
+        self.at_ns, self.notes, self.children = None, {}, []
+
+    def inject(self, snapshot):
+        now = time.monotonic_ns
+        if self.kind in ('kill', 'stop'):
+            pid = pid_of(snapshot, self.target)
+            if not pid:
+                raise RuntimeError('no pid for ' + self.target)
+            self.at_ns = now()
+            os.kill(pid, signal.SIGKILL if self.kind == 'kill' else signal.SIGSTOP)
+            if self.kind == 'stop':
+                time.sleep(STOP_S)
+                os.kill(pid, signal.SIGCONT)
+        elif self.kind == 'foreign':
+            self.at_ns = now()
+            self.children.append(subprocess.Popen(
+                [ECHO, '--domain', str(self.domain), '--iface', 'lo', '--mode', 'commander', '--seconds', '30'],
+                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+        elif self.kind == 'damp-stopped':
+            sup = pid_of(snapshot, 'supervisor')
+            os.kill(sup, signal.SIGSTOP)
+            self.at_ns = now()
+            r = subprocess.run([LOCOMANIP, 'damp', '--stack', self.stack], capture_output=True, text=True)
+            self.notes['damp_return_ms'] = round((now() - self.at_ns) / 1e6, 1)
+            self.notes['damp_exit_code'] = r.returncode
+            time.sleep(1.0)
+            os.kill(sup, signal.SIGCONT)
+        # 'cut' is in the world (outage_s); its instant is found in the recording
+
+    def close(self):
+        for c in self.children:
+            c.kill()
+            c.wait()
+
+
+def run_case(name, kind, target, args, domain):
+    out = os.path.join(args.out, name)
+    os.makedirs(out, exist_ok=True)
+    stack = 'fb' + name.replace('-', '')[:12]
+    rec = os.path.join(out, 'rec.mcap')
+    cmd = [LOCOMANIP, 'run', '--clock', 'wall', '--world', 'realistic', '--duration', str(RUN_S), '--seed',
+           str(args.seed), '--stack', stack, '--out', out, '--record', rec, '--var', 'dds_domain=%d' % domain]
+    if kind == 'cut':
+        # From simulated time FAULT_AFTER_RUNNING_S + 1.5 s (the simulator starts about that much before RUNNING)
+        # to beyond the run: the cable stays cut.
+        t0 = FAULT_AFTER_RUNNING_S + 1.5
+        cmd += ['--world-set', 'sensors.%s.outage_s=[%g, %g]' % (target, t0, t0 + 60)]
+    for old in glob.glob(os.path.join(BLACK_BOX_DIR, 'blackbox-%s-*.mcap' % stack)):
+        os.remove(old)
+    log = open(os.path.join(out, 'bench.log'), 'w')
+    run = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT)
+    injector = Injector(kind, target, stack, domain, out)
+    running_at = None
+    try:
+        while run.poll() is None:
+            time.sleep(0.05)
+            snap = health(stack)
+            if not snap or not snap.get('running'):
+                continue
+            if running_at is None and snap['mode'] and snap['mode']['name'] == 'RUNNING':
+                running_at = time.monotonic()
+            if running_at and injector.at_ns is None and kind != 'cut' and \
+                    time.monotonic() - running_at >= FAULT_AFTER_RUNNING_S:
+                injector.inject(snap)
+        run.wait()
+    finally:
+        injector.close()
+        log.close()
+    return analyse(name, kind, target, out, rec, stack, injector)
+
+
+def first_after(rows, t_ns, pred):
+    for r in rows:
+        if int(r['header.stamp_ns']) >= t_ns and pred(r):
+            return r
+    return None
+
+
+def gap_start(rows, after_ns, gap_ns=50_000_000):
+    """The stamp of the last message before the first gap > gap_ns after after_ns (a cut link's instant)."""
+    prev = None
+    for r in rows:
+        t = int(r['header.stamp_ns'])
+        if prev is not None and prev >= after_ns and t - prev > gap_ns:
+            return prev
+        prev = t
+    return prev  # the link never came back: its last message
+
+
+def analyse(name, kind, target, out, rec, stack, injector):
+    defined = case_table()[name][2]
+    res = {'name': name, 'defined_state': defined, 'reached': False, 'ms_to_defined_state': None, 'fell': None,
+           'mode_shown': None, 'reason_shown': None, 'black_box': False}
+    res.update(injector.notes)
+    summary_path = os.path.join(out, 'summary.json')
+    if os.path.exists(summary_path):
+        s = json.load(open(summary_path))
+        robot = s.get('robot', s)
+        res['fell'] = bool(robot.get('fell'))
+    res['black_box'] = bool(glob.glob(os.path.join(BLACK_BOX_DIR, 'blackbox-%s-*.mcap' % stack)))
+    if not os.path.exists(rec):
+        res['error'] = 'no recording'
+        return res
+    status = export(rec, 'supervisor.status', os.path.join(out, 'status.csv'))
+    driver = export(rec, 'log.go2-driver', os.path.join(out, 'log_go2.csv'))
+    wbc = export(rec, 'log.controller', os.path.join(out, 'log_controller.csv'))
+    fault_ns = injector.at_ns
+    if kind == 'cut':
+        states = export(rec, 'go2.state' if target == 'lowstate_link' else 'arm.state',
+                        os.path.join(out, 'state.csv'))
+        running = first_after(status, 0, lambda r: int(r['mode']) == 3)
+        fault_ns = gap_start(states, int(running['header.stamp_ns'])) if running and states else None
+    if fault_ns is None:
+        res['error'] = 'the fault was not injected'
+        return res
+    res['fault_at_ns'] = fault_ns
+    mode_code = {v: k for k, v in SAFETY_MODES.items()}
+    t_mode = t_gate = None
+    if defined in ('DAMPING', 'SETTLING'):
+        m = first_after(status, fault_ns, lambda r: int(r['mode']) == mode_code[defined])
+        t_mode = int(m['header.stamp_ns']) if m else None
+        # The Go2 driver's gate: leaves `pass` for the settle, or for any damping reason.
+        want = (lambda r: r['text'] == 'settle') if defined == 'SETTLING' else (lambda r: r['text'] not in (
+            'pass', 'settle'))
+        g = first_after(driver, fault_ns, want)
+        t_gate = int(g['header.stamp_ns']) if g else None
+        if name in ('kill-go2-driver', 'stop-go2-driver'):
+            t_gate = t_mode  # the driver itself is gone: the robot's own command watchdog damps it
+        res['reached'] = t_mode is not None and t_gate is not None
+        if res['reached']:
+            res['ms_to_defined_state'] = round((max(t_mode, t_gate) - fault_ns) / 1e6, 1)
+            res['ms_to_mode'] = round((t_mode - fault_ns) / 1e6, 1)
+            res['ms_to_driver_gate'] = round((t_gate - fault_ns) / 1e6, 1)
+    elif defined == 'plan-hold':
+        h = first_after(wbc, fault_ns, lambda r: r['text'] == 'plan-hold')
+        later = [r['text'] for r in wbc if int(r['header.stamp_ns']) >= fault_ns and r['text'] in (
+            'plan-hold', 'settling', 'tracking', 'safe-stance')]
+        res['wbc_modes_after'] = later
+        res['reached'] = h is not None and not res['fell'] and 'safe-stance' not in later
+        if h:
+            res['ms_to_defined_state'] = round((int(h['header.stamp_ns']) - fault_ns) / 1e6, 1)
+    elif defined == 'RUNNING':
+        changed = first_after(status, fault_ns, lambda r: int(r['mode']) != 3)
+        res['reached'] = changed is None and not res['fell']
+        res['ms_to_defined_state'] = 0.0 if res['reached'] else None
+    elif defined == 'e-stop':
+        g = first_after(driver, fault_ns, lambda r: r['text'] == 'e-stop')
+        res['reached'] = g is not None and injector.notes.get('damp_return_ms', 1e9) <= 200
+        if g:
+            res['ms_to_defined_state'] = round((int(g['header.stamp_ns']) - fault_ns) / 1e6, 1)
+    last = first_after(status, fault_ns + 500_000_000, lambda r: True) or (status[-1] if status else None)
+    if last:
+        res['mode_shown'] = SAFETY_MODES.get(int(last['mode']), last['mode'])
+        res['reason_shown'] = last['reason']
+    res['fall_expected'] = defined == 'DAMPING' or defined == 'SETTLING'
+    return res
+
+
+def report(results, out):
+    lines = ['| case | defined state | reached | ms to it | mode shown (0.5 s after) | reason | fell | black box |',
+             '|---|---|---|---|---|---|---|---|']
+    for r in results:
+        ms = '%.0f' % r['ms_to_defined_state'] if r['ms_to_defined_state'] is not None else '-'
+        if 'ms_to_mode' in r:
+            ms += ' (mode %.0f, gate %.0f)' % (r['ms_to_mode'], r['ms_to_driver_gate'])
+        if 'damp_return_ms' in r:
+            ms += ' (damp returned in %.0f)' % r['damp_return_ms']
+        lines.append('| %s | %s | %s | %s | %s | %s | %s | %s |' % (
+            r['name'], r['defined_state'], 'yes' if r['reached'] else 'NO', ms, r['mode_shown'],
+            (r['reason_shown'] or '')[:70], r['fell'], 'yes' if r['black_box'] else 'no'))
+    table = '\n'.join(lines) + '\n'
+    with open(os.path.join(out, 'faults.md'), 'w') as f:
+        f.write(table)
+    try:
+        import matplotlib
+        matplotlib.use('Agg')
+        import matplotlib.pyplot as plt
+        named = [r for r in results if r['ms_to_defined_state'] is not None]
+        fig, ax = plt.subplots(figsize=(7, 0.35 * len(named) + 1.2))
+        ax.barh([r['name'] for r in named], [r['ms_to_defined_state'] for r in named],
+                color=['tab:green' if r['reached'] else 'tab:red' for r in named])
+        ax.set_xlabel('ms from the fault to the defined state (wall clock)')
+        ax.invert_yaxis()
+        fig.tight_layout()
+        fig.savefig(os.path.join(out, 'faults.png'), dpi=110)
+    except ImportError:
+        pass
+    return table
+
+
+def main():
+    cases = case_table()
+    ap = argparse.ArgumentParser(description=__doc__.split('\n')[0])
+    ap.add_argument('--only', nargs='+', metavar='NAME', help='run only these cases (--list names them)')
+    ap.add_argument('--out', default='out/faults')
+    ap.add_argument('--json', action='store_true', help='print the JSON instead of the table')
+    ap.add_argument('--dds-domain', type=int, default=212, help='the stack\'s DDS domain (one case at a time)')
+    ap.add_argument('--seed', type=int, default=0, help='the block terrain\'s seed')
+    ap.add_argument('--list', action='store_true')
+    args = ap.parse_args()
+    if args.list:
+        for n, (kind, target, defined) in cases.items():
+            print('%-22s %-13s defined state: %s' % (n, kind, defined))
+        return 0
+    names = args.only or list(cases)
+    unknown = [n for n in names if n not in cases]
+    if unknown:
+        print('locomanip bench faults: unknown case %s (--list names them)' % ', '.join(unknown), file=sys.stderr)
+        return 2
+    if 'foreign' in names and not os.access(ECHO, os.X_OK):
+        print('locomanip bench faults: case foreign needs %s (built with the tests)' % ECHO, file=sys.stderr)
+        return 2
+    os.makedirs(args.out, exist_ok=True)
+    results, started = [], time.monotonic()
+    for i, n in enumerate(names):
+        kind, target, _ = cases[n]
+        eta = '' if i == 0 else ', ETA %.0f s' % ((time.monotonic() - started) / i * (len(names) - i))
+        print('[%d/%d] %s%s' % (i + 1, len(names), n, eta), file=sys.stderr, flush=True)
+        results.append(run_case(n, kind, target, args, args.dds_domain))
+    doc = {'clock': 'wall', 'world': 'realistic', 'scenario': 'trot_blocks', 'seed': args.seed,
+           'fault_after_running_s': FAULT_AFTER_RUNNING_S, 'cases': results,
+           'reached': sum(r['reached'] for r in results), 'total': len(results)}
+    with open(os.path.join(args.out, 'faults.json'), 'w') as f:
+        json.dump(doc, f, indent=1)
+    table = report(results, args.out)
+    print(json.dumps(doc) if args.json else table + '\n%d / %d cases reached their defined state (%s)' % (
+        doc['reached'], doc['total'], os.path.join(args.out, 'faults.json')))
+    return 0 if doc['reached'] == doc['total'] else 1
+
+
+if __name__ == '__main__':
+    sys.exit(main())
