@@ -21,8 +21,15 @@ target_include_directories(locomanip_go2_wire PUBLIC
 target_compile_features(locomanip_go2_wire PUBLIC cxx_std_20)
 locomanip_target_defaults(locomanip_go2_wire)
 
+# What the driver sends to the motors each cycle (lowcmd_output.hpp): the gate's verdict, clamps, settle, damping.
+add_library(locomanip_go2_output STATIC src/lowcmd_output.cpp)
+target_include_directories(locomanip_go2_output PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(locomanip_go2_output PUBLIC locomanip_ipc)
+target_compile_features(locomanip_go2_output PUBLIC cxx_std_20)
+locomanip_target_defaults(locomanip_go2_output)
+
 # The driver process (the only writer of rt/lowcmd).
 add_executable(locomanip-go2-driver driver_main.cpp)
-target_link_libraries(locomanip-go2-driver PRIVATE locomanip_go2_wire locomanip_runtime)
+target_link_libraries(locomanip-go2-driver PRIVATE locomanip_go2_wire locomanip_go2_output locomanip_runtime)
 locomanip_target_defaults(locomanip-go2-driver)
 install(TARGETS locomanip-go2-driver RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

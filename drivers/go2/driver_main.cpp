@@ -27,31 +27,13 @@
 #include "drivers/go2/dds_link.hpp"
 #include "drivers/go2/foreign_writer_watch.hpp"
 #include "drivers/go2/go2_state_convert.hpp"
-#include "drivers/go2/settle_motion.hpp"
+#include "drivers/go2/lowcmd_output.hpp"
 #include "ipc/latest_channel.hpp"
 #include "ipc/messages/robot.hpp"
 
 namespace {
 
 using namespace locomanip;
-
-// Motor torque limits (go2.md §3.2: hip and thigh 23.7 N·m, calf 45.43 N·m since URDF commit 79f054e).
-constexpr float kTorqueLimit[3] = {23.7f, 23.7f, 45.43f};
-constexpr float kMaxKp = 300.f;  // N·m/rad: above any gain the controllers use (Unitree's Gazebo uses 300)
-constexpr float kMaxKd = 20.f;
-
-// The driver's own safe command: no position reference (PosStopF), zero velocity reference, kp = 0, damping kd.
-void FillDamping(go2::LowCmdImage* cmd, float damping_kd) noexcept {
-  for (int i = 0; i < ipc::kLegJoints; ++i) {
-    go2::MotorCmdImage& m = cmd->motor_cmd[i];
-    m.mode = go2::kMotorModeServo;
-    m.q = go2::kPosStopF;
-    m.dq = 0.f;
-    m.kp = 0.f;
-    m.kd = damping_kd;
-    m.tau = 0.f;
-  }
-}
 
 enum Counter {
   kAccepted,
@@ -157,11 +139,11 @@ int main(int argc, char** argv) {
     go2::LowCmdImage cmd = go2::CanonicalLowCmd();
     ipc::Go2State state{};
     ipc::Go2Command command{};
-    uint64_t damping_cycles = 0, stale_state = 0, late_state = 0, sent = 0;
+    uint64_t stale_state = 0, late_state = 0, sent = 0;
     int64_t last_state_ns = INT64_MIN / 2;
     drivers::GateReason last_reason = drivers::GateReason::kPass;
     uint32_t last_foreign_writers = 0;
-    go2::SettleMotion settle(settle_config);
+    go2::LowCmdOutput output(go2::LowCmdOutputConfig{static_cast<float>(damping_kd), settle_config});
 
     if (lockstep) {
       // Matched both ways from our side before declaring ourselves ready (time starts only once every process
@@ -206,47 +188,11 @@ int main(int argc, char** argv) {
       // 2. Decide the output. The supervisor's status is checked on the wall clock (it runs on it).
       int64_t sup_age = -1;
       ipc::Freshness sup_fresh;
-      drivers::GateReason reason = gate.Check(runtime::MonotonicNowNs(), &sup_age, &sup_fresh);
+      const drivers::GateReason supervisor = gate.Check(runtime::MonotonicNowNs(), &sup_age, &sup_fresh);
       const ipc::Freshness cmd_fresh = command_in.Check(c.now_ns, command_timeout, &command);
       const uint32_t foreign_writers = foreign.count();
-      // Another commander on the domain: neither the controller's command nor our own settle is sent.
-      if ((reason == drivers::GateReason::kPass || reason == drivers::GateReason::kSettle) &&
-          foreign_writers > 0)
-        reason = drivers::GateReason::kForeignCommander;
-      if (reason == drivers::GateReason::kPass) {
-        if (cmd_fresh != ipc::Freshness::kFresh) {
-          reason = drivers::GateReason::kCommandStale;
-        } else if (command.mode != ipc::LegCommandMode::kActive) {
-          reason = drivers::GateReason::kCommandSafe;
-        }
-      }
-      for (int i = 0; i < ipc::kLegJoints; ++i) {
-        go2::MotorCmdImage& m = cmd.motor_cmd[i];
-        m.mode = go2::kMotorModeServo;
-        const float limit = kTorqueLimit[i % 3];
-        const bool finite = std::isfinite(command.q[i]) && std::isfinite(command.dq[i]) &&
-                            std::isfinite(command.kp[i]) && std::isfinite(command.kd[i]) &&
-                            std::isfinite(command.tau[i]);
-        if (reason == drivers::GateReason::kPass && !finite) reason = drivers::GateReason::kCommandInvalid;
-        if (reason == drivers::GateReason::kPass) {
-          m.q = command.q[i];
-          m.dq = command.dq[i];
-          m.kp = std::clamp(command.kp[i], 0.f, kMaxKp);
-          m.kd = std::clamp(command.kd[i], 0.f, kMaxKd);
-          m.tau = std::clamp(command.tau[i], -limit, limit);
-        }
-      }
-      if (reason == drivers::GateReason::kSettle) {
-        // From the joint angles measured when SETTLING began; it ends when the supervisor damps.
-        if (!settle.active()) settle.Start(c.now_ns, image.motor_state);
-        settle.Fill(c.now_ns, &cmd);
-      } else {
-        settle.Reset();
-      }
-      if (reason != drivers::GateReason::kPass && reason != drivers::GateReason::kSettle) {
-        FillDamping(&cmd, static_cast<float>(damping_kd));
-        ++damping_cycles;
-      }
+      const drivers::GateReason reason =
+          output.Decide(c.now_ns, supervisor, cmd_fresh, command, foreign_writers, image.motor_state, &cmd);
       if (reason != last_reason) {
         ctx.rtlog().Push(ipc::LogLevel::kInfo, static_cast<uint32_t>(reason), drivers::ToString(reason),
                          static_cast<double>(c.now_ns) * 1e-9, 0, c.now_ns);
@@ -263,7 +209,7 @@ int main(int argc, char** argv) {
       health.SetCounter(kAccepted, wc.accepted);
       health.SetCounter(kRejected, wc.bad_crc + wc.bad_head + wc.bad_level_flag + wc.non_finite);
       health.SetCounter(kTickGaps, wc.tick_gaps);
-      health.SetCounter(kDampingCycles, damping_cycles);
+      health.SetCounter(kDampingCycles, output.damping_cycles());
       health.SetCounter(kStaleState, stale_state);
       health.SetCounter(kLateState, late_state);
       health.SetCounter(kCommandsSent, sent);
@@ -282,7 +228,7 @@ int main(int argc, char** argv) {
       return runtime::CycleAction::kContinue;
     });
     // Leaving: one last damping command so the motors are not left on a controller's last command.
-    FillDamping(&cmd, static_cast<float>(damping_kd));
+    go2::FillDamping(&cmd, static_cast<float>(damping_kd));
     cmd_out.Write(cmd);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "locomanip-go2-driver: %s\n", e.what());

@@ -10,6 +10,9 @@ locomanip_add_gtest(go2_wire_unit_test
   SOURCES crc_test.cpp layout_test.cpp frame_test.cpp
   LIBS locomanip_go2_wire)
 
+# What the driver sends to the motors (lowcmd_output.hpp), decided directly.
+locomanip_add_gtest(go2_lowcmd_output_test SOURCES lowcmd_output_test.cpp LIBS locomanip_go2_output)
+
 locomanip_add_gtest(go2_wire_dds_test
   SOURCES wire_types_test.cpp link_test.cpp
   LIBS locomanip_go2_wire locomanip_go2_test_idl)
