@@ -55,8 +55,14 @@ endif()
 
 # Order matters only for dependencies between libraries. LOCOMANIP_COMPONENTS narrows the build to some folders
 # (e.g. -DLOCOMANIP_COMPONENTS="model" while working on one part); tests/<folder> follows its folder.
-set(LOCOMANIP_ALL_COMPONENTS ipc config daemon model drivers mpc wbc tools systemd)
+set(LOCOMANIP_ALL_COMPONENTS ipc record config daemon model drivers mpc wbc tools systemd)
 set(LOCOMANIP_COMPONENTS "${LOCOMANIP_ALL_COMPONENTS}" CACHE STRING "Folders to build")
+# The supervisor (daemon/) and the tools link the recording library: record/ comes with either, also for a list
+# cached before record/ was a folder of its own.
+if(NOT "record" IN_LIST LOCOMANIP_COMPONENTS AND ("daemon" IN_LIST LOCOMANIP_COMPONENTS
+                                                 OR "tools" IN_LIST LOCOMANIP_COMPONENTS))
+  set(LOCOMANIP_COMPONENTS ${LOCOMANIP_COMPONENTS} record)
+endif()
 foreach(dir ${LOCOMANIP_ALL_COMPONENTS})
   if(dir IN_LIST LOCOMANIP_COMPONENTS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})

@@ -39,7 +39,7 @@ build() {
   CC="clang-$clang_version" CXX="clang++-$clang_version" cmake -S . -B "$dir" \
     -DCMAKE_BUILD_TYPE=RelWithDebInfo -DLOCOMANIP_FUZZ=ON -DLOCOMANIP_NATIVE=OFF \
     -DLOCOMANIP_BUILD_TESTS=ON -DLOCOMANIP_BUILD_BENCH=ON \
-    -DLOCOMANIP_COMPONENTS="ipc;config;daemon;model;drivers;mpc;wbc;tools;systemd;fuzz"
+    -DLOCOMANIP_COMPONENTS="ipc;record;config;daemon;model;drivers;mpc;wbc;tools;systemd;fuzz"
   cmake --build "$dir" -j"$jobs" --target "${targets_all[@]}" fuzz_seed_gen
 }
 

@@ -19,8 +19,8 @@
 #include "daemon/runtime/clock.hpp"
 #include "ipc/message.hpp"
 #include "ipc/segment.hpp"
-#include "tools/record/mcap_writer.hpp"
-#include "tools/record/message_codec.hpp"
+#include "record/mcap_writer.hpp"
+#include "record/message_codec.hpp"
 
 namespace locomanip::daemon {
 namespace {
@@ -130,7 +130,7 @@ void BlackBox::Scan() {
     const record::TapInfo& info = tap->info();
     const record::MessageLayout* layout = record::FindMessageLayout(info.type_name);
     if (layout == nullptr || layout->layout_hash != info.layout_hash || layout->size != info.message_size) {
-      refused_[channel] = layout == nullptr ? "type " + info.type_name + " has no field table in tools/record"
+      refused_[channel] = layout == nullptr ? "type " + info.type_name + " has no field table in record/"
                                             : "type " + info.type_name + " has another layout in this build";
       refused += " " + channel + " (" + refused_[channel] + ")";
       continue;

@@ -1,5 +1,5 @@
 // The supervisor's black box: the last N seconds of every shared-memory channel of the stack, kept in memory
-// and written as an MCAP file (the format of locomanip-record, tools/record/README.md) when the stack enters
+// and written as an MCAP file (the format of locomanip-record, record/README.md) when the stack enters
 // FAULT or an operator sends the supervisor SIGUSR1.
 //
 // Sampling (Poll, once per supervisor cycle, 100 Hz on the wall clock): every latest and ring segment of the
@@ -38,8 +38,8 @@
 #include <vector>
 
 #include "daemon/supervisor/deployment_config.hpp"
-#include "tools/record/channel_tap.hpp"
-#include "tools/record/message_layout.hpp"
+#include "record/channel_tap.hpp"
+#include "record/message_layout.hpp"
 
 namespace locomanip::daemon {
 

@@ -15,8 +15,8 @@
 #include <string>
 
 #include "daemon/runtime/clock.hpp"
+#include "record/mcap_reader.hpp"
 #include "stack_harness.hpp"
-#include "tools/record/mcap_reader.hpp"
 #include "tools/replay/recording.hpp"
 
 namespace locomanip::test {

@@ -1,4 +1,4 @@
-// fuzz_json_value: the recorder's JSON reader (tools/record/json_value.hpp, JsonValue::Parse) and what reads
+// fuzz_json_value: the recorder's JSON reader (record/json_value.hpp, JsonValue::Parse) and what reads
 // its documents: DecodeJson (message_codec.hpp: JSON -> the raw message bytes, used by replay and
 // `locomanip log`) and FlattenJson (`log export --csv`). Input: any bytes.
 // Properties (beyond no crash / no sanitizer report):
@@ -15,10 +15,10 @@
 #include <utility>
 #include <vector>
 
+#include "record/json_value.hpp"
+#include "record/message_codec.hpp"
+#include "record/message_layout.hpp"
 #include "tests/fuzz/fuzz_common.hpp"
-#include "tools/record/json_value.hpp"
-#include "tools/record/message_codec.hpp"
-#include "tools/record/message_layout.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace locomanip::record;

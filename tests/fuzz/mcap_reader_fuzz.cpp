@@ -1,4 +1,4 @@
-// fuzz_mcap_reader: the MCAP reader (tools/record/mcap_reader.hpp) on damaged files. Input: the bytes of a file,
+// fuzz_mcap_reader: the MCAP reader (record/mcap_reader.hpp) on damaged files. Input: the bytes of a file,
 // written to a memfd and opened by its /proc/self/fd/N path (the reader reads from a path).
 // Each input is read with the default options (summary used, CRCs verified), then again with CRC checks off
 // (so the fuzzer reaches the record structure behind a CRC it cannot forge) and the summary used or not
@@ -11,8 +11,8 @@
 #include <optional>
 #include <string>
 
+#include "record/mcap_reader.hpp"
 #include "tests/fuzz/fuzz_common.hpp"
-#include "tools/record/mcap_reader.hpp"
 
 namespace {
 

@@ -21,9 +21,9 @@
 #include "drivers/go2/frame.hpp"
 #include "drivers/go2/idl_convert.hpp"
 #include "drivers/kinova/codec.hpp"
-#include "tools/record/mcap_writer.hpp"
-#include "tools/record/message_codec.hpp"
-#include "tools/record/message_layout.hpp"
+#include "record/mcap_writer.hpp"
+#include "record/message_codec.hpp"
+#include "record/message_layout.hpp"
 
 namespace {
 

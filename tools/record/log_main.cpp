@@ -15,10 +15,10 @@
 #include <string>
 #include <vector>
 
+#include "record/json_value.hpp"
+#include "record/mcap_reader.hpp"
+#include "record/message_codec.hpp"
 #include "tools/common/json_writer.hpp"
-#include "tools/record/json_value.hpp"
-#include "tools/record/mcap_reader.hpp"
-#include "tools/record/message_codec.hpp"
 
 namespace {
 

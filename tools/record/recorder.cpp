@@ -20,9 +20,9 @@
 #include "ipc/message.hpp"
 #include "ipc/messages/system.hpp"
 #include "ipc/segment.hpp"
+#include "record/channel_tap.hpp"
+#include "record/message_codec.hpp"
 #include "tools/common/json_writer.hpp"
-#include "tools/record/channel_tap.hpp"
-#include "tools/record/message_codec.hpp"
 
 namespace locomanip::record {
 namespace {
@@ -231,12 +231,11 @@ class Session {
       const TapInfo& info = tap->info();
       const MessageLayout* layout = FindMessageLayout(info.type_name);
       if (layout == nullptr || layout->layout_hash != info.layout_hash || layout->size != info.message_size) {
-        rejected_[channel] = layout == nullptr
-                                 ? "type " + info.type_name + " has no field table in tools/record"
-                                 : "type " + info.type_name +
-                                       " has another layout in this build (segment hash " +
-                                       LayoutHashText(info.layout_hash) + ", ours " +
-                                       LayoutHashText(layout->layout_hash) + ")";
+        rejected_[channel] = layout == nullptr ? "type " + info.type_name + " has no field table in record/"
+                                               : "type " + info.type_name +
+                                                     " has another layout in this build (segment hash " +
+                                                     LayoutHashText(info.layout_hash) + ", ours " +
+                                                     LayoutHashText(layout->layout_hash) + ")";
         Log("not recording " + channel + ": " + rejected_[channel]);
         continue;
       }

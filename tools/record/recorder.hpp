@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "tools/record/mcap_writer.hpp"
+#include "record/mcap_writer.hpp"
 
 namespace locomanip::record {
 

@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "tools/record/message_layout.hpp"
+#include "record/message_layout.hpp"
 #include "tools/replay/recording.hpp"
 
 namespace locomanip::replay {

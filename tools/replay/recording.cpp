@@ -6,9 +6,9 @@
 
 #include "ipc/message.hpp"
 #include "ipc/messages/system.hpp"
-#include "tools/record/json_value.hpp"
-#include "tools/record/mcap_reader.hpp"
-#include "tools/record/message_codec.hpp"
+#include "record/json_value.hpp"
+#include "record/mcap_reader.hpp"
+#include "record/message_codec.hpp"
 
 namespace locomanip::replay {
 

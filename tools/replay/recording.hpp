@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "tools/record/message_layout.hpp"
+#include "record/message_layout.hpp"
 
 namespace locomanip::replay {
 

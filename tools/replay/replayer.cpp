@@ -28,7 +28,7 @@
 #include "ipc/messages/robot.hpp"
 #include "ipc/messages/system.hpp"
 #include "ipc/segment.hpp"
-#include "tools/record/channel_tap.hpp"
+#include "record/channel_tap.hpp"
 
 namespace locomanip::replay {
 namespace {

@@ -20,7 +20,7 @@ locomanip_target_defaults(locomanip_wbc_qp_testing)
 
 if(LOCOMANIP_BUILD_BENCH)
   add_executable(locomanip-bench-qp bench/bench_qp.cpp)
-  target_include_directories(locomanip-bench-qp PRIVATE ${PROJECT_SOURCE_DIR})  # tools/common/json_writer.hpp
-  target_link_libraries(locomanip-bench-qp PRIVATE locomanip_wbc_qp_testing)
+  find_package(nlohmann_json 3 REQUIRED)
+  target_link_libraries(locomanip-bench-qp PRIVATE locomanip_wbc_qp_testing nlohmann_json::nlohmann_json)
   locomanip_target_defaults(locomanip-bench-qp)
 endif()

@@ -18,12 +18,12 @@
 
 #include "daemon/preflight/criticality.hpp"
 #include "daemon/preflight/deployment_facts.hpp"
+#include "record/json_value.hpp"
 #include "shell_command.hpp"
 #include "tools/check/check_runner.hpp"
 #include "tools/check/config_check.hpp"
 #include "tools/check/dds_domain_check.hpp"
 #include "tools/check/report.hpp"
-#include "tools/record/json_value.hpp"
 
 namespace locomanip::tools {
 namespace {

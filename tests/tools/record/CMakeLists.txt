@@ -1,12 +1,8 @@
-# Tests of tools/record: the MCAP writer/reader (round trip, truncation, corruption, foreign files), the field tables
-# and JSON codec, and the recorder + log tool against a real publisher process (own stack per test).
-if(NOT TARGET locomanip_record)
+# Tests of tools/record: the recorder + log tool against a real publisher process (own stack per test). The
+# library they are built on (MCAP, field tables, codec) is tested in tests/record.
+if(NOT TARGET locomanip-record)
   return()
 endif()
-
-locomanip_add_gtest(record_unit_test
-  SOURCES mcap_test.cpp codec_test.cpp
-  LIBS locomanip_record)
 
 add_executable(record_test_publisher record_test_publisher.cpp)
 target_link_libraries(record_test_publisher PRIVATE locomanip_ipc)

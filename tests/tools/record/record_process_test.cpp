@@ -20,8 +20,8 @@
 
 #include "ipc/segment.hpp"
 #include "locomanip/version.hpp"
-#include "tools/record/json_value.hpp"
-#include "tools/record/mcap_reader.hpp"
+#include "record/json_value.hpp"
+#include "record/mcap_reader.hpp"
 
 namespace locomanip::record {
 namespace {

@@ -24,8 +24,8 @@
 #include <sstream>
 #include <string>
 
+#include "record/json_value.hpp"
 #include "shell_command.hpp"
-#include "tools/record/json_value.hpp"
 
 namespace locomanip::replay {
 namespace {

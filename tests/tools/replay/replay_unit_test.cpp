@@ -11,11 +11,11 @@
 
 #include "config/loader/config_node.hpp"
 #include "daemon/supervisor/deployment_config.hpp"
+#include "ipc/messages/plan.hpp"
 #include "ipc/messages/robot.hpp"
-#include "tools/record/message_layout.hpp"
+#include "record/message_layout.hpp"
 #include "tools/replay/compare.hpp"
 #include "tools/replay/plan_validity.hpp"
-#include "ipc/messages/plan.hpp"
 
 namespace locomanip::replay {
 namespace {

@@ -17,9 +17,10 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "testing/ipopt_qp.hpp"
 #include "testing/random_qp.hpp"
-#include "tools/common/json_writer.hpp"
 
 namespace {
 
@@ -162,12 +163,15 @@ void PrintStatsRow(const char* label, const Stats& t, const Stats& it) {
               t.p50, t.p99, t.max, it.mean, it.max, t.count);
 }
 
-void WriteStats(locomanip::tools::JsonWriter& j, const char* key, const Stats& t, const Stats& it) {
-  j.Key(key).BeginObject();
-  j.Field("p50_us", t.p50).Field("p99_us", t.p99).Field("max_us", t.max).Field("mean_us", t.mean);
-  j.Field("iterations_mean", it.mean).Field("iterations_max", it.max);
-  j.Field("solves", static_cast<std::uint64_t>(t.count));
-  j.EndObject();
+// Keys in the order written (ordered_json); a non-finite number is written as null.
+nlohmann::ordered_json StatsJson(const Stats& t, const Stats& it) {
+  return {{"p50_us", t.p50},
+          {"p99_us", t.p99},
+          {"max_us", t.max},
+          {"mean_us", t.mean},
+          {"iterations_mean", it.mean},
+          {"iterations_max", it.max},
+          {"solves", static_cast<std::uint64_t>(t.count)}};
 }
 
 }  // namespace
@@ -226,26 +230,28 @@ int main(int argc, char** argv) {
   cases.push_back(RunDenseCase(std::max(1, cycles / 4), ipopt_every > 0 ? std::max(1, ipopt_every / 4) : 0, seed));
 
   if (json) {
-    locomanip::tools::JsonWriter j;
-    j.BeginObject().Field("benchmark", "wbc_qp").Field("cycles", cycles).Field("seed", static_cast<std::uint64_t>(seed));
-    j.Key("cases").BeginArray();
+    nlohmann::ordered_json j = {{"benchmark", "wbc_qp"}, {"cycles", cycles}, {"seed", seed}};
+    j["cases"] = nlohmann::ordered_json::array();
     for (const auto& c : cases) {
-      j.BeginObject().Field("name", c.name).Field("n_min", c.n_min).Field("n_max", c.n_max);
-      j.Field("equalities_max", c.eq_max).Field("inequalities_max", c.ineq_max);
-      j.Field("active_mean", Summarise(c.active).mean);
-      WriteStats(j, "cold", Summarise(c.cold_us), Summarise(c.cold_it));
-      if (!c.warm_us.empty()) WriteStats(j, "warm", Summarise(c.warm_us), Summarise(c.warm_it));
+      nlohmann::ordered_json o = {{"name", c.name},
+                                  {"n_min", c.n_min},
+                                  {"n_max", c.n_max},
+                                  {"equalities_max", c.eq_max},
+                                  {"inequalities_max", c.ineq_max},
+                                  {"active_mean", Summarise(c.active).mean}};
+      o["cold"] = StatsJson(Summarise(c.cold_us), Summarise(c.cold_it));
+      if (!c.warm_us.empty()) o["warm"] = StatsJson(Summarise(c.warm_us), Summarise(c.warm_it));
       if (!c.ipopt_us.empty()) {
-        WriteStats(j, "ipopt", Summarise(c.ipopt_us), Summarise(c.ipopt_it));
+        o["ipopt"] = StatsJson(Summarise(c.ipopt_us), Summarise(c.ipopt_it));
         const double ours = Summarise(c.warm_us.empty() ? c.cold_us : c.warm_us).p50;
-        j.Field("ipopt_over_ours_median_ratio", Summarise(c.ipopt_us).p50 / ours);
-        j.Field("worst_relative_difference_to_ipopt", c.worst_rel_diff);
+        o["ipopt_over_ours_median_ratio"] = Summarise(c.ipopt_us).p50 / ours;
+        o["worst_relative_difference_to_ipopt"] = c.worst_rel_diff;
       }
-      j.Field("failures", c.failures).Field("ipopt_failures", c.ipopt_failures);
-      j.EndObject();
+      o["failures"] = c.failures;
+      o["ipopt_failures"] = c.ipopt_failures;
+      j["cases"].push_back(std::move(o));
     }
-    j.EndArray().EndObject();
-    std::printf("%s\n", j.str().c_str());
+    std::printf("%s\n", j.dump().c_str());
     return 0;
   }
   std::printf("locomanip-bench-qp: %d cycles per WBC sequence (500 Hz trot), seed %llu, Ipopt every %d\n", cycles,

@@ -1,4 +1,4 @@
-#include "tools/record/crc32.hpp"
+#include "record/crc32.hpp"
 
 #include <array>
 

@@ -1,7 +1,7 @@
 // Field tables of ipc/messages/plan.hpp (message_layout.hpp says how they are checked against the structs).
 #include "ipc/messages/plan.hpp"
-#include "tools/record/layout_lists.hpp"
-#include "tools/record/message_layout.hpp"
+#include "record/layout_lists.hpp"
+#include "record/message_layout.hpp"
 
 namespace locomanip::record {
 #define F LOCOMANIP_RECORD_FIELD

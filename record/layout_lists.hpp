@@ -4,7 +4,7 @@
 
 #include <vector>
 
-#include "tools/record/message_layout.hpp"
+#include "record/message_layout.hpp"
 
 namespace locomanip::record {
 std::vector<const MessageLayout*> SystemMessageLayouts();

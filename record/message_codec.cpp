@@ -1,4 +1,4 @@
-#include "tools/record/message_codec.hpp"
+#include "record/message_codec.hpp"
 
 #include <charconv>
 #include <cmath>
@@ -131,7 +131,7 @@ void SchemaOfStruct(const StructLayout& s, std::string* out, bool top, const Mes
     *out += ",\"description\":";
     AppendJsonString(out, std::string("locomanip shared-memory message ") + m->type_name + " v" +
                               std::to_string(m->version) + ", " + std::to_string(m->size) +
-                              " bytes; generated from tools/record field tables");
+                              " bytes; generated from the field tables of record/");
     *out += ",\"x-version\":" + std::to_string(m->version) + ",\"x-size\":" + std::to_string(m->size) +
             ",\"x-layout-hash\":\"" + LayoutHashText(m->layout_hash) + "\",";
   } else {

@@ -9,8 +9,8 @@
 #include <utility>
 #include <vector>
 
-#include "tools/record/json_value.hpp"
-#include "tools/record/message_layout.hpp"
+#include "record/json_value.hpp"
+#include "record/message_layout.hpp"
 
 namespace locomanip::record {
 

@@ -1,6 +1,6 @@
 // Field tables of the shared-memory messages: for each message type (ipc/messages/*.hpp) a table of its
 // fields — name, byte offset, element type, array dimensions, nested struct — written once in
-// tools/record/layouts_*.cpp, one file per message header. The tables drive the JSON encoding of recorded
+// record/layouts_*.cpp, one file per message header. The tables drive the JSON encoding of recorded
 // messages, their JSON Schema, CSV export and the way back from JSON to the exact shared-memory bytes
 // (message_codec.hpp).
 //
@@ -156,7 +156,7 @@ const MessageLayout* FindMessageLayout(std::string_view type_name);
   static_assert(TilesExactly<TYPE>(),                                                                     \
                 "the field table of " #TYPE                                                               \
                 " does not match the struct (a member was added, removed, reordered or resized): update " \
-                "tools/record/layouts_*.cpp")
+                "record/layouts_*.cpp")
 
 namespace locomanip::record {
 #define F LOCOMANIP_RECORD_FIELD

@@ -1,4 +1,4 @@
-#include "tools/record/json_value.hpp"
+#include "record/json_value.hpp"
 
 #include <charconv>
 #include <cmath>

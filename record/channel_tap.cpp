@@ -1,4 +1,4 @@
-#include "tools/record/channel_tap.hpp"
+#include "record/channel_tap.hpp"
 
 #include <fcntl.h>
 #include <sys/mman.h>

@@ -1,7 +1,7 @@
 #include <string>
 
-#include "tools/record/layout_lists.hpp"
-#include "tools/record/message_layout.hpp"
+#include "record/layout_lists.hpp"
+#include "record/message_layout.hpp"
 
 namespace locomanip::record {
 

@@ -26,7 +26,7 @@
 #include <string>
 #include <vector>
 
-#include "tools/record/mcap_format.hpp"
+#include "record/mcap_format.hpp"
 
 namespace locomanip::record {
 

@@ -1,4 +1,4 @@
-#include "tools/record/mcap_writer.hpp"
+#include "record/mcap_writer.hpp"
 
 #include <zstd.h>
 

@@ -1,4 +1,4 @@
-#include "tools/record/mcap_reader.hpp"
+#include "record/mcap_reader.hpp"
 
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -10,7 +10,7 @@
 #include <cstdio>
 #include <cstring>
 
-#include "tools/record/crc32.hpp"
+#include "record/crc32.hpp"
 
 namespace locomanip::record {
 namespace {

@@ -24,8 +24,8 @@
 #include <string_view>
 #include <vector>
 
-#include "tools/record/crc32.hpp"
-#include "tools/record/mcap_format.hpp"
+#include "record/crc32.hpp"
+#include "record/mcap_format.hpp"
 
 namespace locomanip::record {
 

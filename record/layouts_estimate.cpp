@@ -1,7 +1,7 @@
 // Field table of ipc/messages/estimate.hpp (message_layout.hpp says how it is checked against the struct).
 #include "ipc/messages/estimate.hpp"
-#include "tools/record/layout_lists.hpp"
-#include "tools/record/message_layout.hpp"
+#include "record/layout_lists.hpp"
+#include "record/message_layout.hpp"
 
 namespace locomanip::record {
 #define F LOCOMANIP_RECORD_FIELD

@@ -11,9 +11,9 @@
 #include <string>
 #include <vector>
 
-#include "tools/record/crc32.hpp"
-#include "tools/record/mcap_reader.hpp"
-#include "tools/record/mcap_writer.hpp"
+#include "record/crc32.hpp"
+#include "record/mcap_reader.hpp"
+#include "record/mcap_writer.hpp"
 
 namespace locomanip::record {
 namespace {

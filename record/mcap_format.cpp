@@ -1,4 +1,4 @@
-#include "tools/record/mcap_format.hpp"
+#include "record/mcap_format.hpp"
 
 namespace locomanip::record {
 

@@ -13,9 +13,9 @@
 #include "ipc/messages/plan.hpp"
 #include "ipc/messages/robot.hpp"
 #include "ipc/messages/system.hpp"
-#include "tools/record/json_value.hpp"
-#include "tools/record/message_codec.hpp"
-#include "tools/record/message_layout.hpp"
+#include "record/json_value.hpp"
+#include "record/message_codec.hpp"
+#include "record/message_layout.hpp"
 
 namespace locomanip::record {
 namespace {
