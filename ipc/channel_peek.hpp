@@ -1,7 +1,7 @@
-// Type-erased, read-only access to any latest-value channel of a stack: the newest message's MsgHeader (and raw
-// bytes), read with the same seqlock protocol as LatestReader but without knowing T. Used by the supervisor's
-// staleness checks, the health tool and the recorder. Attaching validates kind and sizes from the segment's own
-// header instead of a compile-time type.
+// Type-erased access to any latest-value channel of a stack: the newest message's MsgHeader (and raw bytes),
+// read with LatestReader's own seqlock read (ReadNewest, ipc/latest_read.hpp) but without knowing T: the slot
+// layout comes from the segment's own header. Used by the supervisor's staleness checks and the health tool.
+// Attaching validates kind and sizes from that header instead of a compile-time type.
 #pragma once
 
 #include <cstdint>
@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "ipc/latest_read.hpp"
 #include "ipc/message.hpp"
 #include "ipc/segment.hpp"
 
@@ -30,10 +31,12 @@ class ChannelPeek {
   const std::string& channel() const noexcept { return channel_; }
 
  private:
-  ChannelPeek(SharedSegment seg, std::string channel) : segment_(std::move(seg)), channel_(std::move(channel)) {}
+  ChannelPeek(SharedSegment seg, std::string channel, LatestLayout layout)
+      : segment_(std::move(seg)), channel_(std::move(channel)), layout_(layout) {}
   bool Read(void* out, std::size_t bytes) const noexcept;
   SharedSegment segment_;
   std::string channel_;
+  LatestLayout layout_;
 };
 
 }  // namespace locomanip::ipc

@@ -3,7 +3,8 @@
 // instruction: the message being written is in a slot that is not yet published, so readers keep the last
 // complete one and see it age.
 //
-// Memory layout of the segment body (after the 128-byte SegmentHeader):
+// Memory layout of the segment body (after the 128-byte SegmentHeader; the structs and the one read of it,
+// used by every reader of a latest-value channel, typed or not: ipc/latest_read.hpp):
 //
 //   +-------------------------------+  control line
 //   | published (u64): count n of   |  n = 0: nothing written yet; message n lives in slot n % kSlots
@@ -36,6 +37,7 @@
 #include <string>
 
 #include "ipc/futex.hpp"
+#include "ipc/latest_read.hpp"
 #include "ipc/message.hpp"
 #include "ipc/segment.hpp"
 #include "ipc/word_copy.hpp"
@@ -68,25 +70,6 @@ inline int64_t MaxClockSkewNs() noexcept {
   return detail::g_max_clock_skew_ns.load(std::memory_order_relaxed);
 }
 
-namespace detail {
-struct alignas(kCacheLine) LatestControl {
-  std::atomic<uint64_t> published;
-  char pad0[kCacheLine - sizeof(std::atomic<uint64_t>)];
-  std::atomic<uint32_t> wake_word;
-  std::atomic<uint32_t> waiters;
-};
-static_assert(sizeof(LatestControl) == 2 * kCacheLine);
-
-template <class T>
-struct alignas(kCacheLine) LatestSlot {
-  std::atomic<uint64_t> seq;
-  uint64_t pad;
-  T payload;
-};
-}  // namespace detail
-
-inline constexpr uint32_t kLatestSlots = 4;
-
 template <ShmMessage T>
 SegmentSpec LatestSpec(const std::string& channel) {
   return SegmentSpec{channel,
@@ -94,7 +77,7 @@ SegmentSpec LatestSpec(const std::string& channel) {
                      LayoutHash<T>(),
                      static_cast<uint32_t>(sizeof(T)),
                      kLatestSlots,
-                     sizeof(SegmentHeader) + sizeof(detail::LatestControl) + kLatestSlots * sizeof(detail::LatestSlot<T>),
+                     LatestLayout::Of<T>().segment_size(),
                      T::kTypeName};
 }
 
@@ -117,9 +100,9 @@ class LatestChannelBase {
     return reinterpret_cast<detail::LatestControl*>(segment_.body());
   }
   detail::LatestSlot<T>* slot(uint64_t n) const noexcept {
-    auto* first = reinterpret_cast<detail::LatestSlot<T>*>(segment_.body() + sizeof(detail::LatestControl));
-    return first + (n % kLatestSlots);
+    return reinterpret_cast<detail::LatestSlot<T>*>(segment_.body() + kLayout.slot_offset(n));
   }
+  static constexpr LatestLayout kLayout = LatestLayout::Of<T>();
   SharedSegment segment_;
 };
 
@@ -175,20 +158,11 @@ class LatestReader : public LatestChannelBase<T> {
  public:
   LatestReader(const std::string& stack, const std::string& channel) : LatestChannelBase<T>(stack, channel) {}
 
-  // Copies the newest complete message into *out. Returns false if nothing was ever written. Lock-free: retries
-  // only while the writer laps this reader, which takes kSlots publications during one copy.
+  // Copies the newest complete message into *out. Returns false if nothing was ever written. Lock-free:
+  // retries only while the writer laps this reader, which takes kSlots publications during one copy
+  // (ReadNewest, the one seqlock read of every latest-value reader: ipc/latest_read.hpp).
   bool Read(T* out) const noexcept {
-    const detail::LatestControl* c = this->control();
-    for (;;) {
-      const uint64_t n = c->published.load(std::memory_order_acquire);
-      if (n == 0) return false;
-      const detail::LatestSlot<T>* s = this->slot(n);
-      const uint64_t s1 = s->seq.load(std::memory_order_acquire);
-      if (s1 != 2 * n) continue;  // slot already reused for n + kSlots: reload published
-      detail::LoadWords(out, &s->payload, sizeof(T));
-      std::atomic_thread_fence(std::memory_order_acquire);  // SYNC POINT: payload loads before the re-check
-      if (s->seq.load(std::memory_order_relaxed) == s1) return true;
-    }
+    return ReadNewest(this->segment_.body(), this->kLayout, out, sizeof(T)) != 0;
   }
 
   // Reads the newest message and classifies it against `now_ns` (same clock as the writer's stamps). *out is

@@ -3,7 +3,8 @@
 // reader falls more than `capacity` messages behind, the oldest messages are overwritten and that reader is told
 // exactly how many it lost.
 //
-// Memory layout of the segment body:
+// Memory layout of the segment body (the structs and the one read of it, used by every reader of a ring,
+// typed or not: ipc/ring_read.hpp):
 //
 //   +---------------------------------+ control line
 //   | head (u64): messages written    |  message i (0-based) lives in slot i % capacity
@@ -30,26 +31,11 @@
 
 #include "ipc/futex.hpp"
 #include "ipc/message.hpp"
+#include "ipc/ring_read.hpp"
 #include "ipc/segment.hpp"
 #include "ipc/word_copy.hpp"
 
 namespace locomanip::ipc {
-
-namespace detail {
-struct alignas(kCacheLine) RingControl {
-  std::atomic<uint64_t> head;
-  char pad0[kCacheLine - sizeof(std::atomic<uint64_t>)];
-  std::atomic<uint32_t> wake_word;
-  std::atomic<uint32_t> waiters;
-};
-static_assert(sizeof(RingControl) == 2 * kCacheLine);
-
-template <class T>
-struct RingSlot {
-  std::atomic<uint64_t> seq;
-  T payload;
-};
-}  // namespace detail
 
 template <ShmMessage T>
 SegmentSpec RingSpec(const std::string& channel, uint32_t capacity) {
@@ -58,14 +44,14 @@ SegmentSpec RingSpec(const std::string& channel, uint32_t capacity) {
                      LayoutHash<T>(),
                      static_cast<uint32_t>(sizeof(T)),
                      capacity,
-                     sizeof(SegmentHeader) + sizeof(detail::RingControl) + capacity * sizeof(detail::RingSlot<T>),
+                     RingLayout::Of<T>(capacity).segment_size(),
                      T::kTypeName};
 }
 
 template <ShmMessage T>
 class RingChannelBase {
  public:
-  uint32_t capacity() const noexcept { return capacity_; }
+  uint32_t capacity() const noexcept { return layout_.capacity; }
   uint64_t written() const noexcept { return control()->head.load(std::memory_order_acquire); }
   const std::string& path() const noexcept { return segment_.path(); }
   bool WriterAlive() const noexcept {
@@ -74,14 +60,14 @@ class RingChannelBase {
 
  protected:
   RingChannelBase(const std::string& stack, const std::string& channel, uint32_t capacity)
-      : segment_(SharedSegment::OpenOrCreate(stack, RingSpec<T>(channel, capacity))), capacity_(capacity) {}
+      : segment_(SharedSegment::OpenOrCreate(stack, RingSpec<T>(channel, capacity))),
+        layout_(RingLayout::Of<T>(capacity)) {}
   detail::RingControl* control() const noexcept { return reinterpret_cast<detail::RingControl*>(segment_.body()); }
   detail::RingSlot<T>* slot(uint64_t i) const noexcept {
-    auto* first = reinterpret_cast<detail::RingSlot<T>*>(segment_.body() + sizeof(detail::RingControl));
-    return first + (i % capacity_);
+    return reinterpret_cast<detail::RingSlot<T>*>(segment_.body() + layout_.slot_offset(i));
   }
   SharedSegment segment_;
-  uint32_t capacity_;
+  RingLayout layout_;
 };
 
 template <ShmMessage T>
@@ -126,59 +112,33 @@ class RingReader : public RingChannelBase<T> {
              RingStartAt start = RingStartAt::kNewest)
       : RingChannelBase<T>(stack, channel, capacity) {
     const uint64_t h = this->control()->head.load(std::memory_order_acquire);
-    if (start == RingStartAt::kNewest) {
-      cursor_ = h;
-    } else {
-      cursor_ = h > capacity ? h - capacity : 0;
-    }
+    cursor_.next = start == RingStartAt::kNewest ? h : RingOldestRetained(h, capacity);
   }
 
-  // Takes the next message. Returns false when the reader is caught up. Messages overwritten before this reader
-  // got to them are added to lost(). @realtime: lock-free, no allocation, bounded work per call.
+  // Takes the next message. Returns false when the reader is caught up. Messages overwritten before this
+  // reader got to them are added to lost(). @realtime: lock-free, no allocation, bounded work per call
+  // (ReadNextRing, the one read of every ring reader: ipc/ring_read.hpp).
   bool TryRead(T* out) noexcept {
-    const detail::RingControl* c = this->control();
-    for (;;) {
-      const uint64_t h = c->head.load(std::memory_order_acquire);
-      if (cursor_ >= h) return false;
-      if (h - cursor_ > this->capacity_) {
-        lost_ += h - this->capacity_ - cursor_;
-        cursor_ = h - this->capacity_;
-      }
-      const detail::RingSlot<T>* s = this->slot(cursor_);
-      const uint64_t expected = 2 * cursor_ + 2;
-      const uint64_t s1 = s->seq.load(std::memory_order_acquire);
-      if (s1 != expected) {  // rewritten or being rewritten for a later message: this one is gone
-        ++lost_;
-        ++cursor_;
-        continue;
-      }
-      detail::LoadWords(out, &s->payload, sizeof(T));
-      std::atomic_thread_fence(std::memory_order_acquire);  // SYNC POINT: payload loads before re-check
-      const uint64_t s2 = s->seq.load(std::memory_order_relaxed);
-      ++cursor_;
-      if (s2 == s1) return true;
-      ++lost_;
-    }
+    return ReadNextRing(this->segment_.body(), this->layout_, &cursor_, out, sizeof(T));
   }
 
   // Messages this reader lost to overwriting so far.
-  uint64_t lost() const noexcept { return lost_; }
-  uint64_t cursor() const noexcept { return cursor_; }
+  uint64_t lost() const noexcept { return cursor_.lost; }
+  uint64_t cursor() const noexcept { return cursor_.next; }
 
   // Sleeps until the writer appends past this reader's cursor, or timeout. Returns true if data is available.
   bool Wait(int64_t timeout_ns) noexcept {
     detail::RingControl* c = this->control();
     const uint32_t word = c->wake_word.load(std::memory_order_acquire);
-    if (c->head.load(std::memory_order_acquire) > cursor_) return true;
+    if (c->head.load(std::memory_order_acquire) > cursor_.next) return true;
     c->waiters.fetch_add(1, std::memory_order_acq_rel);
     FutexWait(&c->wake_word, word, timeout_ns);
     c->waiters.fetch_sub(1, std::memory_order_acq_rel);
-    return c->head.load(std::memory_order_acquire) > cursor_;
+    return c->head.load(std::memory_order_acquire) > cursor_.next;
   }
 
  private:
-  uint64_t cursor_ = 0;
-  uint64_t lost_ = 0;
+  RingCursor cursor_;
 };
 
 }  // namespace locomanip::ipc

@@ -8,30 +8,10 @@
 
 #include <cstring>
 
-#include "ipc/latest_channel.hpp"
-#include "ipc/messages/robot.hpp"
-#include "ipc/messages/system.hpp"
-#include "ipc/ring_channel.hpp"
-#include "ipc/word_copy.hpp"
+#include "ipc/latest_read.hpp"
+#include "ipc/ring_read.hpp"
 
 namespace locomanip::record {
-namespace {
-
-constexpr std::size_t LatestStride(std::size_t size) {
-  return (16 + size + ipc::kCacheLine - 1) / ipc::kCacheLine * ipc::kCacheLine;
-}
-constexpr std::size_t RingStride(std::size_t size) {
-  return 8 + size;
-}
-
-// The strides derived from the segment header must be the typed channels' slot sizes.
-static_assert(sizeof(ipc::detail::LatestSlot<ipc::Go2State>) == LatestStride(sizeof(ipc::Go2State)));
-static_assert(sizeof(ipc::detail::LatestSlot<ipc::MsgHeader>) == LatestStride(sizeof(ipc::MsgHeader)));
-static_assert(offsetof(ipc::detail::LatestSlot<ipc::Go2State>, payload) == 16);
-static_assert(sizeof(ipc::detail::RingSlot<ipc::LogEvent>) == RingStride(sizeof(ipc::LogEvent)));
-static_assert(offsetof(ipc::detail::RingSlot<ipc::LogEvent>, payload) == 8);
-
-}  // namespace
 
 std::unique_ptr<ChannelTap> ChannelTap::Open(const std::string& stack, const std::string& channel,
                                              std::string* why) {
@@ -74,16 +54,15 @@ std::unique_ptr<ChannelTap> ChannelTap::Open(const std::string& stack, const std
     *why = path + ": not initialised yet";
     return nullptr;
   }
-  std::size_t stride = 0, expected = 0;
+  // The slot layout from the header's sizes, as the typed channels lay it out (ipc/latest_read.hpp,
+  // ipc/ring_read.hpp); the header's total size must be that layout's.
+  const ipc::LatestLayout latest = ipc::LatestLayout::ForMessageSize(h.message_size);
+  const ipc::RingLayout ring = ipc::RingLayout::For(h.message_size, h.capacity);
+  std::size_t expected = 0;
   if (h.kind == ipc::SegmentKind::kLatest) {
-    stride = LatestStride(h.message_size);
-    expected = sizeof(ipc::SegmentHeader) + sizeof(ipc::detail::LatestControl) + ipc::kLatestSlots * stride;
-    if (h.capacity != ipc::kLatestSlots) expected = 0;
+    if (h.capacity == ipc::kLatestSlots) expected = latest.segment_size();
   } else if (h.kind == ipc::SegmentKind::kRing) {
-    stride = RingStride(h.message_size);
-    expected =
-        sizeof(ipc::SegmentHeader) + sizeof(ipc::detail::RingControl) + std::size_t{h.capacity} * stride;
-    if (h.capacity == 0) expected = 0;
+    if (h.capacity != 0) expected = ring.segment_size();
   } else {
     ::close(fd);
     *why = path + ": a " + std::string(ipc::ToString(h.kind)) + " segment (not recorded)";
@@ -104,7 +83,8 @@ std::unique_ptr<ChannelTap> ChannelTap::Open(const std::string& stack, const std
   std::unique_ptr<ChannelTap> t(new ChannelTap());
   t->base_ = base;
   t->size_ = expected;
-  t->stride_ = stride;
+  t->latest_ = latest;
+  t->ring_ = ring;
   t->inode_ = static_cast<uint64_t>(st.st_ino);
   t->info_.channel = channel;
   t->info_.path = path;
@@ -116,10 +96,7 @@ std::unique_ptr<ChannelTap> ChannelTap::Open(const std::string& stack, const std
   if (h.kind == ipc::SegmentKind::kRing) {
     // Start at the oldest message still retained, so nothing written since the ring was created and not yet
     // overwritten is missed (the recorder may attach after its writer started).
-    const auto* c = reinterpret_cast<const ipc::detail::RingControl*>(static_cast<std::byte*>(base) +
-                                                                      sizeof(ipc::SegmentHeader));
-    const uint64_t head = c->head.load(std::memory_order_acquire);
-    t->cursor_ = head > h.capacity ? head - h.capacity : 0;
+    t->ring_cursor_.next = ipc::RingOldestRetained(ipc::RingHead(t->body()), h.capacity);
   }
   return t;
 }
@@ -136,56 +113,18 @@ bool ChannelTap::Next(void* out) noexcept {
   return info_.kind == ipc::SegmentKind::kLatest ? NextLatest(out) : NextRing(out);
 }
 
-// ipc::LatestReader::Read on an untyped slot, plus "only if newer than what we returned last".
+// The newest message if it is newer than the one returned last (the one seqlock read of ipc/latest_read.hpp).
 bool ChannelTap::NextLatest(void* out) noexcept {
-  const std::byte* body = static_cast<const std::byte*>(base_) + sizeof(ipc::SegmentHeader);
-  const auto* c = reinterpret_cast<const ipc::detail::LatestControl*>(body);
-  const std::byte* slots = body + sizeof(ipc::detail::LatestControl);
-  for (;;) {
-    const uint64_t n = c->published.load(std::memory_order_acquire);
-    if (n == 0 || n == cursor_) return false;
-    const std::byte* slot = slots + (n % ipc::kLatestSlots) * stride_;
-    const auto* seq = reinterpret_cast<const std::atomic<uint64_t>*>(slot);
-    const uint64_t s1 = seq->load(std::memory_order_acquire);
-    if (s1 != 2 * n) continue;  // the writer reused the slot meanwhile: reload published
-    ipc::detail::LoadWords(out, slot + 16, info_.message_size);
-    std::atomic_thread_fence(std::memory_order_acquire);  // SYNC POINT: payload loads before the re-check
-    if (seq->load(std::memory_order_relaxed) != s1) continue;
-    if (cursor_ != 0 && n > cursor_ + 1) skipped_ += n - cursor_ - 1;
-    cursor_ = n;
-    return true;
-  }
+  const uint64_t n = ipc::ReadNewest(body(), latest_, out, info_.message_size, latest_seen_);
+  if (n == 0) return false;
+  if (latest_seen_ != 0 && n > latest_seen_ + 1) skipped_ += n - latest_seen_ - 1;
+  latest_seen_ = n;
+  return true;
 }
 
-// ipc::RingReader::TryRead on an untyped slot.
+// The next message of the ring (the one ring read of ipc/ring_read.hpp).
 bool ChannelTap::NextRing(void* out) noexcept {
-  const std::byte* body = static_cast<const std::byte*>(base_) + sizeof(ipc::SegmentHeader);
-  const auto* c = reinterpret_cast<const ipc::detail::RingControl*>(body);
-  const std::byte* slots = body + sizeof(ipc::detail::RingControl);
-  const uint64_t capacity = info_.capacity;
-  for (;;) {
-    const uint64_t h = c->head.load(std::memory_order_acquire);
-    if (cursor_ >= h) return false;
-    if (h - cursor_ > capacity) {
-      lost_ += h - capacity - cursor_;
-      cursor_ = h - capacity;
-    }
-    const std::byte* slot = slots + (cursor_ % capacity) * stride_;
-    const auto* seq = reinterpret_cast<const std::atomic<uint64_t>*>(slot);
-    const uint64_t expected = 2 * cursor_ + 2;
-    const uint64_t s1 = seq->load(std::memory_order_acquire);
-    if (s1 != expected) {  // rewritten or being rewritten for a later message: this one is gone
-      ++lost_;
-      ++cursor_;
-      continue;
-    }
-    ipc::detail::LoadWords(out, slot + 8, info_.message_size);
-    std::atomic_thread_fence(std::memory_order_acquire);  // SYNC POINT: payload loads before the re-check
-    const uint64_t s2 = seq->load(std::memory_order_relaxed);
-    ++cursor_;
-    if (s2 == s1) return true;
-    ++lost_;
-  }
+  return ipc::ReadNextRing(body(), ring_, &ring_cursor_, out, info_.message_size);
 }
 
 }  // namespace locomanip::record

@@ -7,14 +7,16 @@
 //           skipped().
 //   ring:   every message from the oldest one still retained at attach time, in order; the ones overwritten
 //           before we got to them are counted, exactly, in lost().
-// Slot layouts are the typed channels' (static_asserts in channel_tap.cpp tie them to latest_channel.hpp and
-// ring_channel.hpp).
+// The reads are the typed readers' own (ipc::ReadNewest, ipc::ReadNextRing), with the slot layout computed
+// from the segment header's sizes (ipc::LatestLayout, ipc::RingLayout: the typed slot structs' layout).
 #pragma once
 
 #include <cstdint>
 #include <memory>
 #include <string>
 
+#include "ipc/latest_read.hpp"
+#include "ipc/ring_read.hpp"
 #include "ipc/segment.hpp"
 
 namespace locomanip::record {
@@ -42,7 +44,7 @@ class ChannelTap {
   const TapInfo& info() const noexcept { return info_; }
   // Copies the next message (info().message_size bytes) into out. False when there is nothing new.
   bool Next(void* out) noexcept;
-  uint64_t lost() const noexcept { return lost_; }        // ring: overwritten before read
+  uint64_t lost() const noexcept { return ring_cursor_.lost; }  // ring: overwritten before read
   uint64_t skipped() const noexcept { return skipped_; }  // latest: publications between two reads
   int32_t writer_pid() const noexcept;
   uint64_t inode() const noexcept { return inode_; }  // of the segment file, to notice a re-created segment
@@ -52,12 +54,17 @@ class ChannelTap {
   bool NextLatest(void* out) noexcept;
   bool NextRing(void* out) noexcept;
 
+  const std::byte* body() const noexcept {
+    return static_cast<const std::byte*>(base_) + sizeof(ipc::SegmentHeader);
+  }
+
   TapInfo info_;
   void* base_ = nullptr;
   std::size_t size_ = 0;
-  std::size_t stride_ = 0;
-  uint64_t cursor_ = 0;  // latest: last `published` value read; ring: next message index
-  uint64_t lost_ = 0;
+  ipc::LatestLayout latest_;
+  ipc::RingLayout ring_;
+  uint64_t latest_seen_ = 0;  // latest: the number (`published` count) of the message returned last
+  ipc::RingCursor ring_cursor_;
   uint64_t skipped_ = 0;
   uint64_t inode_ = 0;
 };

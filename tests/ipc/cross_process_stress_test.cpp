@@ -11,9 +11,11 @@
 #include <algorithm>
 #include <atomic>
 #include <new>
+#include <optional>
 #include <random>
 #include <vector>
 
+#include "ipc/channel_peek.hpp"
 #include "ipc/latest_channel.hpp"
 #include "ipc/ring_channel.hpp"
 #include "test_messages.hpp"
@@ -39,7 +41,8 @@ constexpr uint64_t kMessages = 2'000'000;
 // The writer must overlap the readers to test anything. How much two processes overlap in a fixed number of
 // writes depends on the scheduler (on a loaded machine a reader may sleep through all of them), so the writer
 // goes on past kMessages until both readers have made 1000 reads, then publishes the last value; the overlap
-// is guaranteed, not hoped for.
+// is guaranteed, not hoped for. One reader is typed (LatestReader<T>), the other type-erased (ChannelPeek,
+// its slot layout from the segment header): one seqlock read, reached both ways (ipc/latest_read.hpp).
 TEST(CrossProcessStress, LatestChannelNeverDeliversATornMessage) {
   TestStack stack;
   ipc::LatestReader<PatternMsg> create(stack.name(), "state");  // segment exists before the children start
@@ -57,6 +60,8 @@ TEST(CrossProcessStress, LatestChannelNeverDeliversATornMessage) {
     pid_t p = fork();
     if (p == 0) {
       ipc::LatestReader<PatternMsg> reader(stack.name(), "state");
+      std::optional<ipc::ChannelPeek> peek = ipc::ChannelPeek::Open(stack.name(), "state");
+      if (!peek) _exit(5);
       const char c = 1;  // attached: the writer may start
       (void)!write(ready[1], &c, 1);
       PatternMsg m{};
@@ -64,7 +69,7 @@ TEST(CrossProcessStress, LatestChannelNeverDeliversATornMessage) {
       for (;;) {
         const uint64_t end = progress->last_value.load(std::memory_order_acquire);
         if (end != 0 && last >= end) break;
-        if (!reader.Read(&m)) continue;
+        if (!(r == 0 ? reader.Read(&m) : peek->ReadBytes(&m))) continue;
         ++reads;
         progress->reads[r].store(reads, std::memory_order_relaxed);
         if (!m.Consistent()) _exit(1);                 // torn payload
@@ -96,7 +101,8 @@ TEST(CrossProcessStress, LatestChannelNeverDeliversATornMessage) {
     _exit(0);
   }
   EXPECT_EQ(WaitExit(writer), 0);
-  for (pid_t p : readers) EXPECT_EQ(WaitExit(p), 0) << "1 torn, 2 out of order, 3 header/payload mismatch";
+  for (pid_t p : readers)
+    EXPECT_EQ(WaitExit(p), 0) << "1 torn, 2 out of order, 3 header/payload mismatch, 5 no peek";
   munmap(mem, sizeof(Progress));
 }
 
