@@ -30,3 +30,8 @@ foreach(child ${children})
     add_subdirectory(${child})
   endif()
 endforeach()
+
+# ARCHITECTURE.md, "Conventions": dependencies point from tools to the stack, never back.
+add_test(NAME Architecture.CoreFoldersIncludeNothingUnderTools
+         COMMAND sh -c "! grep -rnE '#[[:space:]]*include[[:space:]]+\"tools/' ipc record config daemon model drivers mpc wbc"
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
