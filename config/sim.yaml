@@ -75,7 +75,8 @@ processes:
     executable: locomanip-kinova-driver
     rate_hz: 500
     rank: 0
-    args: ["--transport", "datagram", "--supervisor-timeout-ms", "3000"]
+    # --link-lost-ms 100: as generous as the channels' 100 ms here (this VM has ms-long hiccups); the robot's 50.
+    args: ["--transport", "datagram", "--supervisor-timeout-ms", "3000", "--link-lost-ms", "100"]
     fault_response: settle   # the legs still work without the arm driver (the arm's own brakes hold it)
     channels:
       - {name: arm.state, max_age_ms: 100}

@@ -9,6 +9,8 @@
 // struct can_frame bytes.
 #include <CLI/CLI.hpp>
 
+#include <cstdio>
+
 #include <cmath>
 #include <memory>
 #include <vector>
@@ -36,6 +38,12 @@ int main(int argc, char** argv) {
   app.add_option("--can-link", can_link, "stand-in link name (default arm-<stack>)");
   app.add_option("--command-timeout-ms", command_timeout_ms, "arm.command older than this → hold");
   app.add_option("--supervisor-timeout-ms", supervisor_timeout_ms, "supervisor.status older than this → hold");
+  double link_lost_ms = 50;
+  app.add_option(
+         "--link-lost-ms", link_lost_ms,
+         "no frame from the arm for this long once it answered: the link is lost (a fault; arm.state is "
+         "no longer published, so every reader sees it stale)")
+      ->check(CLI::Range(5.0, 10000.0));
   CLI11_PARSE(app, argc, argv);
 
   try {
@@ -74,6 +82,13 @@ int main(int argc, char** argv) {
     // On the wall clock the actuators (or the simulator) may come up after this process: a failed torque-mode
     // entry is retried every second, and only reported as a fault once it has kept failing for entry_give_up.
     const int64_t entry_retry_ns = 1'000'000'000, entry_give_up_ns = 15'000'000'000;
+    // The arm's link: the time of the newest frame from the arm (-1: none yet). Found by the fault bench
+    // (`bench faults` cut-can): with the link cut the driver kept publishing arm.state, freshly stamped but
+    // frozen, so neither the supervisor nor the controllers saw the arm was gone.
+    const int64_t link_lost_ns = static_cast<int64_t>(link_lost_ms * 1e6);
+    int64_t last_frame_ns = -1;
+    bool link_lost = false;
+    char link_lost_text[96];
 
     ctx.Ready();
     runtime::PeriodicLoop loop(ctx.clock(), ctx.exact_period_ns(), &health);
@@ -94,6 +109,9 @@ int main(int argc, char** argv) {
       }
       std::size_t n = 0;
       while (n < rx.size() && bus->Receive(&rx[n], std::chrono::nanoseconds(0)) == kinova::TransportStatus::kOk) ++n;
+      if (n > 0) last_frame_ns = c.now_ns;
+      const bool was_link_lost = link_lost;
+      link_lost = last_frame_ns >= 0 && c.now_ns - last_frame_ns > link_lost_ns;
 
       int64_t sup_age = -1;
       ipc::Freshness sup_fresh;
@@ -124,7 +142,7 @@ int main(int argc, char** argv) {
 
       kinova::FillArmState(master, &state);
       const auto& mc = master.counters();
-      state_out.Publish(state, c.now_ns);
+      if (!link_lost) state_out.Publish(state, c.now_ns);  // lost: arm.state goes stale for every reader
 
       health.SetInput(0, cmd_fresh, cmd_fresh == ipc::Freshness::kNoData ? -1 : c.now_ns - command.header.stamp_ns);
       health.SetInput(1, sup_fresh, sup_age);
@@ -132,8 +150,17 @@ int main(int argc, char** argv) {
                                  mc.handshake_resends, mc.faults_raised, mc.input_clamped, send_errors};
       for (int i = 0; i < 8; ++i) health.SetCounter(i, values[i]);
       health.SetStatusText(kinova::ToString(master.phase()));
-      if (master.phase() == kinova::MasterPhase::kFailed && c.now_ns - first_start_ns >= entry_give_up_ns)
+      if (master.phase() == kinova::MasterPhase::kFailed && c.now_ns - first_start_ns >= entry_give_up_ns) {
         health.SetFault(1, "arm torque-mode entry failed (retried for 15 s)");
+      } else if (link_lost) {
+        std::snprintf(link_lost_text, sizeof(link_lost_text),
+                      "arm link lost: no frame from the arm for %.0f ms",
+                      static_cast<double>(c.now_ns - last_frame_ns) * 1e-6);
+        health.SetFault(2, link_lost_text);
+        if (!was_link_lost) health.PublishNow(c.now_ns);  // at once, not at the next 100 ms publication
+      } else {
+        health.ClearFault();
+      }
       return runtime::CycleAction::kContinue;
     });
   } catch (const std::exception& e) {

@@ -42,6 +42,9 @@ BLACK_BOX_DIR = '/tmp/locomanip-blackbox'  # config/sim.yaml's default (daemon/s
 FAULT_AFTER_RUNNING_S = 7.0  # the trot is under way over the blocks by then
 RUN_S = 14.0
 STOP_S = 1.0
+# A cut link: from simulated time FAULT_AFTER_RUNNING_S + 1.5 s (the simulator starts about that much before
+# RUNNING) to beyond the run, so the cable stays cut.
+CUT_FROM_S = FAULT_AFTER_RUNNING_S + 1.5
 SAFETY_MODES = {0: 'STARTING', 1: 'STANDBY', 2: 'ARMED', 3: 'RUNNING', 4: 'FAULT', 5: 'DAMPING', 6: 'STOPPED',
                 7: 'SETTLING'}
 
@@ -135,10 +138,7 @@ def run_case(name, kind, target, args, domain):
     cmd = [LOCOMANIP, 'run', '--clock', 'wall', '--world', 'realistic', '--duration', str(RUN_S), '--seed',
            str(args.seed), '--stack', stack, '--out', out, '--record', rec, '--var', 'dds_domain=%d' % domain]
     if kind == 'cut':
-        # From simulated time FAULT_AFTER_RUNNING_S + 1.5 s (the simulator starts about that much before RUNNING)
-        # to beyond the run: the cable stays cut.
-        t0 = FAULT_AFTER_RUNNING_S + 1.5
-        cmd += ['--world-set', 'sensors.%s.outage_s=[%g, %g]' % (target, t0, t0 + 60)]
+        cmd += ['--world-set', 'sensors.%s.outage_s=[%g, %g]' % (target, CUT_FROM_S, CUT_FROM_S + 60)]
     for old in glob.glob(os.path.join(BLACK_BOX_DIR, 'blackbox-%s-*.mcap' % stack)):
         os.remove(old)
     log = open(os.path.join(out, 'bench.log'), 'w')
@@ -170,17 +170,6 @@ def first_after(rows, t_ns, pred):
     return None
 
 
-def gap_start(rows, after_ns, gap_ns=50_000_000):
-    """The stamp of the last message before the first gap > gap_ns after after_ns (a cut link's instant)."""
-    prev = None
-    for r in rows:
-        t = int(r['header.stamp_ns'])
-        if prev is not None and prev >= after_ns and t - prev > gap_ns:
-            return prev
-        prev = t
-    return prev  # the link never came back: its last message
-
-
 def analyse(name, kind, target, out, rec, stack, injector):
     defined = case_table()[name][2]
     res = {'name': name, 'defined_state': defined, 'reached': False, 'ms_to_defined_state': None, 'fell': None,
@@ -200,10 +189,12 @@ def analyse(name, kind, target, out, rec, stack, injector):
     wbc = export(rec, 'log.controller', os.path.join(out, 'log_controller.csv'))
     fault_ns = injector.at_ns
     if kind == 'cut':
-        states = export(rec, 'go2.state' if target == 'lowstate_link' else 'arm.state',
-                        os.path.join(out, 'state.csv'))
-        running = first_after(status, 0, lambda r: int(r['mode']) == 3)
-        fault_ns = gap_start(states, int(running['header.stamp_ns'])) if running and states else None
+        # The cut's instant on the stack's clock: when the recorder took the simulator's first step at or after
+        # the outage's start (sim.truth is stamped in simulated time; the recorder's publish time is the wall
+        # clock, within its 1 ms poll).
+        truth = export(rec, 'sim.truth', os.path.join(out, 'truth.csv'))
+        first = next((r for r in truth if float(r['sim_time_s']) >= CUT_FROM_S), None)
+        fault_ns = int(first['publish_time_ns']) if first else None
     if fault_ns is None:
         res['error'] = 'the fault was not injected'
         return res

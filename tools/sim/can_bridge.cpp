@@ -58,7 +58,10 @@ void CanBridge::Receive(int64_t now_ns) noexcept {
   const bool cut = world_ && world_->link && world_->link->spec().InOutage(now_ns);
   while (transport_.Receive(&frame, std::chrono::nanoseconds(0)) == kinova::TransportStatus::kOk) {
     ++counters_.frames_received;
-    if (cut) continue;
+    if (cut) {
+      world_->link->CountCut();
+      continue;
+    }
     if (delayed) {
       if (!world_->commands.Push(now_ns + world_->command_delay_ns, frame)) ++counters_.rx_overflow;
       continue;
