@@ -125,12 +125,19 @@ excluded_why=(
   "  qemu-user are the emulator's)"
   "sim_*, teleop_*, tools_common_world_test, replay_unit_test, robustness_unit_test: they need the simulator"
   "  library (MuJoCo + EGL rendering) or the tools' stack; not numerics, and the build time on 2 cores"
-  "Segment.SecondLiveWriterProcessIsRefusedWithItsPid, Segment.AReusedPidDoesNotMakeADeadWriterLookAlive: qemu"
-  "  answers /proc/self/stat itself and gives a fork()ed child its parent's start time; the kernel's"
-  "  /proc/<child>/stat has the child's own, so a writer's (pid, start time) identity never matches under qemu"
+  "Segment.SecondLiveWriterProcessIsRefusedWithItsPid, Segment.AReusedPidDoesNotMakeADeadWriterLookAlive,"
+  "LockstepClock.EveryParticipantRunsExactlyAtItsDueTimes, LockstepClock.HigherRankSeesWhatLowerRankWroteAtTheSameInstant,"
+  "LockstepClock.StalledParticipantIsEvictedAndTimeGoesOn: qemu answers /proc/self/stat itself and gives a"
+  "  fork()ed child its parent's start time, while the kernel's /proc/<child>/stat has the child's own: a"
+  "  channel writer's or clock participant's (pid, start time) identity (ipc::ProcessRunning) never matches"
+  "  under qemu, so a forked writer or participant looks dead"
 )
-# Test cases of the built executables excluded (the two above).
-excluded_cases=(Segment.SecondLiveWriterProcessIsRefusedWithItsPid Segment.AReusedPidDoesNotMakeADeadWriterLookAlive)
+# Test cases of the built executables excluded (the five above).
+excluded_cases=(
+  Segment.SecondLiveWriterProcessIsRefusedWithItsPid Segment.AReusedPidDoesNotMakeADeadWriterLookAlive
+  LockstepClock.EveryParticipantRunsExactlyAtItsDueTimes LockstepClock.HigherRankSeesWhatLowerRankWroteAtTheSameInstant
+  LockstepClock.StalledParticipantIsEvictedAndTimeGoesOn
+)
 unit_tests=(
   model_description_test model_algorithms_test model_mujoco_consistency_test
   mpc_stage_derivatives_test mpc_problem_test mpc_front_end_test mpc_velocity_integral_test mpc_open_loop_test
@@ -162,10 +169,11 @@ rc=0
 ctest --test-dir "$build_dir" --output-on-failure -j"$jobs" --timeout 1800 \
   -R "^($(printf '%s|' "${ids[@]}" | sed 's/|$//; s/\./\\./g'))\$" 2>&1 | tee "$log" || rc=$?
 passed=$(grep -cE '^ *[0-9]+/[0-9]+ Test +#[0-9]+: .* +Passed' "$log" || true)
-failed=$(grep -cE '^ *[0-9]+/[0-9]+ Test +#[0-9]+: .* \*\*\*|^ *[0-9]+/[0-9]+ Test +#[0-9]+: .*(Failed|Timeout|Exception)' "$log" || true)
+skipped=$(grep -cE '^ *[0-9]+/[0-9]+ Test +#[0-9]+: .*\*\*\*Skipped' "$log" || true)
+failed=$(grep -cE '^ *[0-9]+/[0-9]+ Test +#[0-9]+: .*(\*\*\*Failed|\*\*\*Timeout|\*\*\*Exception|\*\*\*Not Run|Subprocess aborted|Child aborted|SEGFAULT)' "$log" || true)
 echo
 echo "cross-arm64: excluded under qemu:"
 printf '  %s\n' "${excluded_why[@]}"
 echo "cross-arm64: ${#excluded_cases[@]} test cases of the built executables excluded"
-echo "cross-arm64 (arm64 under qemu): $passed passed, $failed failed"
+echo "cross-arm64 (arm64 under qemu): $passed passed, $failed failed, $skipped skipped"
 exit "$rc"
