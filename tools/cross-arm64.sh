@@ -47,7 +47,11 @@ apt_install() {
 }
 
 install_deps() {
-  dpkg --print-foreign-architectures | grep -qx arm64 || { $SUDO dpkg --add-architecture arm64; apt_updated=""; }
+  if ! dpkg --print-foreign-architectures | grep -qx arm64; then
+    $SUDO dpkg --add-architecture arm64
+    $SUDO apt-get update -qq  # before the libc6:arm64 look-up below
+    apt_updated=1
+  fi
   # Build machine: the cross compilers, qemu, the generators and the architecture-independent headers
   # (Eigen, CLI11, nlohmann-json are Architecture: all and serve both builds).
   apt_install crossbuild-essential-arm64 qemu-user-static cmake pkg-config ccache \
