@@ -225,7 +225,8 @@ def analyse(name, kind, target, out, rec, stack, injector):
         if h:
             res['ms_to_defined_state'] = round((int(h['header.stamp_ns']) - fault_ns) / 1e6, 1)
     elif defined == 'RUNNING':
-        changed = first_after(status, fault_ns, lambda r: int(r['mode']) != 3)
+        # Any mode but RUNNING after the fault, except STOPPED: the run's own end stops the stack.
+        changed = first_after(status, fault_ns, lambda r: int(r['mode']) not in (3, 6))
         res['reached'] = changed is None and not res['fell']
         res['ms_to_defined_state'] = 0.0 if res['reached'] else None
     elif defined == 'e-stop':
