@@ -188,13 +188,16 @@ JobVerdict TerrainJobs::Finish(const FinishedJob& job) {
   JobVerdict v;
   if (!e) {
     if (error != "interrupted")
-      AppendLine(campaign_.errors_path(), ErrorRecordJson(
-                                              [&](JsonWriter& w) {
-                                                w.Field("seed", seed);
-                                                w.Field("repeat", static_cast<int64_t>(repeat));
-                                                w.Field("controller", controller);
-                                              },
-                                              error, job.exit_code, run_dir_rel, job.wall_s));
+      AppendLine(campaign_.errors_path(),
+                 ErrorRecordJson(
+                     // By value: clang 14 refuses a lambda that captures a structured
+                     // binding (C++20 allows it; the fuzz build uses clang).
+                     [seed = seed, repeat = repeat, &controller = controller](JsonWriter& w) {
+                       w.Field("seed", seed);
+                       w.Field("repeat", static_cast<int64_t>(repeat));
+                       w.Field("controller", controller);
+                     },
+                     error, job.exit_code, run_dir_rel, job.wall_s));
     v.event = std::string(head) + ": ERROR (not a result, run again on resume): " + error;
     return v;
   }
