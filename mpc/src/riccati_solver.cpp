@@ -588,6 +588,264 @@ struct RiccatiNmpcSolver::Impl {
     }
     out.has_duals = true;
   }
+
+  // ---- the steps of one Solve (in the order it calls them) ----
+  using Phase = Stats::Phase;
+
+  // Wall time by phase (Stats::phase_ms): the time since the last mark goes to the phase marked.
+  struct PhaseTimer {
+    Stats& stats;
+    Clock::time_point last;
+    void Mark(Phase p) noexcept {
+      const auto t = Clock::now();
+      stats.phase_ms[p] += Ms(t - last);
+      last = t;
+    }
+  };
+
+  // The time and number of the problem's evaluations in one solve (SolveInfo::eval_ms, eval_calls).
+  struct EvalCounter {
+    double ms = 0.0;
+    int calls = 0;
+    void Add(Clock::time_point since) noexcept {
+      ms += Ms(Clock::now() - since);
+      ++calls;
+    }
+  };
+
+  // What one iteration of Solve hands to the next.
+  struct LoopState {
+    int iter = 0;
+    double mu = 0.0;
+    bool have_values = true;  // f, c of the current z are known (from Initialize or the line search)
+    bool factorization_valid = false, last_simplified = false;  // simplified Newton steps: UseSimplifiedStep
+    double last_alpha = 0.0, last_kkt_error = 0.0;
+  };
+
+  // After EvaluateAll: whether the iteration ends here, and with which status (non-finite values, converged,
+  // at the iteration cap, at the time cap). Computes E (KktError) on the way, which fills stats.
+  bool Stop(const LoopState& ls, Clock::time_point t0, PhaseTimer& timer, SolveStatus& status) noexcept {
+    if (!Finite(f) || !grad.allFinite() || !c.allFinite()) {
+      status = SolveStatus::kNonFinite;
+      return true;
+    }
+    KktError();
+    timer.Mark(Phase::kKktError);
+    if (Converged()) {
+      status = SolveStatus::kConverged;
+      return true;
+    }
+    if (ls.iter >= set.max_iterations) {
+      status = SolveStatus::kIterationCapped;
+      return true;
+    }
+    if (set.deadline_ms > 0.0) {
+      // Time cap (deadline_predictor.hpp); at least one iteration always runs.
+      const double elapsed = Ms(Clock::now() - t0);
+      if (predictor.StopBeforeNext(elapsed, ls.iter, set.deadline_ms - set.time_cap_margin_ms,
+                                   set.time_model) &&
+          ls.iter > 0) {
+        status = SolveStatus::kTimeCapped;
+        return true;
+      }
+    }
+    return false;
+  }
+
+  // Simplified Newton step (settings.simplified_newton_below, riccati_solver.hpp): keep the factorisation of
+  // the last iterate when it is converging fast, i.e. the last step was a full one, the barrier parameter is
+  // at its floor (the slack/bound terms Σ of the factorisation are near their final values: with μ still
+  // falling they change by large factors and the step is poor, measured), E is already small, the last
+  // simplified step (if it was one) cut E tenfold, and this is not the last iteration allowed (that one
+  // gets the exact step).
+  bool UseSimplifiedStep(const LoopState& ls, double mu_min) const noexcept {
+    return set.simplified_newton_below > 0.0 && ls.factorization_valid && ls.last_alpha == 1.0 &&
+           ls.mu <= mu_min && stats.kkt_error < set.simplified_newton_below &&
+           (!ls.last_simplified || stats.kkt_error < 0.1 * ls.last_kkt_error) &&
+           ls.iter + 1 < set.max_iterations;
+  }
+
+  // The exact Newton system at the current iterate, factorised: the Lagrangian Hessian blocks, then the
+  // inertia correction (Ipopt's rule: δ = 0 first, then from the last successful value, growing until the
+  // reduced Hessians are positive definite). false: no δ gave a factorisation.
+  bool FactorizeNewtonSystem(PhaseTimer& timer, EvalCounter& evals) noexcept {
+    const auto th = Clock::now();
+    LoadHessian();
+    evals.Add(th);
+    timer.Mark(Phase::kHessian);
+    double delta = 0.0;
+    bool factored = false;
+    double applied = 0.0;  // the δ the recursion's matrices hold
+    for (int attempt = 0; attempt < 40; ++attempt) {
+      if (attempt == 0)
+        BuildMatrices(delta);
+      else
+        AddRegularization(delta - applied);
+      applied = delta;
+      timer.Mark(Phase::kBuildMatrices);
+      ++stats.riccati_factorizations;
+      const RiccatiRecursion::Result r = rec.Factorize(/*first_state_fixed=*/true);  // x_0 = x̂: Δx_0 = 0
+      timer.Mark(Phase::kFactorize);
+      stats.householder_stages += rec.householder_stages();
+      if (r == RiccatiRecursion::Result::kOk) {
+        factored = true;
+        break;
+      }
+      if (r == RiccatiRecursion::Result::kRankDeficient) break;
+      if (delta == 0.0) {
+        delta = delta_last == 0.0 ? 1e-4 : std::max(1e-20, delta_last / 3.0);
+      } else {
+        delta *= delta_last == 0.0 ? 100.0 : 8.0;
+      }
+      if (delta > 1e40) break;
+    }
+    if (!factored) return false;
+    if (delta > 0.0) delta_last = delta;
+    stats.regularization = delta;
+    // The Jacobians of this factorisation, for the simplified steps that reuse it (BuildVectors).
+    if (set.simplified_newton_below > 0.0)
+      for (int k = 0; k < N; ++k) J_factored[k].topRows<kEqRows>() = J[k].topRows<kEqRows>();
+    return true;
+  }
+
+  // Step of the factorised system at barrier μ (x_0 is fixed: Δx_0 = 0) into dz, lam_plus, ds, dlam, dzL,
+  // dzU.
+  void NewtonStep(double mu, bool simplified) noexcept {
+    const StateVector dx0 = StateVector::Zero();
+    BuildVectors(mu, simplified);
+    rec.Solve(dx0);
+    CollectStep(mu);
+  }
+
+  // Barrier parameter: Mehrotra probing (affine step with μ = 0, same factorisation). Once μ has reached its
+  // floor μ_min and the step taken with it was a full one, μ stays there without a probe: near the solution
+  // the probe's μ is the floor anyway (measured, bench nmpc: 99 % of the iterations after the first), and
+  // the corrector with μ = μ_min ≈ 0 is then the affine step itself. A step cut short by the fraction to
+  // the boundary (α < 1) brings the probe back.
+  double BarrierParameter(const LoopState& ls, double mu_min, double mu_cap, bool simplified) noexcept {
+    const double mu_avg = AverageComplementarity();
+    if (ls.iter > 0 && ls.mu <= mu_min && ls.last_alpha == 1.0) {
+      ++stats.probes_skipped;
+      return mu_min;
+    }
+    if (n_compl == 0) return 0.0;
+    NewtonStep(0.0, simplified);
+    double ap = 1.0, ad = 1.0;
+    FractionToBoundary(1.0, ap, ad);
+    const double mu_aff = ComplementarityAfter(ap, ad);
+    const double sigma = mu_avg > 0.0 ? std::min(1.0, std::pow(std::max(mu_aff, 0.0) / mu_avg, 3.0)) : 0.0;
+    return std::clamp(sigma * mu_avg, mu_min, std::max(mu_min, mu_cap));
+  }
+
+  bool StepFinite() const noexcept {
+    return dz.allFinite() && lam_plus.allFinite() && dlam.allFinite() && dzL.allFinite() && dzU.allFinite();
+  }
+
+  // The ℓ1 merit function φ = f − μ Σ log(slacks) + ν θ₁ at the current iterate (phi0) and its directional
+  // derivative along the step (Dphi). ν is first raised so that the step, with its curvature, decreases φ
+  // enough. false: ν would pass 1e14 (the problem looks infeasible).
+  bool Merit(double mu, double& phi0, double& Dphi) noexcept {
+    double th1 = 0.0, thinf = 0.0;
+    Infeasibility(c, s, th1, thinf);
+    double Db = grad.dot(dz);
+    for (int i = 0; i < nc; ++i)
+      if (rineq[i]) Db -= mu * ds(i) / s(i);
+    for (int i = 0; i < nv; ++i) {
+      if (vkind[i] & kLower) Db -= mu * dz(i) / (z(i) - lo(i));
+      if (vkind[i] & kUpper) Db += mu * dz(i) / (up(i) - z(i));
+    }
+    if (th1 > 0.0) {
+      const double curv = std::max(0.0, Curvature());
+      const double nu_trial = (Db + 0.5 * curv) / ((1.0 - kRho) * th1);
+      if (nu < nu_trial) nu = nu_trial + 1.0;
+    }
+    if (nu > 1e14) return false;
+    phi0 = f - mu * BarrierSum(z, s) + nu * th1;
+    Dphi = Db - nu * th1;
+    return true;
+  }
+
+  // Backtracking line search on the merit function from α = alpha (the fraction to the boundary), halving
+  // until the Armijo condition holds: the accepted trial point (zt, st, ct; its objective in f_trial) and α
+  // in alpha. false: none within kMaxBacktracks halvings.
+  bool LineSearch(double mu, double phi0, double Dphi, double& alpha, double& f_trial,
+                  EvalCounter& evals) noexcept {
+    for (int bt = 0; bt <= kMaxBacktracks; ++bt) {
+      zt = z + alpha * dz;
+      st = s + alpha * ds;
+      const auto tl = Clock::now();
+      const double ft = P.EvalObjective(zt.data());
+      P.EvalConstraints(zt.data(), ct.data());
+      evals.Add(tl);
+      if (Finite(ft) && ct.allFinite()) {
+        double t1 = 0.0, tinf = 0.0;
+        Infeasibility(ct, st, t1, tinf);
+        const double phit = ft - mu * BarrierSum(zt, st) + nu * t1;
+        const double slack = 1e-12 * std::max(1.0, std::abs(phi0));  // rounding of φ near a stationary point
+        if (Finite(phit) && phit <= phi0 + kArmijo * alpha * std::min(Dphi, 0.0) + slack) {
+          f_trial = ft;
+          return true;
+        }
+      }
+      alpha *= 0.5;
+      ++stats.line_search_backtracks;
+    }
+    return false;
+  }
+
+  // The accepted trial point becomes the iterate (its f and c with it); the multipliers take their steps: the
+  // inequality and bound ones by the dual fraction to the boundary ad (the bound ones kept within a factor
+  // κ_Σ of μ / slack, Ipopt's safeguard), the equality ones by the primal α towards λ⁺.
+  void AcceptStep(double alpha, double ad, double mu, double f_trial) noexcept {
+    z.swap(zt);
+    s.swap(st);
+    c.swap(ct);
+    f = f_trial;
+    for (int i = 0; i < nc; ++i) {
+      if (rineq[i]) {
+        lam(i) += ad * dlam(i);
+      } else {
+        lam(i) += alpha * (lam_plus(i) - lam(i));
+      }
+    }
+    for (int i = 0; i < nv; ++i) {
+      const uint8_t k = vkind[i];
+      if (k & kLower) {
+        const double dl = z(i) - lo(i);
+        zL(i) = std::clamp(zL(i) + ad * dzL(i), mu / (kKappaSigma * dl), kKappaSigma * mu / dl);
+      }
+      if (k & kUpper) {
+        const double du = up(i) - z(i);
+        zU(i) = std::clamp(zU(i) + ad * dzU(i), mu / (kKappaSigma * du), kKappaSigma * mu / du);
+      }
+    }
+  }
+
+  // The solution and its SolveInfo (but the times) after the iteration ended with status.
+  void Finish(Solution& out, SolveStatus status, int iter, const EvalCounter& evals) noexcept {
+    WriteOut(out);
+    SolveInfo& info = out.info;
+    info.iterations = iter;
+    info.eval_ms = evals.ms;
+    info.eval_calls = evals.calls;
+    info.objective = f;
+    info.status = status;
+    info.solver_code = static_cast<int>(status);
+    if (!out.z.allFinite() || !out.lambda.allFinite() || !std::isfinite(info.objective)) {
+      // Cannot happen by construction (only finite points are accepted); never publish non-finite values
+      // anyway.
+      info.status = SolveStatus::kNonFinite;
+      P.ColdStartGuess(out.z.data());
+      out.lambda.setZero();
+      out.z_L.setZero();
+      out.z_U.setZero();
+      out.has_duals = false;
+    } else {
+      const NmpcProblem::Residuals r = P.EvalResiduals(out.z.data());
+      RecordViolation(std::max({r.dynamics, r.holonomic, r.friction, r.bounds, 0.0}), r.phi,
+                      set.max_constraint_violation, info);
+    }
+  }
 };
 
 RiccatiNmpcSolver::RiccatiNmpcSolver(NmpcProblem& problem, const RiccatiSettings& settings)
@@ -614,12 +872,14 @@ const RiccatiRecursion& RiccatiNmpcSolver::recursion() const noexcept {
   return impl_->rec;
 }
 
+// One interior-point solve: Impl's steps above, one iteration per pass of the loop. The iteration ends on
+// convergence, a cap (iterations, time) or a failure; the solution is written out in every case.
 const SolveInfo& RiccatiNmpcSolver::Solve(const Solution* warm, Solution& out) noexcept {
+  using Phase = Impl::Phase;
   Impl& m = *impl_;
   const auto t0 = Clock::now();
   m.predictor.BeginSolve();
   out.info = SolveInfo{};
-  SolveInfo& info = out.info;
   m.stats = Stats{};
   m.LoadBounds();
   const bool use_warm = m.set.warm_start && warm != nullptr && warm->has_duals && warm->info.valid;
@@ -627,247 +887,63 @@ const SolveInfo& RiccatiNmpcSolver::Solve(const Solution* warm, Solution& out) n
   const double mu_cap = use_warm ? m.set.mu_init : m.set.cold_mu_init;
   const double mu_min = std::min(1e-11, 1e-2 * m.set.tolerance);  // Ipopt's mu_min
   m.nu = 1.0;
-  double eval_ms = 0.0;
-  int eval_calls = 0;
+  Impl::EvalCounter evals;
   SolveStatus status = SolveStatus::kIterationCapped;
-  int iter = 0;
-  double mu = mu_cap;
-  const StateVector dx0 = StateVector::Zero();
+  Impl::LoopState ls;
+  ls.mu = mu_cap;
   m.f = m.P.EvalObjective(m.z.data());  // Initialize evaluated c at the initial z
-  using Phase = Stats::Phase;
-  auto t_mark = t0;
-  const auto mark = [&](Phase p) noexcept {  // time since the last mark goes to phase p
-    const auto t = Clock::now();
-    m.stats.phase_ms[p] += Ms(t - t_mark);
-    t_mark = t;
-  };
-  mark(Phase::kSetup);
-  bool have_values = true;  // f, c of the current z are known (from Initialize or the line search)
-  bool factorization_valid = false, last_simplified = false;  // simplified Newton steps: see below
-  double last_alpha = 0.0, last_kkt_error = 0.0;
+  Impl::PhaseTimer timer{m.stats, t0};
+  timer.Mark(Phase::kSetup);
   for (;;) {
     const auto te = Clock::now();
-    m.EvaluateAll(have_values);
-    eval_ms += Ms(Clock::now() - te);
-    ++eval_calls;
-    mark(Phase::kEvaluation);
-    if (!Finite(m.f) || !m.grad.allFinite() || !m.c.allFinite()) {
-      status = SolveStatus::kNonFinite;
-      break;
-    }
-    m.KktError();
-    mark(Phase::kKktError);
-    if (m.Converged()) {
-      status = SolveStatus::kConverged;
-      break;
-    }
-    if (iter >= m.set.max_iterations) {
-      status = SolveStatus::kIterationCapped;
-      break;
-    }
-    if (m.set.deadline_ms > 0.0) {
-      // Time cap (deadline_predictor.hpp); at least one iteration always runs.
-      const double elapsed = Ms(Clock::now() - t0);
-      if (m.predictor.StopBeforeNext(elapsed, iter, m.set.deadline_ms - m.set.time_cap_margin_ms, m.set.time_model) &&
-          iter > 0) {
-        status = SolveStatus::kTimeCapped;
-        break;
-      }
-    }
-    // Simplified Newton step (settings.simplified_newton_below, riccati_solver.hpp): keep the factorisation of
-    // the last iterate when it is converging fast, i.e. the last step was a full one, the barrier parameter is
-    // at its floor (the slack/bound terms Σ of the factorisation are near their final values: with μ still
-    // falling they change by large factors and the step is poor, measured), E is already small, the last
-    // simplified step (if it was one) cut E tenfold, and this is not the last iteration allowed (that one
-    // gets the exact step).
-    const bool simplified = m.set.simplified_newton_below > 0.0 && factorization_valid && last_alpha == 1.0 &&
-                            mu <= mu_min && m.stats.kkt_error < m.set.simplified_newton_below &&
-                            (!last_simplified || m.stats.kkt_error < 0.1 * last_kkt_error) &&
-                            iter + 1 < m.set.max_iterations;
-    last_simplified = simplified;
-    last_kkt_error = m.stats.kkt_error;
-    double delta = m.stats.regularization;  // of the factorisation in use
+    m.EvaluateAll(ls.have_values);
+    evals.Add(te);
+    timer.Mark(Phase::kEvaluation);
+    if (m.Stop(ls, t0, timer, status)) break;
+    const bool simplified = m.UseSimplifiedStep(ls, mu_min);
+    ls.last_simplified = simplified;
+    ls.last_kkt_error = m.stats.kkt_error;
     if (simplified) {
       ++m.stats.simplified_newton_steps;
     } else {
-      // Lagrangian Hessian blocks at the current iterate.
-      const auto th = Clock::now();
-      m.LoadHessian();
-      eval_ms += Ms(Clock::now() - th);
-      ++eval_calls;
-      mark(Phase::kHessian);
-      // Inertia correction (Ipopt's rule: δ = 0 first, then from the last successful value).
-      delta = 0.0;
-      bool factored = false;
-      double applied = 0.0;  // the δ the recursion's matrices hold
-      for (int attempt = 0; attempt < 40; ++attempt) {
-        if (attempt == 0)
-          m.BuildMatrices(delta);
-        else
-          m.AddRegularization(delta - applied);
-        applied = delta;
-        mark(Phase::kBuildMatrices);
-        ++m.stats.riccati_factorizations;
-        const RiccatiRecursion::Result r = m.rec.Factorize(/*first_state_fixed=*/true);  // x_0 = x̂: Δx_0 = 0
-        mark(Phase::kFactorize);
-        m.stats.householder_stages += m.rec.householder_stages();
-        if (r == RiccatiRecursion::Result::kOk) {
-          factored = true;
-          break;
-        }
-        if (r == RiccatiRecursion::Result::kRankDeficient) break;
-        if (delta == 0.0) {
-          delta = m.delta_last == 0.0 ? 1e-4 : std::max(1e-20, m.delta_last / 3.0);
-        } else {
-          delta *= m.delta_last == 0.0 ? 100.0 : 8.0;
-        }
-        if (delta > 1e40) break;
-      }
-      if (!factored) {
+      if (!m.FactorizeNewtonSystem(timer, evals)) {
         status = SolveStatus::kNumericalFailure;
         break;
       }
-      if (delta > 0.0) m.delta_last = delta;
-      m.stats.regularization = delta;
-      if (m.set.simplified_newton_below > 0.0)
-        for (int k = 0; k < m.N; ++k) m.J_factored[k].topRows<kEqRows>() = m.J[k].topRows<kEqRows>();
-      factorization_valid = true;
+      ls.factorization_valid = true;
     }
-    // Barrier parameter: Mehrotra probing (affine step with μ = 0, same factorisation). Once μ has reached its
-    // floor μ_min and the step taken with it was a full one, μ stays there without a probe: near the solution
-    // the probe's μ is the floor anyway (measured, bench nmpc: 99 % of the iterations after the first), and
-    // the corrector with μ = μ_min ≈ 0 is then the affine step itself. A step cut short by the fraction to
-    // the boundary (α < 1) brings the probe back.
-    const double mu_avg = m.AverageComplementarity();
-    if (iter > 0 && mu <= mu_min && last_alpha == 1.0) {
-      mu = mu_min;
-      ++m.stats.probes_skipped;
-    } else if (m.n_compl > 0) {
-      m.BuildVectors(0.0, simplified);
-      m.rec.Solve(dx0);
-      m.CollectStep(0.0);
-      double ap = 1.0, ad = 1.0;
-      m.FractionToBoundary(1.0, ap, ad);
-      const double mu_aff = m.ComplementarityAfter(ap, ad);
-      const double sigma = mu_avg > 0.0 ? std::min(1.0, std::pow(std::max(mu_aff, 0.0) / mu_avg, 3.0)) : 0.0;
-      mu = std::clamp(sigma * mu_avg, mu_min, std::max(mu_min, mu_cap));
-    } else {
-      mu = 0.0;
-    }
+    ls.mu = m.BarrierParameter(ls, mu_min, mu_cap, simplified);
+    const double mu = ls.mu;
     m.stats.mu = mu;
-    mark(Phase::kProbe);
-    m.BuildVectors(mu, simplified);
-    m.rec.Solve(dx0);
-    m.CollectStep(mu);
-    mark(Phase::kCorrector);
-    if (!m.dz.allFinite() || !m.lam_plus.allFinite() || !m.dlam.allFinite() || !m.dzL.allFinite() ||
-        !m.dzU.allFinite()) {
+    timer.Mark(Phase::kProbe);
+    m.NewtonStep(mu, simplified);  // the corrector
+    timer.Mark(Phase::kCorrector);
+    if (!m.StepFinite()) {
       status = SolveStatus::kNumericalFailure;
       break;
     }
     const double tau = std::max(0.99, 1.0 - mu);
     double ap = 1.0, ad = 1.0;
     m.FractionToBoundary(tau, ap, ad);
-    // Merit function and its directional derivative.
-    double th1 = 0.0, thinf = 0.0;
-    m.Infeasibility(m.c, m.s, th1, thinf);
-    double Db = m.grad.dot(m.dz);
-    for (int i = 0; i < m.nc; ++i)
-      if (m.rineq[i]) Db -= mu * m.ds(i) / m.s(i);
-    for (int i = 0; i < m.nv; ++i) {
-      if (m.vkind[i] & kLower) Db -= mu * m.dz(i) / (m.z(i) - m.lo(i));
-      if (m.vkind[i] & kUpper) Db += mu * m.dz(i) / (m.up(i) - m.z(i));
-    }
-    if (th1 > 0.0) {
-      const double curv = std::max(0.0, m.Curvature());
-      const double nu_trial = (Db + 0.5 * curv) / ((1.0 - kRho) * th1);
-      if (m.nu < nu_trial) m.nu = nu_trial + 1.0;
-    }
-    if (m.nu > 1e14) {
+    double phi0 = 0.0, Dphi = 0.0;
+    if (!m.Merit(mu, phi0, Dphi)) {
       status = SolveStatus::kInfeasible;
       break;
     }
-    const double phi0 = m.f - mu * m.BarrierSum(m.z, m.s) + m.nu * th1;
-    const double Dphi = Db - m.nu * th1;
-    double alpha = ap;
-    bool accepted = false;
-    double f_trial = 0.0;
-    for (int bt = 0; bt <= kMaxBacktracks; ++bt) {
-      m.zt = m.z + alpha * m.dz;
-      m.st = m.s + alpha * m.ds;
-      const auto tl = Clock::now();
-      const double ft = m.P.EvalObjective(m.zt.data());
-      m.P.EvalConstraints(m.zt.data(), m.ct.data());
-      eval_ms += Ms(Clock::now() - tl);
-      ++eval_calls;
-      if (Finite(ft) && m.ct.allFinite()) {
-        double t1 = 0.0, tinf = 0.0;
-        m.Infeasibility(m.ct, m.st, t1, tinf);
-        const double phit = ft - mu * m.BarrierSum(m.zt, m.st) + m.nu * t1;
-        const double slack = 1e-12 * std::max(1.0, std::abs(phi0));  // rounding of φ near a stationary point
-        if (Finite(phit) && phit <= phi0 + kArmijo * alpha * std::min(Dphi, 0.0) + slack) {
-          accepted = true;
-          f_trial = ft;
-          break;
-        }
-      }
-      alpha *= 0.5;
-      ++m.stats.line_search_backtracks;
-    }
-    if (!accepted) {
+    double alpha = ap, f_trial = 0.0;
+    if (!m.LineSearch(mu, phi0, Dphi, alpha, f_trial, evals)) {
       status = SolveStatus::kNumericalFailure;
       break;
     }
-    last_alpha = alpha;
-    // Update (the trial point's f and c become the iterate's).
-    m.z.swap(m.zt);
-    m.s.swap(m.st);
-    m.c.swap(m.ct);
-    m.f = f_trial;
-    have_values = true;
-    for (int i = 0; i < m.nc; ++i) {
-      if (m.rineq[i]) {
-        m.lam(i) += ad * m.dlam(i);
-      } else {
-        m.lam(i) += alpha * (m.lam_plus(i) - m.lam(i));
-      }
-    }
-    for (int i = 0; i < m.nv; ++i) {
-      const uint8_t k = m.vkind[i];
-      if (k & kLower) {
-        const double dl = m.z(i) - m.lo(i);
-        m.zL(i) = std::clamp(m.zL(i) + ad * m.dzL(i), mu / (kKappaSigma * dl), kKappaSigma * mu / dl);
-      }
-      if (k & kUpper) {
-        const double du = m.up(i) - m.z(i);
-        m.zU(i) = std::clamp(m.zU(i) + ad * m.dzU(i), mu / (kKappaSigma * du), kKappaSigma * mu / du);
-      }
-    }
-    ++iter;
-    mark(Phase::kLineSearch);
+    ls.last_alpha = alpha;
+    m.AcceptStep(alpha, ad, mu, f_trial);
+    ls.have_values = true;  // the trial point's f and c are the iterate's
+    ++ls.iter;
+    timer.Mark(Phase::kLineSearch);
   }
-  m.WriteOut(out);
-  info.iterations = iter;
-  info.eval_ms = eval_ms;
-  info.eval_calls = eval_calls;
-  info.objective = m.f;
-  info.status = status;
-  info.solver_code = static_cast<int>(status);
-  if (!out.z.allFinite() || !out.lambda.allFinite() || !std::isfinite(info.objective)) {
-    // Cannot happen by construction (only finite points are accepted); never publish non-finite values
-    // anyway.
-    info.status = SolveStatus::kNonFinite;
-    m.P.ColdStartGuess(out.z.data());
-    out.lambda.setZero();
-    out.z_L.setZero();
-    out.z_U.setZero();
-    out.has_duals = false;
-  } else {
-    const NmpcProblem::Residuals r = m.P.EvalResiduals(out.z.data());
-    RecordViolation(std::max({r.dynamics, r.holonomic, r.friction, r.bounds, 0.0}), r.phi,
-                    m.set.max_constraint_violation, info);
-  }
-  mark(Phase::kFinish);
+  m.Finish(out, status, ls.iter, evals);
+  SolveInfo& info = out.info;
+  timer.Mark(Phase::kFinish);
   const double wall_ms = Ms(Clock::now() - t0);
   m.predictor.EndSolve(wall_ms);  // learns only after a measured time cap (deadline_predictor.hpp)
   info.solve_ms = m.set.time_model.enabled ? m.set.time_model.Ms(info.iterations) : wall_ms;
