@@ -139,72 +139,175 @@ void PrintTextSeries(const Series& s) {
   std::printf("\n");
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+// The command line.
+struct Options {
   bool json = false, arm_motion = true, payload = true, run_ipopt = true;
   uint32_t seed = 1;
   double duration = 10.0, velocity = 0.5, horizon_duration = 3.0;
   int max_iter = -1;
   double simplified_newton = -1.0;  // < 0: the config's
   int recursion_repeats = 2000;
-  std::string config_path = DefaultNmpcConfigPath(), drive, horizons_arg = "8,16,32", trace_path;
+  std::string config_path = DefaultNmpcConfigPath(), drive, trace_path;
+  std::vector<int> horizons;
+};
+
+Options ParseOptions(int argc, char** argv) {
+  Options o;
+  std::string horizons_arg = "8,16,32";
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&]() -> const char* {
       if (i + 1 >= argc) Usage(argv[0]);
       return argv[++i];
     };
-    if (a == "--json") json = true;
-    else if (a == "--seed") seed = static_cast<uint32_t>(std::strtoul(next(), nullptr, 10));
-    else if (a == "--duration") duration = std::atof(next());
-    else if (a == "--velocity") velocity = std::atof(next());
-    else if (a == "--max-iter") max_iter = std::atoi(next());
-    else if (a == "--config") config_path = next();
-    else if (a == "--no-arm-motion") arm_motion = false;
-    else if (a == "--no-payload") payload = false;
-    else if (a == "--no-ipopt") run_ipopt = false;
-    else if (a == "--drive") drive = next();
+    if (a == "--json")
+      o.json = true;
+    else if (a == "--seed")
+      o.seed = static_cast<uint32_t>(std::strtoul(next(), nullptr, 10));
+    else if (a == "--duration")
+      o.duration = std::atof(next());
+    else if (a == "--velocity")
+      o.velocity = std::atof(next());
+    else if (a == "--max-iter")
+      o.max_iter = std::atoi(next());
+    else if (a == "--config")
+      o.config_path = next();
+    else if (a == "--no-arm-motion")
+      o.arm_motion = false;
+    else if (a == "--no-payload")
+      o.payload = false;
+    else if (a == "--no-ipopt")
+      o.run_ipopt = false;
+    else if (a == "--drive")
+      o.drive = next();
     else if (a == "--horizons") horizons_arg = next();
-    else if (a == "--horizon-duration") horizon_duration = std::atof(next());
-    else if (a == "--trace") trace_path = next();
-    else if (a == "--simplified-newton") simplified_newton = std::atof(next());
-    else if (a == "--recursion-repeats") recursion_repeats = std::atoi(next());
+    else if (a == "--horizon-duration")
+      o.horizon_duration = std::atof(next());
+    else if (a == "--trace")
+      o.trace_path = next();
+    else if (a == "--simplified-newton")
+      o.simplified_newton = std::atof(next());
+    else if (a == "--recursion-repeats")
+      o.recursion_repeats = std::atoi(next());
     else Usage(argv[0]);
   }
-  if (!drive.empty() && drive != "ipopt" && drive != "riccati") Usage(argv[0]);
-  std::vector<int> horizons;
+  if (!o.drive.empty() && o.drive != "ipopt" && o.drive != "riccati") Usage(argv[0]);
   for (std::size_t pos = 0; pos < horizons_arg.size();) {
     const std::size_t end = std::min(horizons_arg.find(',', pos), horizons_arg.size());
     const int n = std::atoi(horizons_arg.substr(pos, end - pos).c_str());
-    if (n > 0) horizons.push_back(n);
+    if (n > 0) o.horizons.push_back(n);
     pos = end + 1;
   }
-  NmpcConfig cfg;
-  NmpcRobot robot;
-  try {
-    cfg = LoadNmpcConfig(config_path);
-    robot = MakeNmpcRobot(model::LoadRobotDescription(model::DefaultRobotDescriptionPath()));
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "locomanip-bench-nmpc: %s\n", e.what());
-    return 1;
+  return o;
+}
+
+// The configuration with the command line's overrides (iteration cap, simplified Newton, driving solver).
+void ApplyOverrides(const Options& o, NmpcConfig& cfg) {
+  if (o.max_iter > 0) {
+    cfg.ipopt.max_iterations = o.max_iter;
+    cfg.riccati.max_iterations = o.max_iter;
   }
-  if (max_iter > 0) {
-    cfg.ipopt.max_iterations = max_iter;
-    cfg.riccati.max_iterations = max_iter;
-  }
-  if (simplified_newton >= 0.0) cfg.riccati.simplified_newton_below = simplified_newton;
-  if (!drive.empty()) cfg.solver = drive == "riccati" ? NmpcSolverType::kRiccati : NmpcSolverType::kIpopt;
+  if (o.simplified_newton >= 0.0) cfg.riccati.simplified_newton_below = o.simplified_newton;
+  if (!o.drive.empty()) cfg.solver = o.drive == "riccati" ? NmpcSolverType::kRiccati : NmpcSolverType::kIpopt;
+}
+
+ClosedLoopScenario MakeScenario(const Options& o) {
   ClosedLoopScenario s;
-  s.duration = duration;
-  s.velocity = Vec3(velocity, 0.0, 0.0);
-  s.arm_motion = arm_motion;
-  s.payload_time = payload ? 0.5 * duration : -1.0;
+  s.duration = o.duration;
+  s.velocity = Vec3(o.velocity, 0.0, 0.0);
+  s.arm_motion = o.arm_motion;
+  s.payload_time = o.payload ? 0.5 * o.duration : -1.0;
   s.payload_mass = 1.0;
   s.position_noise = 1e-4;
-  s.seed = seed;
+  s.seed = o.seed;
+  return s;
+}
 
-  // ---- both solvers on the same sequence ----
+using Phase = RiccatiNmpcSolver::Stats::Phase;
+constexpr std::array<const char*, Phase::kNumPhases> kPhaseNames = {
+    "setup",     "evaluation", "kkt_error", "hessian",     "build_matrices",
+    "factorize", "probe",      "corrector", "line_search", "finish"};
+
+// The Riccati solver's own counters (RiccatiNmpcSolver::Stats), summed over the solves, then the means
+// (householder stays the total).
+struct RiccatiTotals {
+  double factorizations = 0.0, simplified = 0.0, backtracks = 0.0, householder = 0.0, probes_skipped = 0.0;
+  std::array<double, Phase::kNumPhases> phase_ms{};
+  double phase_total = 0.0;  // of the means
+
+  void Add(const RiccatiNmpcSolver::Stats& st) {
+    factorizations += st.riccati_factorizations;
+    simplified += st.simplified_newton_steps;
+    probes_skipped += st.probes_skipped;
+    backtracks += st.line_search_backtracks;
+    householder += st.householder_stages;
+    for (int i = 0; i < Phase::kNumPhases; ++i) phase_ms[i] += st.phase_ms[i];
+  }
+  void ToMeans(int n) {
+    factorizations /= std::max(1, n);
+    simplified /= std::max(1, n);
+    probes_skipped /= std::max(1, n);
+    backtracks /= std::max(1, n);
+    phase_total = 0.0;
+    for (double& v : phase_ms) {
+      v /= std::max(1, n);
+      phase_total += v;
+    }
+  }
+};
+
+// --trace: one CSV line per cycle.
+void WriteTraceHeader(FILE* trace) {
+  std::fprintf(
+      trace,
+      "solve,time_s,contact_changes,ipopt_ms,ipopt_iterations,riccati_ms,riccati_iterations,"
+      "factorizations,backtracks,regularization,mu,kkt_error,dual_infeasibility,primal_infeasibility,"
+      "complementarity,status,kkt_error_0,kkt_error_1,kkt_error_2,kkt_error_3,dual_2,primal_2,compl_2\n");
+}
+
+void WriteTraceLine(FILE* trace, int n, double time, const NmpcProblem& problem, const Series* ipopt,
+                    const SolveInfo& b, const RiccatiNmpcSolver::Stats& st) {
+  const int N = problem.dims().N;
+  // Contact switches inside the horizon (k → k + 1) and against the previous cycle's shifted schedule.
+  int changes = 0;
+  for (int k = 0; k + 1 < N; ++k)
+    for (int l = 0; l < kNumFeet; ++l)
+      changes += problem.stage(k).contact[l] != problem.stage(k + 1).contact[l];
+  std::fprintf(trace, "%d,%.4f,%d,%.4f,%d,%.4f,%d,%d,%d,%.3e,%.3e,%.3e,%.3e,%.3e,%.3e,%s", n, time, changes,
+               ipopt != nullptr ? ipopt->ms.back() : 0.0,
+               ipopt != nullptr ? static_cast<int>(ipopt->iters.back()) : 0, b.solve_ms, b.iterations,
+               st.riccati_factorizations, st.line_search_backtracks, st.regularization, st.mu, st.kkt_error,
+               st.dual_infeasibility, st.primal_infeasibility, st.complementarity, ToString(b.status));
+  // E at the first iterates (blank past the last), and the parts of E at iterate 2.
+  for (int i = 0; i < 4; ++i) {
+    if (i < st.history_size)
+      std::fprintf(trace, ",%.3e", st.history[i].kkt_error);
+    else
+      std::fprintf(trace, ",");
+  }
+  if (st.history_size > 2)
+    std::fprintf(trace, ",%.3e,%.3e,%.3e", st.history[2].dual_infeasibility,
+                 st.history[2].primal_infeasibility, st.history[2].complementarity);
+  else
+    std::fprintf(trace, ",,,");
+  std::fprintf(trace, "\n");
+}
+
+// The closed-loop sequence with both solvers on every cycle's problem.
+struct SequenceResult {
+  Dims d;
+  Series si, sr;
+  RiccatiTotals totals;
+  RiccatiRecursion snapshot;  // the Newton system of the mid-run solve
+  double max_tilt = 0.0, max_height_error = 0.0;
+  int n = 0, total = 0;
+  bool ok = false;
+  bool malloc_tuned = false;
+  explicit SequenceResult(const Dims& dims) : d(dims), snapshot(dims.N) {}
+};
+
+SequenceResult RunBothSolvers(const Options& o, const NmpcRobot& robot, const NmpcConfig& cfg,
+                              const ClosedLoopScenario& s) {
   ClosedLoop loop(robot, cfg);
   NmpcProblem& problem = loop.problem();
   const Dims d = problem.dims();
@@ -212,122 +315,85 @@ int main(int argc, char** argv) {
   RiccatiNmpcSolver riccati(problem, cfg.riccati);
   Solution ic(d), iw(d), rc(d), rw(d);
   bool have_i = false, have_r = false;
-  RiccatiRecursion snapshot(d.N);
-  Series si, sr;
-  si.name = "ipopt-3.11.9-mumps";
-  sr.name = "riccati-ipm";
-  const int total = static_cast<int>(duration * 60.0 + 0.5);
-  double max_tilt = 0.0, max_height_error = 0.0;
-  int n = 0;
-  double factorizations = 0.0, simplified = 0.0, backtracks = 0.0, householder = 0.0, probes_skipped = 0.0;
-  using Phase = RiccatiNmpcSolver::Stats::Phase;
-  std::array<double, Phase::kNumPhases> phase_ms{};  // summed over the solves, then the mean
-  constexpr std::array<const char*, Phase::kNumPhases> kPhaseNames = {
-      "setup", "evaluation", "kkt_error", "hessian", "build_matrices", "factorize", "probe", "corrector",
-      "line_search", "finish"};
-  FILE* trace = trace_path.empty() ? nullptr : std::fopen(trace_path.c_str(), "w");
-  if (trace != nullptr) {
-    std::fprintf(trace, "solve,time_s,contact_changes,ipopt_ms,ipopt_iterations,riccati_ms,riccati_iterations,"
-                        "factorizations,backtracks,regularization,mu,kkt_error,dual_infeasibility,primal_infeasibility,"
-                        "complementarity,status,kkt_error_0,kkt_error_1,kkt_error_2,kkt_error_3,dual_2,primal_2,compl_2\n");
-  }
-  const bool ok = loop.Run(s, [&](const ClosedLoopSample& x) {
-    if (run_ipopt) {
+  SequenceResult res(d);
+  res.si.name = "ipopt-3.11.9-mumps";
+  res.sr.name = "riccati-ipm";
+  res.total = static_cast<int>(o.duration * 60.0 + 0.5);
+  FILE* trace = o.trace_path.empty() ? nullptr : std::fopen(o.trace_path.c_str(), "w");
+  if (trace != nullptr) WriteTraceHeader(trace);
+  res.ok = loop.Run(s, [&](const ClosedLoopSample& x) {
+    if (o.run_ipopt) {
       const SolveInfo& a = ipopt.Solve(have_i ? &iw : nullptr, ic);
-      si.Add(a);
+      res.si.Add(a);
       if (a.valid) {
         ShiftSolution(ic, iw);
         have_i = true;
       }
     }
     const SolveInfo& b = riccati.Solve(have_r ? &rw : nullptr, rc);
-    sr.Add(b);
-    factorizations += riccati.last_stats().riccati_factorizations;
-    simplified += riccati.last_stats().simplified_newton_steps;
-    probes_skipped += riccati.last_stats().probes_skipped;
-    backtracks += riccati.last_stats().line_search_backtracks;
-    householder += riccati.last_stats().householder_stages;
-    for (int i = 0; i < Phase::kNumPhases; ++i) phase_ms[i] += riccati.last_stats().phase_ms[i];
-    if (trace != nullptr) {
-      // Contact switches inside the horizon (k → k + 1) and against the previous cycle's shifted schedule.
-      int changes = 0;
-      for (int k = 0; k + 1 < d.N; ++k)
-        for (int l = 0; l < kNumFeet; ++l) changes += problem.stage(k).contact[l] != problem.stage(k + 1).contact[l];
-      const RiccatiNmpcSolver::Stats& st = riccati.last_stats();
-      std::fprintf(trace, "%d,%.4f,%d,%.4f,%d,%.4f,%d,%d,%d,%.3e,%.3e,%.3e,%.3e,%.3e,%.3e,%s", n, x.time,
-                   changes, run_ipopt ? si.ms.back() : 0.0, run_ipopt ? static_cast<int>(si.iters.back()) : 0,
-                   b.solve_ms, b.iterations, st.riccati_factorizations, st.line_search_backtracks, st.regularization,
-                   st.mu, st.kkt_error, st.dual_infeasibility, st.primal_infeasibility, st.complementarity,
-                   ToString(b.status));
-      // E at the first iterates (blank past the last), and the parts of E at iterate 2.
-      for (int i = 0; i < 4; ++i) {
-        if (i < st.history_size)
-          std::fprintf(trace, ",%.3e", st.history[i].kkt_error);
-        else
-          std::fprintf(trace, ",");
-      }
-      if (st.history_size > 2)
-        std::fprintf(trace, ",%.3e,%.3e,%.3e", st.history[2].dual_infeasibility, st.history[2].primal_infeasibility,
-                     st.history[2].complementarity);
-      else
-        std::fprintf(trace, ",,,");
-      std::fprintf(trace, "\n");
-    }
+    res.sr.Add(b);
+    res.totals.Add(riccati.last_stats());
+    if (trace != nullptr)
+      WriteTraceLine(trace, res.n, x.time, problem, o.run_ipopt ? &res.si : nullptr, b, riccati.last_stats());
     if (b.valid) {
       ShiftSolution(rc, rw);
       have_r = true;
     }
-    if (n == total / 2) snapshot = riccati.recursion();
-    max_tilt = std::max({max_tilt, std::abs(x.x(xi::kTheta)), std::abs(x.x(xi::kTheta + 1))});
-    max_height_error = std::max(max_height_error, std::abs(x.height_error));
-    ++n;
-    if (n % 10 == 0 || n == total) {
-      std::fprintf(stderr, "\r[%4d/%4d] ipopt %6.2f ms, riccati %6.3f ms   ", n, total,
-                   si.ms.empty() ? 0.0 : si.ms.back(), sr.ms.back());
+    if (res.n == res.total / 2) res.snapshot = riccati.recursion();
+    res.max_tilt = std::max({res.max_tilt, std::abs(x.x(xi::kTheta)), std::abs(x.x(xi::kTheta + 1))});
+    res.max_height_error = std::max(res.max_height_error, std::abs(x.height_error));
+    ++res.n;
+    if (res.n % 10 == 0 || res.n == res.total) {
+      std::fprintf(stderr, "\r[%4d/%4d] ipopt %6.2f ms, riccati %6.3f ms   ", res.n, res.total,
+                   res.si.ms.empty() ? 0.0 : res.si.ms.back(), res.sr.ms.back());
       std::fflush(stderr);
     }
   });
   std::fprintf(stderr, "\n");
   if (trace != nullptr) std::fclose(trace);
-  factorizations /= std::max(1, n);
-  simplified /= std::max(1, n);
-  probes_skipped /= std::max(1, n);
-  backtracks /= std::max(1, n);
-  double phase_total = 0.0;
-  for (double& v : phase_ms) {
-    v /= std::max(1, n);
-    phase_total += v;
-  }
-  const double ratio = run_ipopt && sr.p(0.5) > 0 ? si.p(0.5) / sr.p(0.5) : 0.0;
+  res.totals.ToMeans(res.n);
+  res.malloc_tuned = ipopt.malloc_tuned();
+  return res;
+}
 
-  // ---- the recursion alone, on the mid-run Newton system ----
+// The recursion alone: Factorize and Solve of one Newton system, repeated (times in µs).
+struct RecursionTimes {
   std::vector<double> factorize_us, solve_us;
-  for (int i = 0; i < recursion_repeats; ++i) {
+};
+
+RecursionTimes TimeRecursion(RiccatiRecursion& snapshot, int repeats) {
+  RecursionTimes t;
+  for (int i = 0; i < repeats; ++i) {
     const auto t0 = std::chrono::steady_clock::now();
     const RiccatiRecursion::Result r = snapshot.Factorize(/*first_state_fixed=*/true);
     const auto t1 = std::chrono::steady_clock::now();
     snapshot.Solve(StateVector::Zero());
     const auto t2 = std::chrono::steady_clock::now();
     if (r != RiccatiRecursion::Result::kOk) break;  // cannot happen: the solver factorised this system
-    factorize_us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
-    solve_us.push_back(std::chrono::duration<double, std::micro>(t2 - t1).count());
+    t.factorize_us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
+    t.solve_us.push_back(std::chrono::duration<double, std::micro>(t2 - t1).count());
   }
+  return t;
+}
 
-  // ---- the Riccati solver alone at several horizons ----
-  struct HorizonResult {
-    int N = 0, dv = 0;
-    Series s;
-    bool ok = false;
-  };
+// The Riccati solver alone on a shorter closed loop at one horizon N.
+struct HorizonResult {
+  int N = 0, dv = 0;
+  Series s;
+  bool ok = false;
+};
+
+std::vector<HorizonResult> RunHorizons(const Options& o, const NmpcRobot& robot, const NmpcConfig& cfg,
+                                       const ClosedLoopScenario& s) {
   std::vector<HorizonResult> hr;
-  for (int N : horizons) {
+  for (int N : o.horizons) {
     NmpcConfig c = cfg;
     c.horizon = N;
     c.solver = NmpcSolverType::kRiccati;
     ClosedLoop l(robot, c);
     ClosedLoopScenario hs = s;
-    hs.duration = horizon_duration;
-    hs.payload_time = payload ? 0.5 * horizon_duration : -1.0;
+    hs.duration = o.horizon_duration;
+    hs.payload_time = o.payload ? 0.5 * o.horizon_duration : -1.0;
     HorizonResult r;
     r.N = N;
     r.dv = l.problem().dims().num_variables();
@@ -336,78 +402,136 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "N = %d: %d solves\n", N, static_cast<int>(r.s.n()));
     hr.push_back(std::move(r));
   }
+  return hr;
+}
 
-  const int dv = d.num_variables(), nc = d.num_constraints();
-  if (json) {
-    std::printf("{\"solvers\": [");
-    if (run_ipopt) {
-      PrintJsonSeries(si, dv, nc, cfg.ipopt.max_iterations);
-      std::printf(", ");
-    }
-    PrintJsonSeries(sr, dv, nc, cfg.riccati.max_iterations);
-    std::printf("], \"ratio_p50\": %.2f, \"closed_loop_ok\": %s, \"drive\": \"%s\", \"max_tilt_rad\": %.4f, "
-                "\"max_height_error_m\": %.4f, \"seed\": %u, \"riccati_factorizations_mean\": %.2f, "
-                "\"riccati_simplified_steps_mean\": %.2f, \"riccati_backtracks_mean\": %.2f, "
-                "\"riccati_householder_stages\": %.0f, \"riccati_simplified_newton_below\": %g, "
-                "\"riccati_probes_skipped_mean\": %.2f, ",
-                ratio, ok ? "true" : "false", ToString(cfg.solver), max_tilt, max_height_error, seed,
-                factorizations, simplified, backtracks, householder, cfg.riccati.simplified_newton_below,
-                probes_skipped);
-    std::printf("\"riccati_phase_ms_mean\": {");
-    for (int i = 0; i < Phase::kNumPhases; ++i)
-      std::printf("%s\"%s\": %.4f", i > 0 ? ", " : "", kPhaseNames[i], phase_ms[i]);
-    std::printf("}, \"horizons\": [");
-    for (std::size_t i = 0; i < hr.size(); ++i) {
-      const HorizonResult& r = hr[i];
-      std::printf("%s{\"N\": %d, \"decision_variables\": %d, \"solves\": %d, \"p50_ms\": %.4f, \"p99_ms\": %.4f, "
-                  "\"max_ms\": %.4f, \"iterations_mean\": %.2f, \"invalid\": %d, \"closed_loop_ok\": %s}",
-                  i ? ", " : "", r.N, r.dv, static_cast<int>(r.s.n()), r.s.p(0.5), r.s.p(0.99), r.s.max(),
-                  r.s.it_mean(), r.s.invalid + r.s.late, r.ok ? "true" : "false");
-    }
-    std::printf("], \"recursion\": {\"repeats\": %d, \"factorize_us_p50\": %.3f, \"factorize_us_p99\": %.3f, "
-                "\"solve_us_p50\": %.3f, \"solve_us_p99\": %.3f}}\n",
-                static_cast<int>(factorize_us.size()), Percentile(factorize_us, 0.5), Percentile(factorize_us, 0.99),
-                Percentile(solve_us, 0.5), Percentile(solve_us, 0.99));
-    return ok ? 0 : 1;
+// Everything the report prints.
+struct Report {
+  const Options& o;
+  const NmpcConfig& cfg;
+  const SequenceResult& seq;
+  const RecursionTimes& rt;
+  const std::vector<HorizonResult>& hr;
+  double ratio() const { return o.run_ipopt && seq.sr.p(0.5) > 0 ? seq.si.p(0.5) / seq.sr.p(0.5) : 0.0; }
+};
+
+void PrintJson(const Report& r) {
+  const int dv = r.seq.d.num_variables(), nc = r.seq.d.num_constraints();
+  const RiccatiTotals& t = r.seq.totals;
+  std::printf("{\"solvers\": [");
+  if (r.o.run_ipopt) {
+    PrintJsonSeries(r.seq.si, dv, nc, r.cfg.ipopt.max_iterations);
+    std::printf(", ");
   }
-  std::printf("NMPC benchmark: %d decision variables, %d constraint rows, N = %d, max_iter = %d (both), seed %u\n",
-              dv, nc, d.N, cfg.riccati.max_iterations, seed);
-  std::printf("scenario: %.1f s closed loop driven by %s, trot at %.2f m/s, arm %s, payload %s; malloc tuned: %s\n",
-              duration, ToString(cfg.solver), velocity, arm_motion ? "moving" : "fixed",
-              payload ? "+1 kg at half time" : "none", ipopt.malloc_tuned() ? "yes" : "no");
-  std::printf("every cycle both solvers solve the same problem, each warm-started from its own shifted solution\n");
-  if (run_ipopt) PrintTextSeries(si);
-  PrintTextSeries(sr);
+  PrintJsonSeries(r.seq.sr, dv, nc, r.cfg.riccati.max_iterations);
+  std::printf(
+      "], \"ratio_p50\": %.2f, \"closed_loop_ok\": %s, \"drive\": \"%s\", \"max_tilt_rad\": %.4f, "
+      "\"max_height_error_m\": %.4f, \"seed\": %u, \"riccati_factorizations_mean\": %.2f, "
+      "\"riccati_simplified_steps_mean\": %.2f, \"riccati_backtracks_mean\": %.2f, "
+      "\"riccati_householder_stages\": %.0f, \"riccati_simplified_newton_below\": %g, "
+      "\"riccati_probes_skipped_mean\": %.2f, ",
+      r.ratio(), r.seq.ok ? "true" : "false", ToString(r.cfg.solver), r.seq.max_tilt, r.seq.max_height_error,
+      r.o.seed, t.factorizations, t.simplified, t.backtracks, t.householder,
+      r.cfg.riccati.simplified_newton_below, t.probes_skipped);
+  std::printf("\"riccati_phase_ms_mean\": {");
+  for (int i = 0; i < Phase::kNumPhases; ++i)
+    std::printf("%s\"%s\": %.4f", i > 0 ? ", " : "", kPhaseNames[i], t.phase_ms[i]);
+  std::printf("}, \"horizons\": [");
+  for (std::size_t i = 0; i < r.hr.size(); ++i) {
+    const HorizonResult& h = r.hr[i];
+    std::printf(
+        "%s{\"N\": %d, \"decision_variables\": %d, \"solves\": %d, \"p50_ms\": %.4f, \"p99_ms\": %.4f, "
+        "\"max_ms\": %.4f, \"iterations_mean\": %.2f, \"invalid\": %d, \"closed_loop_ok\": %s}",
+        i ? ", " : "", h.N, h.dv, static_cast<int>(h.s.n()), h.s.p(0.5), h.s.p(0.99), h.s.max(),
+        h.s.it_mean(), h.s.invalid + h.s.late, h.ok ? "true" : "false");
+  }
+  std::printf(
+      "], \"recursion\": {\"repeats\": %d, \"factorize_us_p50\": %.3f, \"factorize_us_p99\": %.3f, "
+      "\"solve_us_p50\": %.3f, \"solve_us_p99\": %.3f}}\n",
+      static_cast<int>(r.rt.factorize_us.size()), Percentile(r.rt.factorize_us, 0.5),
+      Percentile(r.rt.factorize_us, 0.99), Percentile(r.rt.solve_us, 0.5), Percentile(r.rt.solve_us, 0.99));
+}
+
+// The Riccati solver's counters and phase times (text report).
+void PrintTextRiccatiTotals(const Report& r) {
+  const RiccatiTotals& t = r.seq.totals;
   // One factorisation per exact iteration; beyond that, inertia corrections (re-factorisations with δ > 0).
-  const double inertia_corrections = factorizations - (sr.it_mean() - simplified);
-  std::printf("    Riccati factorisations per solve %.2f (inertia corrections %.2f), simplified "
-              "Newton steps per solve %.2f (simplified_newton_below %g), line-search backtracks per solve %.2f, "
-              "stages on the Householder basis (D_λ ill conditioned) %.0f in total, Mehrotra probes skipped "
-              "(μ at its floor) per solve %.2f\n",
-              factorizations, std::max(0.0, inertia_corrections), simplified, cfg.riccati.simplified_newton_below,
-              backtracks, householder, probes_skipped);
+  const double inertia_corrections = t.factorizations - (r.seq.sr.it_mean() - t.simplified);
+  std::printf(
+      "    Riccati factorisations per solve %.2f (inertia corrections %.2f), simplified "
+      "Newton steps per solve %.2f (simplified_newton_below %g), line-search backtracks per solve %.2f, "
+      "stages on the Householder basis (D_λ ill conditioned) %.0f in total, Mehrotra probes skipped "
+      "(μ at its floor) per solve %.2f\n",
+      t.factorizations, std::max(0.0, inertia_corrections), t.simplified,
+      r.cfg.riccati.simplified_newton_below, t.backtracks, t.householder, t.probes_skipped);
   std::printf("    Riccati time by phase, mean per solve:");
   for (int i = 0; i < Phase::kNumPhases; ++i)
-    std::printf("%s %s %.3f ms (%.0f %%)", i > 0 ? "," : "", kPhaseNames[i], phase_ms[i],
-                phase_total > 0.0 ? 100.0 * phase_ms[i] / phase_total : 0.0);
+    std::printf("%s %s %.3f ms (%.0f %%)", i > 0 ? "," : "", kPhaseNames[i], t.phase_ms[i],
+                t.phase_total > 0.0 ? 100.0 * t.phase_ms[i] / t.phase_total : 0.0);
   std::printf("\n");
-  if (run_ipopt) std::printf("\n  ratio of medians ipopt / riccati: %.1f\n", ratio);
-  std::printf("  closed loop: %s, max |roll|,|pitch| %.4f rad, max |height error| %.4f m\n", ok ? "ok" : "FAILED",
-              max_tilt, max_height_error);
-  if (!factorize_us.empty()) {
-    std::printf("\n  Riccati recursion alone, the Newton system of solve %d repeated %d times (N = %d): Factorize "
-                "p50 %.1f us, p99 %.1f us; Solve p50 %.1f us, p99 %.1f us\n",
-                total / 2, static_cast<int>(factorize_us.size()), d.N, Percentile(factorize_us, 0.5),
-                Percentile(factorize_us, 0.99), Percentile(solve_us, 0.5), Percentile(solve_us, 0.99));
+}
+
+void PrintText(const Report& r) {
+  const Options& o = r.o;
+  const SequenceResult& seq = r.seq;
+  std::printf(
+      "NMPC benchmark: %d decision variables, %d constraint rows, N = %d, max_iter = %d (both), seed %u\n",
+      seq.d.num_variables(), seq.d.num_constraints(), seq.d.N, r.cfg.riccati.max_iterations, o.seed);
+  std::printf(
+      "scenario: %.1f s closed loop driven by %s, trot at %.2f m/s, arm %s, payload %s; malloc tuned: %s\n",
+      o.duration, ToString(r.cfg.solver), o.velocity, o.arm_motion ? "moving" : "fixed",
+      o.payload ? "+1 kg at half time" : "none", seq.malloc_tuned ? "yes" : "no");
+  std::printf(
+      "every cycle both solvers solve the same problem, each warm-started from its own shifted solution\n");
+  if (o.run_ipopt) PrintTextSeries(seq.si);
+  PrintTextSeries(seq.sr);
+  PrintTextRiccatiTotals(r);
+  if (o.run_ipopt) std::printf("\n  ratio of medians ipopt / riccati: %.1f\n", r.ratio());
+  std::printf("  closed loop: %s, max |roll|,|pitch| %.4f rad, max |height error| %.4f m\n",
+              seq.ok ? "ok" : "FAILED", seq.max_tilt, seq.max_height_error);
+  if (!r.rt.factorize_us.empty()) {
+    std::printf(
+        "\n  Riccati recursion alone, the Newton system of solve %d repeated %d times (N = %d): Factorize "
+        "p50 %.1f us, p99 %.1f us; Solve p50 %.1f us, p99 %.1f us\n",
+        seq.total / 2, static_cast<int>(r.rt.factorize_us.size()), seq.d.N,
+        Percentile(r.rt.factorize_us, 0.5), Percentile(r.rt.factorize_us, 0.99),
+        Percentile(r.rt.solve_us, 0.5), Percentile(r.rt.solve_us, 0.99));
   }
-  if (!hr.empty()) {
-    std::printf("\n  Riccati solver alone, %.1f s closed loop per horizon\n", horizon_duration);
+  if (!r.hr.empty()) {
+    std::printf("\n  Riccati solver alone, %.1f s closed loop per horizon\n", o.horizon_duration);
     std::printf("  %4s %6s %7s %9s %9s %9s %8s %8s\n", "N", "vars", "solves", "p50 ms", "p99 ms", "max ms", "it mean",
                 "invalid");
-    for (const HorizonResult& r : hr) {
-      std::printf("  %4d %6d %7d %9.3f %9.3f %9.3f %8.2f %8d%s\n", r.N, r.dv, static_cast<int>(r.s.n()), r.s.p(0.5),
-                  r.s.p(0.99), r.s.max(), r.s.it_mean(), r.s.invalid + r.s.late, r.ok ? "" : "  (closed loop FAILED)");
+    for (const HorizonResult& h : r.hr) {
+      std::printf("  %4d %6d %7d %9.3f %9.3f %9.3f %8.2f %8d%s\n", h.N, h.dv, static_cast<int>(h.s.n()),
+                  h.s.p(0.5), h.s.p(0.99), h.s.max(), h.s.it_mean(), h.s.invalid + h.s.late,
+                  h.ok ? "" : "  (closed loop FAILED)");
     }
   }
-  return ok ? 0 : 1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const Options o = ParseOptions(argc, argv);
+  NmpcConfig cfg;
+  NmpcRobot robot;
+  try {
+    cfg = LoadNmpcConfig(o.config_path);
+    robot = MakeNmpcRobot(model::LoadRobotDescription(model::DefaultRobotDescriptionPath()));
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "locomanip-bench-nmpc: %s\n", e.what());
+    return 1;
+  }
+  ApplyOverrides(o, cfg);
+  const ClosedLoopScenario s = MakeScenario(o);
+  SequenceResult seq = RunBothSolvers(o, robot, cfg, s);  // both solvers on the same sequence
+  const RecursionTimes rt = TimeRecursion(seq.snapshot, o.recursion_repeats);  // on the mid-run Newton system
+  const std::vector<HorizonResult> hr =
+      RunHorizons(o, robot, cfg, s);  // the Riccati solver at several horizons
+  const Report report{o, cfg, seq, rt, hr};
+  if (o.json)
+    PrintJson(report);
+  else
+    PrintText(report);
+  return seq.ok ? 0 : 1;
 }
