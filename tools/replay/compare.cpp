@@ -97,86 +97,104 @@ std::string Num(double v) {
   return os.str();
 }
 
-}  // namespace
+using Pair = std::pair<const RecordedMessage*, const RecordedMessage*>;  // (recorded, replayed)
 
-std::vector<Leaf> Leaves(const record::MessageLayout& layout) {
-  std::vector<Leaf> out;
-  AddLeaves(*layout.layout, "", 0, &out);
+std::vector<const RecordedMessage*> InWindow(const std::vector<RecordedMessage>& messages, int64_t from_ns,
+                                             int64_t to_ns) {
+  std::vector<const RecordedMessage*> out;
+  for (const auto& m : messages)
+    if (m.stamp_ns >= from_ns && m.stamp_ns <= to_ns) out.push_back(&m);
   return out;
 }
 
-ChannelComparison Compare(const std::string& channel, const record::MessageLayout& layout,
-                          const std::vector<RecordedMessage>& recorded, const std::vector<RecordedMessage>& replayed,
-                          int64_t from_ns, int64_t to_ns, const CompareOptions& o) {
-  ChannelComparison r;
-  r.channel = channel;
-  std::vector<const RecordedMessage*> rec;
-  for (const auto& m : recorded)
-    if (m.stamp_ns >= from_ns && m.stamp_ns <= to_ns) rec.push_back(&m);
-  std::vector<const RecordedMessage*> rep;
-  for (const auto& m : replayed)
-    if (m.stamp_ns >= from_ns && m.stamp_ns <= to_ns) rep.push_back(&m);
-  r.recorded = rec.size();
-  r.replayed = rep.size();
-
-  // Pairs (recorded, replayed).
-  std::vector<std::pair<const RecordedMessage*, const RecordedMessage*>> pairs;
-  if (o.exact_stamps) {
-    std::multimap<int64_t, const RecordedMessage*> by_stamp;
-    for (auto* m : rec) by_stamp.emplace(m->stamp_ns, m);
-    for (auto* m : rep) {
-      auto it = by_stamp.find(m->stamp_ns);
-      if (it == by_stamp.end()) continue;
-      pairs.emplace_back(it->second, m);
-      by_stamp.erase(it);
-    }
-  } else if (!rec.empty() && !rep.empty()) {
-    // Each recorded message with the nearest replayed one, within half the larger of the two median intervals:
-    // the replay runs the controller on the lockstep grid, the recorded cycles had their own (wall) phase, so a
-    // window of half the recorded interval alone could fall between two replayed cycles.
-    auto median_gap = [](std::vector<const RecordedMessage*> v) -> int64_t {
-      std::sort(v.begin(), v.end(), [](auto* a, auto* b) { return a->stamp_ns < b->stamp_ns; });
-      std::vector<int64_t> gaps;
-      for (std::size_t i = 1; i < v.size(); ++i) gaps.push_back(v[i]->stamp_ns - v[i - 1]->stamp_ns);
-      if (gaps.empty()) return 2'000'000;
-      std::nth_element(gaps.begin(), gaps.begin() + static_cast<std::ptrdiff_t>(gaps.size() / 2), gaps.end());
-      return gaps[gaps.size() / 2];
-    };
-    const int64_t window = std::max<int64_t>(std::max(median_gap(rec), median_gap(rep)) / 2, 1);
-    std::vector<const RecordedMessage*> sorted = rep;
-    std::sort(sorted.begin(), sorted.end(), [](auto* a, auto* b) { return a->stamp_ns < b->stamp_ns; });
-    for (auto* m : rec) {
-      auto it = std::lower_bound(sorted.begin(), sorted.end(), m->stamp_ns,
-                                 [](const RecordedMessage* a, int64_t t) { return a->stamp_ns < t; });
-      const RecordedMessage* best = nullptr;
-      int64_t best_d = window + 1;
-      for (auto c : {it, it == sorted.begin() ? it : it - 1}) {
-        if (c == sorted.end()) continue;
-        const int64_t d = std::llabs((*c)->stamp_ns - m->stamp_ns);
-        if (d < best_d) {
-          best_d = d;
-          best = *c;
-        }
-      }
-      if (best) pairs.emplace_back(m, best);
-    }
+// Lockstep recordings: each replayed message with a recorded one of the same stamp (each used once).
+std::vector<Pair> PairByStamp(const std::vector<const RecordedMessage*>& rec,
+                              const std::vector<const RecordedMessage*>& rep) {
+  std::vector<Pair> pairs;
+  std::multimap<int64_t, const RecordedMessage*> by_stamp;
+  for (auto* m : rec) by_stamp.emplace(m->stamp_ns, m);
+  for (auto* m : rep) {
+    auto it = by_stamp.find(m->stamp_ns);
+    if (it == by_stamp.end()) continue;
+    pairs.emplace_back(it->second, m);
+    by_stamp.erase(it);
   }
-  r.paired = pairs.size();
+  return pairs;
+}
 
-  const std::vector<Leaf> leaves = Leaves(layout);
+// The median interval between consecutive stamps (2 ms for fewer than two messages).
+int64_t MedianGap(std::vector<const RecordedMessage*> v) {
+  std::sort(v.begin(), v.end(), [](auto* a, auto* b) { return a->stamp_ns < b->stamp_ns; });
+  std::vector<int64_t> gaps;
+  for (std::size_t i = 1; i < v.size(); ++i) gaps.push_back(v[i]->stamp_ns - v[i - 1]->stamp_ns);
+  if (gaps.empty()) return 2'000'000;
+  std::nth_element(gaps.begin(), gaps.begin() + static_cast<std::ptrdiff_t>(gaps.size() / 2), gaps.end());
+  return gaps[gaps.size() / 2];
+}
+
+// Wall-clock recordings: each recorded message with the nearest replayed one, within half the larger of the
+// two median intervals: the replay runs the controller on the lockstep grid, the recorded cycles had their
+// own (wall) phase, so a window of half the recorded interval alone could fall between two replayed cycles.
+std::vector<Pair> PairByNearestStamp(const std::vector<const RecordedMessage*>& rec,
+                                     const std::vector<const RecordedMessage*>& rep) {
+  std::vector<Pair> pairs;
+  if (rec.empty() || rep.empty()) return pairs;
+  const int64_t window = std::max<int64_t>(std::max(MedianGap(rec), MedianGap(rep)) / 2, 1);
+  std::vector<const RecordedMessage*> sorted = rep;
+  std::sort(sorted.begin(), sorted.end(), [](auto* a, auto* b) { return a->stamp_ns < b->stamp_ns; });
+  for (auto* m : rec) {
+    auto it = std::lower_bound(sorted.begin(), sorted.end(), m->stamp_ns,
+                               [](const RecordedMessage* a, int64_t t) { return a->stamp_ns < t; });
+    const RecordedMessage* best = nullptr;
+    int64_t best_d = window + 1;
+    for (auto c : {it, it == sorted.begin() ? it : it - 1}) {
+      if (c == sorted.end()) continue;
+      const int64_t d = std::llabs((*c)->stamp_ns - m->stamp_ns);
+      if (d < best_d) {
+        best_d = d;
+        best = *c;
+      }
+    }
+    if (best) pairs.emplace_back(m, best);
+  }
+  return pairs;
+}
+
+// Which leaves are not compared (--ignore); names each ignored field once in r.ignored (arrays by their
+// name).
+std::vector<char> IgnoredLeaves(const std::string& channel, const std::vector<Leaf>& leaves,
+                                const CompareOptions& o, ChannelComparison& r) {
   std::vector<char> ignored(leaves.size(), 0);
   for (std::size_t i = 0; i < leaves.size(); ++i) {
     if (Ignored(channel, leaves[i].path, o.ignore)) {
       ignored[i] = 1;
-      // Name the ignored field once (arrays by their name).
       std::string base = leaves[i].path.substr(0, leaves[i].path.find('['));
       if (std::find(r.ignored.begin(), r.ignored.end(), base) == r.ignored.end()) r.ignored.push_back(base);
     }
   }
+  return ignored;
+}
+
+// |replayed − recorded| of one leaf that differs bytewise: infinite for text or a NaN against a number, 0 for
+// two NaNs.
+double LeafDifference(const Leaf& l, const char* pa, const char* pb) {
+  if (l.kind == FieldKind::kChar) return std::numeric_limits<double>::infinity();
+  const double va = Value(l, pa), vb = Value(l, pb);
+  double d = std::isnan(va) && std::isnan(vb) ? 0.0 : std::fabs(vb - va);
+  if (std::isnan(d)) d = std::numeric_limits<double>::infinity();
+  return d;
+}
+
+// Compares every pair leaf by leaf: r.identical, r.first_difference_*, and r.fields (the differing fields,
+// the largest difference first). Returns the number of pairs with some field beyond its tolerance.
+uint64_t CompareFields(const std::string& channel, const record::MessageLayout& layout,
+                       const std::vector<Pair>& pairs, const CompareOptions& o, ChannelComparison& r) {
+  const std::vector<Leaf> leaves = Leaves(layout);
+  const std::vector<char> ignored = IgnoredLeaves(channel, leaves, o, r);
   std::vector<double> max_abs(leaves.size(), 0), sum_sq(leaves.size(), 0), tol(leaves.size(), 0);
   std::vector<uint64_t> differing(leaves.size(), 0), beyond(leaves.size(), 0);
   for (std::size_t i = 0; i < leaves.size(); ++i) tol[i] = ToleranceOf(channel, leaves[i].path, o);
-  uint64_t outlier_pairs = 0;  // pairs with some field beyond its tolerance
+  uint64_t outlier_pairs = 0;
   for (const auto& [a, b] : pairs) {
     bool same = true, outlier = false;
     for (std::size_t i = 0; i < leaves.size(); ++i) {
@@ -191,14 +209,7 @@ ChannelComparison Compare(const std::string& channel, const record::MessageLayou
         r.first_difference_field = l.path;
       }
       ++differing[i];
-      double d;
-      if (l.kind == FieldKind::kChar) {
-        d = std::numeric_limits<double>::infinity();
-      } else {
-        const double va = Value(l, pa), vb = Value(l, pb);
-        d = std::isnan(va) && std::isnan(vb) ? 0.0 : std::fabs(vb - va);
-        if (std::isnan(d)) d = std::numeric_limits<double>::infinity();
-      }
+      const double d = LeafDifference(l, pa, pb);
       max_abs[i] = std::max(max_abs[i], d);
       sum_sq[i] += d * d;
       if (tol[i] <= 0 || !(d <= tol[i])) {
@@ -217,10 +228,14 @@ ChannelComparison Compare(const std::string& channel, const record::MessageLayou
   }
   std::stable_sort(r.fields.begin(), r.fields.end(),
                    [](const FieldDiff& x, const FieldDiff& y) { return x.max_abs > y.max_abs; });
+  return outlier_pairs;
+}
 
-  // Verdict: missing messages first, then the worst field beyond the tolerance.
-  // With an outlier allowance, the channel fails when more pairs than allowed have a field beyond its tolerance;
-  // the field named is then the one beyond in the most pairs.
+// Verdict: missing messages first, then the worst field beyond the tolerance.
+// With an outlier allowance, the channel fails when more pairs than allowed have a field beyond its
+// tolerance; the field named is then the one beyond in the most pairs.
+void Judge(const std::string& channel, const CompareOptions& o, uint64_t outlier_pairs,
+           ChannelComparison& r) {
   const FieldDiff* worst = nullptr;
   const bool too_many = static_cast<double>(outlier_pairs) > o.outliers * static_cast<double>(r.paired);
   for (const auto& f : r.fields) {
@@ -257,6 +272,31 @@ ChannelComparison Compare(const std::string& channel, const record::MessageLayou
                                    : std::string()) +
                 ")";
   }
+}
+
+}  // namespace
+
+std::vector<Leaf> Leaves(const record::MessageLayout& layout) {
+  std::vector<Leaf> out;
+  AddLeaves(*layout.layout, "", 0, &out);
+  return out;
+}
+
+// Pairs the recorded and replayed messages of the window, compares the pairs field by field, judges.
+ChannelComparison Compare(const std::string& channel, const record::MessageLayout& layout,
+                          const std::vector<RecordedMessage>& recorded,
+                          const std::vector<RecordedMessage>& replayed, int64_t from_ns, int64_t to_ns,
+                          const CompareOptions& o) {
+  ChannelComparison r;
+  r.channel = channel;
+  const std::vector<const RecordedMessage*> rec = InWindow(recorded, from_ns, to_ns);
+  const std::vector<const RecordedMessage*> rep = InWindow(replayed, from_ns, to_ns);
+  r.recorded = rec.size();
+  r.replayed = rep.size();
+  const std::vector<Pair> pairs = o.exact_stamps ? PairByStamp(rec, rep) : PairByNearestStamp(rec, rep);
+  r.paired = pairs.size();
+  const uint64_t outlier_pairs = CompareFields(channel, layout, pairs, o, r);
+  Judge(channel, o, outlier_pairs, r);
   return r;
 }
 
