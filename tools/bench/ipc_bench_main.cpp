@@ -450,13 +450,10 @@ bool ParseSize(const char* s, std::size_t* out) {
   return true;
 }
 
-}  // namespace
-}  // namespace locomanip::bench
-
-int main(int argc, char** argv) {
-  using namespace locomanip::bench;
-  Options o;
-  std::string roudi_exe = "/usr/bin/iox-roudi";
+// The command line into o (and roudi_exe). Returns an exit status to stop with (usage, --help), or -1 to go
+// on.
+int ParseArgs(int argc, char** argv, Options& o, std::string& roudi_exe) {
+  // --quick first: it sets the defaults that the other options then override, wherever it appears.
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--quick") == 0) {
       o.quick = true;
@@ -528,10 +525,17 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
+  return -1;
+}
+
+// The options this machine allows: the batch size, the CPUs (false: refused, reported), and SCHED_FIFO (tried
+// on ourselves, then given back; not permitted: measuring under SCHED_OTHER). Names the run's stack and
+// instance.
+bool SettleOptions(Options& o) {
   if (o.batch > 256) {
     std::fprintf(stderr,
                  "locomanip-bench-ipc: --batch must be <= 256 (iceoryx's subscriber queue capacity)\n");
-    return 2;
+    return false;
   }
   const long nproc = sysconf(_SC_NPROCESSORS_ONLN);
   if (!o.pin) {
@@ -539,7 +543,7 @@ int main(int argc, char** argv) {
   } else if (o.cpu_a >= nproc || o.cpu_b >= nproc || o.cpu_a < 0 || o.cpu_b < 0) {
     std::fprintf(stderr, "locomanip-bench-ipc: --cpus %d,%d: this machine has %ld CPUs\n", o.cpu_a, o.cpu_b,
                  nproc);
-    return 2;
+    return false;
   }
   if (o.rt) {  // permitted? (try on ourselves, then go back)
     sched_param sp{};
@@ -554,57 +558,82 @@ int main(int argc, char** argv) {
   }
   o.stack = "bench" + std::to_string(getpid());
   o.instance = "run" + std::to_string(getpid());
+  return true;
+}
 
-  // Our segments, for the signal handler and the final clean-up.
+// Our segments, for the signal handler and the final clean-up; SIGINT/SIGTERM remove them (and stop RouDi).
+void InstallCleanup(const std::string& stack) {
   for (const char* ch : {"bench.cost64", "bench.cost304", "bench.cost1024", "bench.ring", "bench.ring.ack",
                          "bench.ringsleep", "bench.ringsleep.ack", "bench.ping", "bench.pong"}) {
     std::snprintf(g_unlink_paths[g_unlink_count++], sizeof(g_unlink_paths[0]), "%s",
-                  locomanip::ipc::SegmentPath(o.stack, ch).c_str());
+                  locomanip::ipc::SegmentPath(stack, ch).c_str());
   }
   signal(SIGINT, OnSignal);
   signal(SIGTERM, OnSignal);
   signal(SIGPIPE, SIG_IGN);
+}
 
-  const Machine m = DescribeMachine();
-  Progress("machine: %ld CPUs, %s; %s", m.nproc, m.model.c_str(), o.quick ? "quick run" : "full run");
+// iceoryx's measurement, or why there is none: the RouDi status line, and the error if it did not run.
+struct IceoryxOutcome {
+  ImplResult result;
+  bool measured = false;
+  std::string status, error;
+};
 
-  const ImplResult ours = RunOurs(o);
-  locomanip::ipc::UnlinkStack(o.stack);
-
-  ImplResult iox_result;
-  const ImplResult* iox = nullptr;
-  std::string iox_status;
-  std::string iox_error;
+IceoryxOutcome MeasureIceoryx(const Options& o, const std::string& roudi_exe) {
+  IceoryxOutcome out;
 #if LOCOMANIP_BENCH_HAVE_ICEORYX
   if (o.iceoryx) {
     RouDi roudi;
-    iox_error = StartRouDi(roudi_exe, &roudi);
-    if (iox_error.empty()) {
-      iox_status = roudi.status;
+    out.error = StartRouDi(roudi_exe, &roudi);
+    if (out.error.empty()) {
+      out.status = roudi.status;
       Progress("iceoryx: RouDi %s", roudi.status.c_str());
-      iox_result = RunIceoryx(o);
-      iox = &iox_result;
-      if (!iox_result.error.empty() && !roudi.dir.empty()) {
-        iox_result.error += " (RouDi log kept: " + roudi.dir + "/roudi.log)";
+      out.result = RunIceoryx(o);
+      out.measured = true;
+      if (!out.result.error.empty() && !roudi.dir.empty()) {
+        out.result.error += " (RouDi log kept: " + roudi.dir + "/roudi.log)";
       }
-      StopRouDi(&roudi, !iox_result.error.empty());
+      StopRouDi(&roudi, !out.result.error.empty());
     } else {
-      iox_error = "iox-roudi could not start: " + iox_error;
-      Progress("%s", iox_error.c_str());
+      out.error = "iox-roudi could not start: " + out.error;
+      Progress("%s", out.error.c_str());
       StopRouDi(&roudi, true);
     }
   } else {
-    iox_error = "disabled (--no-iceoryx)";
+    out.error = "disabled (--no-iceoryx)";
   }
 #else
-  iox_error = "not built: iceoryx_posh was not found at configure time";
+  (void)o;
+  (void)roudi_exe;
+  out.error = "not built: iceoryx_posh was not found at configure time";
 #endif
-  if (iox == nullptr) iox_status = iox_error;
+  if (!out.measured) out.status = out.error;
+  return out;
+}
+
+}  // namespace
+}  // namespace locomanip::bench
+
+int main(int argc, char** argv) {
+  using namespace locomanip::bench;
+  Options o;
+  std::string roudi_exe = "/usr/bin/iox-roudi";
+  if (const int status = ParseArgs(argc, argv, o, roudi_exe); status >= 0) return status;
+  if (!SettleOptions(o)) return 2;
+  InstallCleanup(o.stack);
+
+  const Machine m = DescribeMachine();
+  Progress("machine: %ld CPUs, %s; %s", m.nproc, m.model.c_str(), o.quick ? "quick run" : "full run");
+  const ImplResult ours = RunOurs(o);
+  locomanip::ipc::UnlinkStack(o.stack);
+  const IceoryxOutcome iceoryx = MeasureIceoryx(o, roudi_exe);
+  const ImplResult* iox = iceoryx.measured ? &iceoryx.result : nullptr;
 
   if (o.json) {
-    std::printf("%s\n", Json(o, m, ours, iox, iox_status, iox_error).c_str());
+    std::printf("%s\n", Json(o, m, ours, iox, iceoryx.status, iceoryx.error).c_str());
   } else {
-    PrintTable(o, m, ours, iox, iox_status);
+    PrintTable(o, m, ours, iox, iceoryx.status);
   }
   if (!ours.error.empty()) return 1;
   if (iox == nullptr ? o.iceoryx : !iox->error.empty()) return 3;
