@@ -343,80 +343,79 @@ bool HasSite(const RobotDescription& d, const std::string& name, int body = -1) 
   return false;
 }
 
-RobotDescription Parse(const YAML::Node& root_node, const std::string& source) {
-  const Reader r(source);
-  const Field root{root_node, ""};
-  r.OnlyKeys(root, {"schema_version", "name", "gravity", "timestep", "bodies", "legs", "feet", "foot_contact",
-                    "imu_site", "arm", "nominal"});
-  RobotDescription d;
-  d.source = source;
-  const Field version = r.Required(root, "schema_version");
-  if (r.Number(version) != 1.0) r.Fail(version, "1");
-  d.name = r.String(root, "name");
-  d.gravity = r.Vec3(r.Required(root, "gravity"));
-  d.timestep = r.Positive(r.Required(root, "timestep"));
+SiteDescription ReadSite(const Reader& r, const Field& sf, std::set<std::string>& site_names) {
+  r.OnlyKeys(sf, {"name", "pos", "quat", "rpy"});
+  SiteDescription s;
+  const Field sname = r.Required(sf, "name");
+  s.name = r.String(sname);
+  if (!site_names.insert(s.name).second) r.Fail(sname, "a unique site name");
+  if (r.Has(sf, "pos")) s.pos = r.Vec3(r.Required(sf, "pos"));
+  s.R = r.Rotation(sf);
+  return s;
+}
 
-  // Bodies, parents first. Names of bodies, joints and sites must be unique.
+// One entry of 'bodies', checked against the bodies before it (d.bodies): its parent must be on the path to
+// the previous body. Joint and site names must be unique over the whole list (joint_names, site_names).
+BodyDescription ReadBody(const Reader& r, const RobotDescription& d, const Field& bf,
+                         std::set<std::string>& joint_names, std::set<std::string>& site_names) {
+  r.OnlyKeys(bf, {"name", "parent", "pos", "quat", "rpy", "inertial", "joint", "geoms", "sites"});
+  BodyDescription b;
+  const Field name = r.Required(bf, "name");
+  b.name = r.String(name);
+  if (b.name == "world" || d.FindBody(b.name) >= 0) r.Fail(name, "a unique body name other than 'world'");
+  const Field parent = r.Required(bf, "parent");
+  const std::string parent_name = r.String(parent);
+  if (parent_name == "world") {
+    b.parent = -1;
+  } else {
+    b.parent = d.FindBody(parent_name);
+    if (b.parent < 0) r.Fail(parent, "'world' or the name of a body listed earlier");
+  }
+  // Depth-first order (each subtree contiguous) makes this list the MuJoCo body order of the nested MJCF,
+  // so the controller model's dof order equals MuJoCo's qvel order.
+  if (b.parent >= 0 && !d.InSubtree(static_cast<int>(d.bodies.size()) - 1, b.parent)) {
+    r.Fail(parent, "a parent on the path to the previous body (bodies listed depth first)");
+  }
+  if (r.Has(bf, "pos")) b.pos = r.Vec3(r.Required(bf, "pos"));
+  b.R = r.Rotation(bf);
+  b.inertial = ReadInertial(r, r.Required(bf, "inertial"));
+  if (r.Has(bf, "joint")) {
+    const Field jf = r.Required(bf, "joint");
+    b.joint = ReadJoint(r, jf);
+    if (!joint_names.insert(b.joint.name).second) r.Fail(r.Required(jf, "name"), "a unique joint name");
+  }
+  const bool is_root = b.parent < 0;
+  if (is_root != (b.joint.type == JointType::kFree)) {
+    r.Fail(bf, "exactly one body, the one whose parent is 'world', with a joint of type free");
+  }
+  if (r.Has(bf, "geoms")) {
+    const Field gs = r.Sequence(r.Required(bf, "geoms"));
+    for (std::size_t k = 0; k < gs.node.size(); ++k) b.geoms.push_back(ReadGeom(r, r.Item(gs, k)));
+  }
+  if (r.Has(bf, "sites")) {
+    const Field ss = r.Sequence(r.Required(bf, "sites"));
+    for (std::size_t k = 0; k < ss.node.size(); ++k)
+      b.sites.push_back(ReadSite(r, r.Item(ss, k), site_names));
+  }
+  return b;
+}
+
+// Bodies, parents first, exactly one root. Names of bodies, joints and sites must be unique. Returns the
+// field (later checks name it).
+Field ReadBodies(const Reader& r, const Field& root, RobotDescription& d) {
   const Field bodies = r.Sequence(r.Required(root, "bodies"));
   std::set<std::string> joint_names, site_names;
-  for (std::size_t i = 0; i < bodies.node.size(); ++i) {
-    const Field bf = r.Item(bodies, i);
-    r.OnlyKeys(bf, {"name", "parent", "pos", "quat", "rpy", "inertial", "joint", "geoms", "sites"});
-    BodyDescription b;
-    const Field name = r.Required(bf, "name");
-    b.name = r.String(name);
-    if (b.name == "world" || d.FindBody(b.name) >= 0) r.Fail(name, "a unique body name other than 'world'");
-    const Field parent = r.Required(bf, "parent");
-    const std::string parent_name = r.String(parent);
-    if (parent_name == "world") {
-      b.parent = -1;
-    } else {
-      b.parent = d.FindBody(parent_name);
-      if (b.parent < 0) r.Fail(parent, "'world' or the name of a body listed earlier");
-    }
-    // Depth-first order (each subtree contiguous) makes this list the MuJoCo body order of the nested MJCF,
-    // so the controller model's dof order equals MuJoCo's qvel order.
-    if (b.parent >= 0 && !d.InSubtree(static_cast<int>(d.bodies.size()) - 1, b.parent)) {
-      r.Fail(parent, "a parent on the path to the previous body (bodies listed depth first)");
-    }
-    if (r.Has(bf, "pos")) b.pos = r.Vec3(r.Required(bf, "pos"));
-    b.R = r.Rotation(bf);
-    b.inertial = ReadInertial(r, r.Required(bf, "inertial"));
-    if (r.Has(bf, "joint")) {
-      const Field jf = r.Required(bf, "joint");
-      b.joint = ReadJoint(r, jf);
-      if (!joint_names.insert(b.joint.name).second) r.Fail(r.Required(jf, "name"), "a unique joint name");
-    }
-    const bool is_root = b.parent < 0;
-    if (is_root != (b.joint.type == JointType::kFree)) {
-      r.Fail(bf, "exactly one body, the one whose parent is 'world', with a joint of type free");
-    }
-    if (r.Has(bf, "geoms")) {
-      const Field gs = r.Sequence(r.Required(bf, "geoms"));
-      for (std::size_t k = 0; k < gs.node.size(); ++k) b.geoms.push_back(ReadGeom(r, r.Item(gs, k)));
-    }
-    if (r.Has(bf, "sites")) {
-      const Field ss = r.Sequence(r.Required(bf, "sites"));
-      for (std::size_t k = 0; k < ss.node.size(); ++k) {
-        const Field sf = r.Item(ss, k);
-        r.OnlyKeys(sf, {"name", "pos", "quat", "rpy"});
-        SiteDescription s;
-        const Field sname = r.Required(sf, "name");
-        s.name = r.String(sname);
-        if (!site_names.insert(s.name).second) r.Fail(sname, "a unique site name");
-        if (r.Has(sf, "pos")) s.pos = r.Vec3(r.Required(sf, "pos"));
-        s.R = r.Rotation(sf);
-        b.sites.push_back(s);
-      }
-    }
-    d.bodies.push_back(std::move(b));
-  }
+  for (std::size_t i = 0; i < bodies.node.size(); ++i)
+    d.bodies.push_back(ReadBody(r, d, r.Item(bodies, i), joint_names, site_names));
   int roots = 0;
   for (const auto& b : d.bodies) roots += b.parent < 0 ? 1 : 0;
   if (roots != 1)
     r.Fail(bodies, std::to_string(roots) + " root bodies", "exactly one body with parent 'world'");
+  return bodies;
+}
 
-  // Legs: 12 hinge joints in Unitree SDK order.
+// Legs: 12 hinge joints in Unitree SDK order; feet: one on each calf body, in the same leg order.
+void ReadLegsAndFeet(const Reader& r, const Field& root, RobotDescription& d) {
   const Field legs = r.Required(root, "legs");
   if (!legs.node.IsSequence() || legs.node.size() != 12) {
     r.Fail(legs, "12 hinge joint names in SDK order FR, FL, RR, RL x (hip, thigh, calf)");
@@ -437,6 +436,9 @@ RobotDescription Parse(const YAML::Node& root_node, const std::string& source) {
     foot.pos = r.Vec3(r.Required(ff, "pos"));
     foot.radius = r.Positive(r.Required(ff, "radius"));
   }
+}
+
+void ReadFootContact(const Reader& r, const Field& root, RobotDescription& d) {
   const Field fc = r.Required(root, "foot_contact");
   r.OnlyKeys(fc, {"condim", "friction", "priority", "solimp"});
   const Field condim = r.Required(fc, "condim");
@@ -448,12 +450,29 @@ RobotDescription Parse(const YAML::Node& root_node, const std::string& source) {
   d.foot_contact.friction = r.Vec3(r.Required(fc, "friction"));
   d.foot_contact.priority = static_cast<int>(r.Number(fc, "priority", 0.0));
   if (r.Has(fc, "solimp")) d.foot_contact.solimp = r.Numbers(r.Required(fc, "solimp"), 3, 5);
+}
 
-  const Field imu = r.Required(root, "imu_site");
-  d.imu_site = r.String(imu);
-  if (!HasSite(d, d.imu_site)) r.Fail(imu, "the name of a site declared in 'bodies'");
+// arm.finger_couplings (optional): a finger joint without actuator following another finger joint.
+void ReadFingerCouplings(const Reader& r, const Field& arm, RobotDescription& d) {
+  if (!r.Has(arm, "finger_couplings")) return;
+  const Field cs = r.Sequence(r.Required(arm, "finger_couplings"));
+  for (std::size_t i = 0; i < cs.node.size(); ++i) {
+    const Field cf = r.Item(cs, i);
+    r.OnlyKeys(cf, {"joint", "leader", "ratio"});
+    FingerCoupling c;
+    const Field cj = r.Required(cf, "joint");
+    c.joint = JointRef(r, d, cj, JointType::kHinge);
+    c.leader = JointRef(r, d, r.Required(cf, "leader"), JointType::kHinge);
+    if (!d.IsFingerBody(c.joint) || !d.IsFingerBody(c.leader)) r.Fail(cf, "two finger joints");
+    if (d.bodies[c.joint].joint.actuator != ActuatorType::kNone)
+      r.Fail(cj, "a finger joint without actuator");
+    c.ratio = r.Number(cf, "ratio", 1.0);
+    d.arm.couplings.push_back(c);
+  }
+}
 
-  // Arm: the welded base body, 4 hinge joints, finger joints, end-effector site.
+// Arm: the welded base body, 4 hinge joints, finger joints, end-effector site.
+void ReadArm(const Reader& r, const Field& root, RobotDescription& d) {
   const Field arm = r.Required(root, "arm");
   r.OnlyKeys(arm, {"base_body", "joints", "fingers", "finger_couplings", "end_effector_site"});
   const Field base = r.Required(arm, "base_body");
@@ -477,28 +496,15 @@ RobotDescription Parse(const YAML::Node& root_node, const std::string& source) {
       r.Fail(jf, "a joint in the subtree of arm joint 4 (the hand)");
     d.arm.finger_bodies.push_back(b);
   }
-  if (r.Has(arm, "finger_couplings")) {
-    const Field cs = r.Sequence(r.Required(arm, "finger_couplings"));
-    for (std::size_t i = 0; i < cs.node.size(); ++i) {
-      const Field cf = r.Item(cs, i);
-      r.OnlyKeys(cf, {"joint", "leader", "ratio"});
-      FingerCoupling c;
-      const Field cj = r.Required(cf, "joint");
-      c.joint = JointRef(r, d, cj, JointType::kHinge);
-      c.leader = JointRef(r, d, r.Required(cf, "leader"), JointType::kHinge);
-      if (!d.IsFingerBody(c.joint) || !d.IsFingerBody(c.leader)) r.Fail(cf, "two finger joints");
-      if (d.bodies[c.joint].joint.actuator != ActuatorType::kNone)
-        r.Fail(cj, "a finger joint without actuator");
-      c.ratio = r.Number(cf, "ratio", 1.0);
-      d.arm.couplings.push_back(c);
-    }
-  }
+  ReadFingerCouplings(r, arm, d);
   const Field ee = r.Required(arm, "end_effector_site");
   d.arm.end_effector_site = r.String(ee);
   if (!HasSite(d, d.arm.end_effector_site, d.arm.joint_bodies[3]))
     r.Fail(ee, "a site on the arm joint 4 body");
+}
 
-  // Every hinge is a leg joint, an arm joint or a finger; nothing else would have a place in the ordering.
+// Every hinge is a leg joint, an arm joint or a finger; nothing else would have a place in the ordering.
+void CheckHingeRoles(const Reader& r, const Field& bodies, const RobotDescription& d) {
   for (std::size_t b = 0; b < d.bodies.size(); ++b) {
     if (d.bodies[b].joint.type != JointType::kHinge) continue;
     const int bi = static_cast<int>(b);
@@ -509,7 +515,10 @@ RobotDescription Parse(const YAML::Node& root_node, const std::string& source) {
       r.Fail(bodies, "hinge joint '" + d.bodies[b].joint.name + "' in no role",
              "legs, arm.joints or arm.fingers");
   }
+}
 
+// The nominal pose: base position, leg and arm joint angles, each inside its joint's range.
+void ReadNominal(const Reader& r, const Field& root, RobotDescription& d) {
   const Field nominal = r.Required(root, "nominal");
   r.OnlyKeys(nominal, {"base_pos", "legs", "arm"});
   d.nominal.base_pos = r.Vec3(r.Required(nominal, "base_pos"));
@@ -531,6 +540,30 @@ RobotDescription Parse(const YAML::Node& root_node, const std::string& source) {
     }
     d.nominal.arm_q[i] = arm_q[i];
   }
+}
+
+// The whole file, section by section in the order of the schema (an error names the first offending key).
+RobotDescription Parse(const YAML::Node& root_node, const std::string& source) {
+  const Reader r(source);
+  const Field root{root_node, ""};
+  r.OnlyKeys(root, {"schema_version", "name", "gravity", "timestep", "bodies", "legs", "feet", "foot_contact",
+                    "imu_site", "arm", "nominal"});
+  RobotDescription d;
+  d.source = source;
+  const Field version = r.Required(root, "schema_version");
+  if (r.Number(version) != 1.0) r.Fail(version, "1");
+  d.name = r.String(root, "name");
+  d.gravity = r.Vec3(r.Required(root, "gravity"));
+  d.timestep = r.Positive(r.Required(root, "timestep"));
+  const Field bodies = ReadBodies(r, root, d);
+  ReadLegsAndFeet(r, root, d);
+  ReadFootContact(r, root, d);
+  const Field imu = r.Required(root, "imu_site");
+  d.imu_site = r.String(imu);
+  if (!HasSite(d, d.imu_site)) r.Fail(imu, "the name of a site declared in 'bodies'");
+  ReadArm(r, root, d);
+  CheckHingeRoles(r, bodies, d);
+  ReadNominal(r, root, d);
   return d;
 }
 
