@@ -373,181 +373,217 @@ void McapReader::VerifyDataSection(uint64_t data_end_offset, std::string_view co
   }
 }
 
-uint64_t McapReader::ReadAll(const std::function<void(const MessageView&)>& on_message) {
-  if (read_done_ || !header_ok_) return 0;
-  read_done_ = true;
-  uint64_t delivered = 0;
-  const uint64_t end = summary_used_ ? data_end_offset_ + kDataEndRecordSize : size_;
+// ReadAll's walk over the records of the data section.
+struct McapReader::Walk {
+  uint64_t end = 0;         // the end of the data section (with the summary: after the DataEnd record)
+  uint64_t pos = 0;         // the next record
   std::size_t next_ci = 0;  // next chunk index (by offset) not yet reached
   uint64_t chunk_number = 0;
-  uint64_t pos = data_start_;
+  uint64_t delivered = 0;  // messages given to on_message
   std::string prefix, content;
+  // The record ReadRecord read last: its opcode, offset, whether the file ends inside it (a chunk only).
+  Op op{};
+  uint64_t record_offset = 0;
+  bool truncated = false;
+};
 
-  // After damage at `at`: with the summary, resume at the next indexed chunk (or the DataEnd); without, stop.
-  auto resync = [&](uint64_t at, const std::string& what) -> bool {
-    if (!summary_used_) {
-      Error(at, what + "; no usable summary to resume from, so reading stops here");
-      return false;
-    }
-    while (next_ci < chunk_indexes_.size() && chunk_indexes_[next_ci].chunk_start_offset <= at) ++next_ci;
-    if (next_ci < chunk_indexes_.size()) {
-      pos = chunk_indexes_[next_ci].chunk_start_offset;
-      Error(at, what + "; resuming at the next indexed chunk (byte " + std::to_string(pos) + ")");
-    } else {
-      pos = data_end_offset_;
-      Error(at,
-            what + "; no indexed chunk follows, skipping to the DataEnd (byte " + std::to_string(pos) + ")");
-    }
-    return true;
-  };
+// After damage at `at`: with the summary, resume at the next indexed chunk (or the DataEnd); without, stop.
+bool McapReader::Resync(Walk& w, uint64_t at, const std::string& what) {
+  if (!summary_used_) {
+    Error(at, what + "; no usable summary to resume from, so reading stops here");
+    return false;
+  }
+  while (w.next_ci < chunk_indexes_.size() && chunk_indexes_[w.next_ci].chunk_start_offset <= at) ++w.next_ci;
+  if (w.next_ci < chunk_indexes_.size()) {
+    w.pos = chunk_indexes_[w.next_ci].chunk_start_offset;
+    Error(at, what + "; resuming at the next indexed chunk (byte " + std::to_string(w.pos) + ")");
+  } else {
+    w.pos = data_end_offset_;
+    Error(at,
+          what + "; no indexed chunk follows, skipping to the DataEnd (byte " + std::to_string(w.pos) + ")");
+  }
+  return true;
+}
 
-  while (true) {
-    if (summary_used_) {
-      // A damaged length can make the walk step over an indexed chunk: go back to it.
-      while (next_ci < chunk_indexes_.size() && chunk_indexes_[next_ci].chunk_start_offset < pos) {
-        const uint64_t skipped = chunk_indexes_[next_ci].chunk_start_offset;
-        bool visited = false;
-        for (const auto& c : chunks_) visited |= c.offset == skipped;
-        if (visited) {
-          ++next_ci;
-          continue;
-        }
-        Error(pos, "the record walk stepped over the indexed chunk at byte " + std::to_string(skipped) +
-                       " (a damaged record length); going back to it");
-        pos = skipped;
-        // Once only: when the index points at a record that is not a Chunk, the walk passes `skipped` again
-        // without visiting it, and going back a second time loops forever (found by fuzzing).
-        ++next_ci;
-      }
+// With the summary: a damaged length can make the walk step over an indexed chunk: go back to it.
+void McapReader::ReturnToSkippedChunk(Walk& w) {
+  while (w.next_ci < chunk_indexes_.size() && chunk_indexes_[w.next_ci].chunk_start_offset < w.pos) {
+    const uint64_t skipped = chunk_indexes_[w.next_ci].chunk_start_offset;
+    bool visited = false;
+    for (const auto& c : chunks_) visited |= c.offset == skipped;
+    if (visited) {
+      ++w.next_ci;
+      continue;
     }
-    if (pos >= end) {
-      if (!reached_data_end_)
-        Error(pos, summary_used_
+    Error(w.pos, "the record walk stepped over the indexed chunk at byte " + std::to_string(skipped) +
+                     " (a damaged record length); going back to it");
+    w.pos = skipped;
+    // Once only: when the index points at a record that is not a Chunk, the walk passes `skipped` again
+    // without visiting it, and going back a second time loops forever (found by fuzzing).
+    ++w.next_ci;
+  }
+}
+
+// The record at w.pos into w.content (w.op, w.record_offset, w.truncated), w.pos past it: kRecord. A damaged
+// or truncated record: reported, then kNext after a resync (w.pos moved) or kStop.
+McapReader::WalkStep McapReader::ReadRecord(Walk& w) {
+  if (w.pos >= w.end) {
+    if (!reached_data_end_)
+      Error(w.pos, summary_used_
                        ? "the data section ends without a DataEnd record"
                        : "file ends (at byte " + std::to_string(size_) +
                              ") without a DataEnd record: truncated, or the recording was not closed");
-      break;
-    }
-    if (!ReadAt(pos, kRecordPrefix, &prefix)) {
-      Error(pos, "file truncated at byte " + std::to_string(size_) + " inside a record header");
-      break;
-    }
-    ByteReader pr(prefix);
-    const uint8_t opcode = pr.U8();
-    uint64_t len = pr.U64();
-    const auto op = static_cast<Op>(opcode);
-    if (summary_used_ && op == Op::kChunk) {
-      // The chunk index knows this chunk's true length: a damaged length field is corrected from it.
-      const auto it =
-          std::lower_bound(chunk_indexes_.begin(), chunk_indexes_.end(), pos,
-                           [](const ChunkIndex& ci, uint64_t off) { return ci.chunk_start_offset < off; });
-      if (it != chunk_indexes_.end() && it->chunk_start_offset == pos &&
-          it->chunk_length != kRecordPrefix + len) {
-        Error(pos, "chunk " + std::to_string(chunk_number) + " has record length " + std::to_string(len) +
+    return WalkStep::kStop;
+  }
+  if (!ReadAt(w.pos, kRecordPrefix, &w.prefix)) {
+    Error(w.pos, "file truncated at byte " + std::to_string(size_) + " inside a record header");
+    return WalkStep::kStop;
+  }
+  ByteReader pr(w.prefix);
+  const uint8_t opcode = pr.U8();
+  uint64_t len = pr.U64();
+  const auto op = static_cast<Op>(opcode);
+  if (summary_used_ && op == Op::kChunk) {
+    // The chunk index knows this chunk's true length: a damaged length field is corrected from it.
+    const auto it =
+        std::lower_bound(chunk_indexes_.begin(), chunk_indexes_.end(), w.pos,
+                         [](const ChunkIndex& ci, uint64_t off) { return ci.chunk_start_offset < off; });
+    if (it != chunk_indexes_.end() && it->chunk_start_offset == w.pos &&
+        it->chunk_length != kRecordPrefix + len) {
+      Error(w.pos, "chunk " + std::to_string(w.chunk_number) + " has record length " + std::to_string(len) +
                        " but its index says " + std::to_string(it->chunk_length - kRecordPrefix) +
                        " (damaged length field); using the index");
-        len = it->chunk_length - kRecordPrefix;
-      }
-    }
-    if (!KnownOpcode(opcode) || op == Op::kHeader || op == Op::kFooter) {
-      char b[64];
-      std::snprintf(b, sizeof(b), "invalid record opcode 0x%02x in the data section", opcode);
-      if (!resync(pos, b)) break;
-      continue;
-    }
-    const uint64_t avail = size_ - pos - kRecordPrefix;
-    bool truncated = len > avail;
-    if (truncated && op != Op::kChunk) {
-      if (summary_used_ && len > end - pos) {
-        if (!resync(pos, std::string(ToString(op)) + " record length " + std::to_string(len) +
-                             " runs past the data section"))
-          break;
-        continue;
-      }
-      Error(pos, std::string("file truncated at byte ") + std::to_string(size_) + " inside a " +
-                     ToString(op) + " record of " + std::to_string(kRecordPrefix + len) + " bytes");
-      break;
-    }
-    if (summary_used_ && pos + kRecordPrefix + len > end) {
-      if (!resync(pos, std::string(ToString(op)) + " record length " + std::to_string(len) +
-                           " runs past the data section"))
-        break;
-      continue;
-    }
-    ReadAt(pos + kRecordPrefix, std::min(len, avail), &content);
-    const uint64_t record_offset = pos;
-    pos += kRecordPrefix + len;
-    bool parsed = true;
-    switch (op) {
-      case Op::kSchema: {
-        Schema s;
-        parsed = Parse(content, &s);
-        if (parsed) AddSchema(record_offset, s);
-        break;
-      }
-      case Op::kChannel: {
-        Channel c;
-        parsed = Parse(content, &c);
-        if (parsed) AddChannel(record_offset, c);
-        break;
-      }
-      case Op::kMessage: {
-        MessageView m;
-        parsed = Parse(content, &m);
-        if (parsed) {
-          if (channels_.count(m.channel_id) == 0) {
-            Error(record_offset,
-                  "Message on channel " + std::to_string(m.channel_id) + " before its Channel record");
-          } else {
-            on_message(m);
-            ++delivered;
-          }
-        }
-        break;
-      }
-      case Op::kChunk: {
-        if (summary_used_) {
-          while (next_ci < chunk_indexes_.size() &&
-                 chunk_indexes_[next_ci].chunk_start_offset <= record_offset)
-            ++next_ci;
-        }
-        ReadChunk(chunk_number, record_offset, content, truncated, [&](const MessageView& m) {
-          on_message(m);
-          ++delivered;
-        });
-        ++chunk_number;
-        if (truncated) {
-          pos = size_;
-          Error(size_, "file ends inside chunk " + std::to_string(chunk_number - 1) +
-                           ": truncated, or the recording was not closed");
-          return delivered;
-        }
-        break;
-      }
-      case Op::kMessageIndex:
-        CheckMessageIndex(record_offset, content);
-        break;
-      case Op::kMetadata: {
-        Metadata md;
-        parsed = Parse(content, &md);
-        if (parsed) metadata_.push_back(std::move(md));
-        break;
-      }
-      case Op::kDataEnd:
-        VerifyDataSection(record_offset, content);
-        if (!summary_used_ && summary_problem_.empty()) summary_problem_ = "no summary";
-        if (!summary_used_ && options_.use_summary)
-          Error(pos, "the data section is complete but the summary is unusable: " + summary_problem_);
-        return delivered;
-      default:
-        break;  // attachments, extension records, summary-only records out of place: skipped by length
-    }
-    if (!parsed) {
-      pos = record_offset;
-      if (!resync(record_offset, std::string("malformed ") + ToString(op) + " record")) break;
+      len = it->chunk_length - kRecordPrefix;
     }
   }
-  return delivered;
+  if (!KnownOpcode(opcode) || op == Op::kHeader || op == Op::kFooter) {
+    char b[64];
+    std::snprintf(b, sizeof(b), "invalid record opcode 0x%02x in the data section", opcode);
+    return Resync(w, w.pos, b) ? WalkStep::kNext : WalkStep::kStop;
+  }
+  const uint64_t avail = size_ - w.pos - kRecordPrefix;
+  const bool truncated = len > avail;
+  if (truncated && op != Op::kChunk) {
+    if (summary_used_ && len > w.end - w.pos) {
+      return Resync(w, w.pos,
+                    std::string(ToString(op)) + " record length " + std::to_string(len) +
+                        " runs past the data section")
+                 ? WalkStep::kNext
+                 : WalkStep::kStop;
+    }
+    Error(w.pos, std::string("file truncated at byte ") + std::to_string(size_) + " inside a " +
+                     ToString(op) + " record of " + std::to_string(kRecordPrefix + len) + " bytes");
+    return WalkStep::kStop;
+  }
+  if (summary_used_ && w.pos + kRecordPrefix + len > w.end) {
+    return Resync(w, w.pos,
+                  std::string(ToString(op)) + " record length " + std::to_string(len) +
+                      " runs past the data section")
+               ? WalkStep::kNext
+               : WalkStep::kStop;
+  }
+  ReadAt(w.pos + kRecordPrefix, std::min(len, avail), &w.content);
+  w.op = op;
+  w.record_offset = w.pos;
+  w.truncated = truncated;
+  w.pos += kRecordPrefix + len;
+  return WalkStep::kRecord;
+}
+
+// What the record ReadRecord read does: schemas and channels are added, messages (also those of chunks)
+// delivered, message indexes checked, the DataEnd ends the walk (kStop, as does a truncated chunk). A
+// malformed record: reported, then kNext after a resync or kStop.
+McapReader::WalkStep McapReader::HandleRecord(Walk& w,
+                                              const std::function<void(const MessageView&)>& on_message) {
+  const uint64_t record_offset = w.record_offset;
+  const std::string& content = w.content;
+  bool parsed = true;
+  switch (w.op) {
+    case Op::kSchema: {
+      Schema s;
+      parsed = Parse(content, &s);
+      if (parsed) AddSchema(record_offset, s);
+      break;
+    }
+    case Op::kChannel: {
+      Channel c;
+      parsed = Parse(content, &c);
+      if (parsed) AddChannel(record_offset, c);
+      break;
+    }
+    case Op::kMessage: {
+      MessageView m;
+      parsed = Parse(content, &m);
+      if (parsed) {
+        if (channels_.count(m.channel_id) == 0) {
+          Error(record_offset,
+                "Message on channel " + std::to_string(m.channel_id) + " before its Channel record");
+        } else {
+          on_message(m);
+          ++w.delivered;
+        }
+      }
+      break;
+    }
+    case Op::kChunk: {
+      if (summary_used_) {
+        while (w.next_ci < chunk_indexes_.size() &&
+               chunk_indexes_[w.next_ci].chunk_start_offset <= record_offset)
+          ++w.next_ci;
+      }
+      ReadChunk(w.chunk_number, record_offset, content, w.truncated, [&](const MessageView& m) {
+        on_message(m);
+        ++w.delivered;
+      });
+      ++w.chunk_number;
+      if (w.truncated) {
+        w.pos = size_;
+        Error(size_, "file ends inside chunk " + std::to_string(w.chunk_number - 1) +
+                         ": truncated, or the recording was not closed");
+        return WalkStep::kStop;
+      }
+      break;
+    }
+    case Op::kMessageIndex:
+      CheckMessageIndex(record_offset, content);
+      break;
+    case Op::kMetadata: {
+      Metadata md;
+      parsed = Parse(content, &md);
+      if (parsed) metadata_.push_back(std::move(md));
+      break;
+    }
+    case Op::kDataEnd:
+      VerifyDataSection(record_offset, content);
+      if (!summary_used_ && summary_problem_.empty()) summary_problem_ = "no summary";
+      if (!summary_used_ && options_.use_summary)
+        Error(w.pos, "the data section is complete but the summary is unusable: " + summary_problem_);
+      return WalkStep::kStop;
+    default:
+      break;  // attachments, extension records, summary-only records out of place: skipped by length
+  }
+  if (!parsed) {
+    w.pos = record_offset;
+    if (!Resync(w, record_offset, std::string("malformed ") + ToString(w.op) + " record"))
+      return WalkStep::kStop;
+  }
+  return WalkStep::kNext;
+}
+
+uint64_t McapReader::ReadAll(const std::function<void(const MessageView&)>& on_message) {
+  if (read_done_ || !header_ok_) return 0;
+  read_done_ = true;
+  Walk w;
+  w.end = summary_used_ ? data_end_offset_ + kDataEndRecordSize : size_;
+  w.pos = data_start_;
+  for (;;) {
+    if (summary_used_) ReturnToSkippedChunk(w);
+    const WalkStep step = ReadRecord(w);
+    if (step == WalkStep::kStop) break;
+    if (step == WalkStep::kNext) continue;  // resynchronised
+    if (HandleRecord(w, on_message) == WalkStep::kStop) break;
+  }
+  return w.delivered;
 }
 
 void McapReader::ReadChunk(uint64_t number, uint64_t offset, std::string_view content, bool truncated,

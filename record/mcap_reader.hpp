@@ -85,6 +85,14 @@ class McapReader {
   void Error(uint64_t offset, const std::string& what);
   void LoadSummary();
   bool ParseSummary(const std::string& bytes, uint64_t base, uint64_t summary_offset_start);
+  // ReadAll's walk over the data section (mcap_reader.cpp): its state, and what a step of it leads to (a
+  // record to handle, the next step after a resynchronisation, the end of the walk).
+  struct Walk;
+  enum class WalkStep : uint8_t { kRecord, kNext, kStop };
+  bool Resync(Walk& w, uint64_t at, const std::string& what);
+  void ReturnToSkippedChunk(Walk& w);
+  WalkStep ReadRecord(Walk& w);
+  WalkStep HandleRecord(Walk& w, const std::function<void(const MessageView&)>& on_message);
   void ReadChunk(uint64_t number, uint64_t offset, std::string_view content, bool truncated,
                  const std::function<void(const MessageView&)>& on_message);
   void CheckMessageIndex(uint64_t offset, std::string_view content);
