@@ -156,6 +156,14 @@ class ArmCanMaster {
   void OnErrorReport(uint8_t address, const ErrorReport& report, int64_t now_ns) noexcept;
   void Push(const Message& m, FrameBatch* tx) noexcept;
   MasterPhase ComputePhase() const noexcept;
+  // The parts of Step, in its order.
+  void ExpireOutstandingCommands() noexcept;
+  void DropJointsWithStaleFeedback(int64_t now_ns) noexcept;
+  void CheckHandshakeDeadlines(int64_t now_ns) noexcept;
+  bool InputFresh(int64_t now_ns, const ArmInput& input) const noexcept;
+  void SendJointCommands(const ArmInput& input, bool torque, FrameBatch* tx) noexcept;
+  void SendHandshakeFrames(int64_t now_ns, FrameBatch* tx) noexcept;
+  void SendFingerFrames(const ArmInput& input, FrameBatch* tx) noexcept;
 
   ArmCanMasterConfig config_;
   bool started_ = false;

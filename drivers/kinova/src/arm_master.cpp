@@ -272,26 +272,20 @@ void ArmCanMaster::OnErrorReport(uint8_t address, const ErrorReport& report, int
 
 // ---- One cycle ----
 
-MasterPhase ArmCanMaster::Step(int64_t now_ns, const ArmInput& input, std::span<const can_frame> received,
-                               FrameBatch* tx) noexcept {
-  tx->Clear();
-  ++counters_.steps;
-
-  // 1. Consume what arrived since the last Step.
-  for (const can_frame& frame : received) HandleFrame(frame, now_ns);
-
-  // 2. Commands of the previous Step that got no feedback are lost (a later reply counts as late).
+// Commands of the previous Step that got no feedback are lost (a later reply counts as late).
+void ArmCanMaster::ExpireOutstandingCommands() noexcept {
   for (Link& l : links_) {
     if (l.outstanding) {
       ++counters_.feedback_missing;
       l.outstanding = false;
     }
   }
+}
 
-  // 3. A joint in torque mode whose feedback stopped is treated as lost: it re-enters at kSwitch, so every
-  // joint
-  //    holds, and the switch request is retried within the usual budget (the actuator answers 0x101 at once
-  //    if it is still in torque mode; if it never answers, the joint ends kFailed).
+// A joint in torque mode whose feedback stopped is treated as lost: it re-enters at kSwitch, so every joint
+// holds, and the switch request is retried within the usual budget (the actuator answers 0x101 at once if it
+// is still in torque mode; if it never answers, the joint ends kFailed).
+void ArmCanMaster::DropJointsWithStaleFeedback(int64_t now_ns) noexcept {
   for (int j = 0; j < kNumJoints; ++j) {
     Link& l = links_[static_cast<std::size_t>(j)];
     if (l.step == JointLink::kTorque && FeedbackStale(j, now_ns)) {
@@ -301,8 +295,10 @@ MasterPhase ArmCanMaster::Step(int64_t now_ns, const ArmInput& input, std::span<
       GoTo(j, JointLink::kSwitch, now_ns);
     }
   }
+}
 
-  // 4. Handshake deadlines: resend, or give the joint up after max_retries resends.
+// Handshake deadlines: resend, or give the joint up after max_retries resends.
+void ArmCanMaster::CheckHandshakeDeadlines(int64_t now_ns) noexcept {
   for (int j = 0; j < kNumJoints; ++j) {
     Link& l = links_[static_cast<std::size_t>(j)];
     const bool waiting =
@@ -317,20 +313,18 @@ MasterPhase ArmCanMaster::Step(int64_t now_ns, const ArmInput& input, std::span<
     ++counters_.handshake_resends;
     l.request_due = true;
   }
-  phase_ = ComputePhase();
+}
 
-  // 5. Validate the controller input: the master's own watchdog.
+// The controller input is fresh (the master's own watchdog): stamped within input_stale_ns, torques finite.
+bool ArmCanMaster::InputFresh(int64_t now_ns, const ArmInput& input) const noexcept {
   const int64_t age = now_ns - input.stamp_ns;
   bool fresh = age >= 0 && age <= config_.input_stale_ns;
   for (double t : input.tau) fresh = fresh && std::isfinite(t);
-  input_stale_ = !fresh;
-  const bool run = phase_ == MasterPhase::kRunning;
-  if (run && !fresh) ++counters_.stale_input_steps;
+  return fresh;
+}
 
-  // 6. Per-cycle joint commands: torque when running with fresh input, otherwise hold. The commands precede
-  // the
-  //    handshake frames so that a joint's first switch request always follows a hold command (the priming the
-  //    actuator requires before it accepts torque mode).
+// Per-cycle joint commands: torque (clamped to max_torque) if `torque`, otherwise hold.
+void ArmCanMaster::SendJointCommands(const ArmInput& input, bool torque, FrameBatch* tx) noexcept {
   for (int j = 0; j < kNumJoints; ++j) {
     Link& l = links_[static_cast<std::size_t>(j)];
     if (l.step != JointLink::kSwitch && l.step != JointLink::kTorque) continue;
@@ -338,7 +332,7 @@ MasterPhase ArmCanMaster::Step(int64_t now_ns, const ArmInput& input, std::span<
     Message m{};
     m.function = Function::kTorqueCommand;
     m.address = kJointAddress[uj];
-    if (run && fresh) {
+    if (torque) {
       const double limit = config_.max_torque[uj];
       const double tau = std::clamp(input.tau[uj], -limit, limit);
       if (tau != input.tau[uj]) ++counters_.input_clamped;
@@ -360,8 +354,10 @@ MasterPhase ArmCanMaster::Step(int64_t now_ns, const ArmInput& input, std::span<
     l.outstanding = true;
     ++counters_.commands_sent;
   }
+}
 
-  // 7. Handshake frames due this Step.
+// The joints' handshake frames due this Step (a clear fault first), each starting its reply deadline.
+void ArmCanMaster::SendHandshakeFrames(int64_t now_ns, FrameBatch* tx) noexcept {
   for (int j = 0; j < kNumJoints; ++j) {
     Link& l = links_[static_cast<std::size_t>(j)];
     const auto uj = static_cast<std::size_t>(j);
@@ -396,8 +392,10 @@ MasterPhase ArmCanMaster::Step(int64_t now_ns, const ArmInput& input, std::span<
     l.request_due = false;
     l.deadline_ns = now_ns + config_.reply_timeout_ns;
   }
+}
 
-  // 8. Fingers: clear faults at once, position targets at the finger rate.
+// Fingers: clear faults at once, position targets (clamped to the finger range) at the finger rate.
+void ArmCanMaster::SendFingerFrames(const ArmInput& input, FrameBatch* tx) noexcept {
   for (int f = 0; f < kNumFingers; ++f) {
     FingerLink& fl = finger_links_[static_cast<std::size_t>(f)];
     if (!fl.clear_due) continue;
@@ -408,25 +406,44 @@ MasterPhase ArmCanMaster::Step(int64_t now_ns, const ArmInput& input, std::span<
     m.clear_fault.code = ErrorCode::kNone;
     Push(m, tx);
   }
-  if (started_ && finger_tick_++ % static_cast<uint64_t>(config_.finger_period_steps) == 0) {
-    for (int f = 0; f < kNumFingers; ++f) {
-      const auto uf = static_cast<std::size_t>(f);
-      const double target = input.finger_target[uf];
-      if (!std::isfinite(target)) continue;
-      FingerLink& fl = finger_links_[uf];
-      if (fl.outstanding) ++counters_.finger_feedback_missing;
-      Message m{};
-      m.function = Function::kFingerCommand;
-      m.address = kFingerAddress[uf];
-      m.finger_command.q_target = std::clamp(target, kFingerOpenRad, kFingerClosedRad);
-      if (m.finger_command.q_target != target) ++counters_.input_clamped;
-      m.finger_command.max_speed = config_.finger_max_speed;
-      m.finger_command.seq = ++fl.seq;
-      Push(m, tx);
-      fl.outstanding = true;
-      ++counters_.finger_commands_sent;
-    }
+  if (!started_ || finger_tick_++ % static_cast<uint64_t>(config_.finger_period_steps) != 0) return;
+  for (int f = 0; f < kNumFingers; ++f) {
+    const auto uf = static_cast<std::size_t>(f);
+    const double target = input.finger_target[uf];
+    if (!std::isfinite(target)) continue;
+    FingerLink& fl = finger_links_[uf];
+    if (fl.outstanding) ++counters_.finger_feedback_missing;
+    Message m{};
+    m.function = Function::kFingerCommand;
+    m.address = kFingerAddress[uf];
+    m.finger_command.q_target = std::clamp(target, kFingerOpenRad, kFingerClosedRad);
+    if (m.finger_command.q_target != target) ++counters_.input_clamped;
+    m.finger_command.max_speed = config_.finger_max_speed;
+    m.finger_command.seq = ++fl.seq;
+    Push(m, tx);
+    fl.outstanding = true;
+    ++counters_.finger_commands_sent;
   }
+}
+
+MasterPhase ArmCanMaster::Step(int64_t now_ns, const ArmInput& input, std::span<const can_frame> received,
+                               FrameBatch* tx) noexcept {
+  tx->Clear();
+  ++counters_.steps;
+  for (const can_frame& frame : received) HandleFrame(frame, now_ns);  // what arrived since the last Step
+  ExpireOutstandingCommands();
+  DropJointsWithStaleFeedback(now_ns);
+  CheckHandshakeDeadlines(now_ns);
+  phase_ = ComputePhase();
+  const bool fresh = InputFresh(now_ns, input);
+  input_stale_ = !fresh;
+  const bool run = phase_ == MasterPhase::kRunning;
+  if (run && !fresh) ++counters_.stale_input_steps;
+  // The commands precede the handshake frames so that a joint's first switch request always follows a hold
+  // command (the priming the actuator requires before it accepts torque mode).
+  SendJointCommands(input, run && fresh, tx);
+  SendHandshakeFrames(now_ns, tx);
+  SendFingerFrames(input, tx);
   return phase_;
 }
 
