@@ -190,8 +190,10 @@ JobVerdict TerrainJobs::Finish(const FinishedJob& job) {
     if (error != "interrupted")
       AppendLine(campaign_.errors_path(),
                  ErrorRecordJson(
-                     // By value: clang 14 refuses a lambda that captures a structured
-                     // binding (C++20 allows it; the fuzz build uses clang).
+                     // Init-captures, not the structured bindings themselves: clang 14 refuses to
+                     // capture a structured binding (C++20 allows it; the fuzz build uses clang). seed
+                     // and repeat are copied; controller is a reference to the todo_ entry's string (the
+                     // lambda runs inside ErrorRecordJson, within this call).
                      [seed = seed, repeat = repeat, &controller = controller](JsonWriter& w) {
                        w.Field("seed", seed);
                        w.Field("repeat", static_cast<int64_t>(repeat));
