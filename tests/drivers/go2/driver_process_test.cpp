@@ -56,6 +56,205 @@ struct Sent {
   int phase;  // the test phase when it was received
 };
 
+// Never leaves a child running, whatever assertion returns early.
+struct Reaper {
+  pid_t pid;
+  ~Reaper() {
+    if (pid > 0) {
+      kill(pid, SIGKILL);
+      waitpid(pid, nullptr, 0);
+    }
+  }
+};
+
+// The driver under test on the wall clock with a 20 ms command timeout and damping kd 2.5.
+pid_t SpawnDriver(const std::string& stack, int domain) {
+  const pid_t driver = fork();
+  if (driver == 0) {
+    const std::string bin = std::string(std::getenv("LOCOMANIP_BIN_DIR")) + "/locomanip-go2-driver";
+    const std::string dom = std::to_string(domain);
+    execl(bin.c_str(), bin.c_str(), "--stack", stack.c_str(), "--domain", dom.c_str(), "--clock", "wall",
+          "--command-timeout-ms", "20", "--damping-kd", "2.5", nullptr);
+    _exit(127);
+  }
+  return driver;
+}
+
+// The robot (rt/lowstate) and the stack (supervisor.status, go2.command) at 500 Hz from a thread of their
+// own, in the test phase set: 0 armed + fresh commands, 1 commands stop, 2 not armed (no commands), 3 not
+// armed + fresh commands (q = kPhase3Q). Each command carries its sequence number in dq, and the time it was
+// published is kept (published_ns) for the causal claims.
+class RobotAndStack {
+ public:
+  static constexpr uint32_t kMaxSeq = 1 << 18;
+
+  RobotAndStack(LowStateWriter& lowstate, ipc::LatestWriter<ipc::SupervisorStatus>& status,
+                ipc::LatestWriter<ipc::Go2Command>& command)
+      : lowstate_(lowstate), status_(status), command_(command), published_ns_(kMaxSeq, 0) {
+    thread_ = std::thread([this] { Run(); });
+  }
+  ~RobotAndStack() { Stop(); }
+
+  int phase() const { return phase_.load(); }
+  // Sets the phase and waits until the thread has published in it.
+  void EnterPhase(int p) {
+    phase_ = p;
+    while (phase_seen_.load() != p) std::this_thread::sleep_for(1ms);
+  }
+  void SetPhase(int p) { phase_ = p; }
+  int64_t last_seq() const { return last_seq_.load(std::memory_order_acquire); }
+  void Stop() {
+    stop_ = true;
+    if (thread_.joinable()) thread_.join();
+  }
+  // After Stop().
+  const std::vector<int64_t>& published_ns() const { return published_ns_; }
+
+ private:
+  void Run() {
+    LowStateImage img{};
+    uint32_t tick = 0, seq = 0;
+    while (!stop_) {
+      const int p = phase_.load();  // one read per iteration: status and command of the same phase
+      img.tick = tick++;
+      for (int i = 0; i < 12; ++i) img.motor_state[i].q = 0.1f * static_cast<float>(i);
+      lowstate_.Write(img);
+      ipc::SupervisorStatus s{};
+      s.mode = p >= 2 ? ipc::SafetyMode::kDamping : ipc::SafetyMode::kRunning;
+      status_.Publish(s, runtime::MonotonicNowNs());
+      if ((p == 0 || p == 3) && seq < kMaxSeq) {
+        ipc::Go2Command c{};
+        c.mode = ipc::LegCommandMode::kActive;
+        for (int i = 0; i < 12; ++i) {
+          c.q[i] = p == 3 ? kPhase3Q : 0.5f;
+          c.dq[i] = static_cast<float>(seq);  // exact in a float below 2^24
+          c.kp[i] = 33.f;
+          c.kd[i] = 1.5f;
+          c.tau[i] = 100.f;  // beyond every motor's limit: must be clamped
+        }
+        const int64_t t = runtime::MonotonicNowNs();
+        published_ns_[seq] = t;  // written before last_seq_
+        command_.Publish(c, t);
+        last_seq_.store(seq++, std::memory_order_release);
+      }
+      phase_seen_.store(p);
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+  }
+
+  LowStateWriter& lowstate_;
+  ipc::LatestWriter<ipc::SupervisorStatus>& status_;
+  ipc::LatestWriter<ipc::Go2Command>& command_;
+  std::atomic<int> phase_{0}, phase_seen_{-1};
+  std::atomic<bool> stop_{false};
+  std::vector<int64_t> published_ns_;
+  std::atomic<int64_t> last_seq_{-1};
+  std::thread thread_;
+};
+
+// Every LowCmd received, classified: the controller's command (kp 33, kd 1.5: its seq from dq), the driver's
+// damping (kp 0, kd 2.5, tau 0), or anything else.
+class LowCmdLog {
+ public:
+  LowCmdLog(LowCmdReader& lowcmd, const RobotAndStack& robot) : lowcmd_(lowcmd), robot_(robot) {
+    sent_.reserve(1 << 16);
+  }
+
+  // Takes LowCmds until `done()` holds; false if it did not within the deadline (a hang bound, not a timing
+  // claim).
+  template <class Done>
+  bool Collect(const Done& done, std::chrono::seconds deadline) {
+    const auto give_up = std::chrono::steady_clock::now() + deadline;
+    while (!done()) {
+      if (std::chrono::steady_clock::now() > give_up) return false;
+      if (!lowcmd_.WaitForData(50ms)) continue;
+      lowcmd_.TakeEach([&](const LowCmdImage& cmd) {
+        const MotorCmdImage& m = cmd.motor_cmd[0];
+        Sent e{Sent::kOther, 0, m.q, robot_.phase()};
+        if (m.kp == 33.f && m.kd == 1.5f) {
+          e.kind = Sent::kActive;
+          e.seq = static_cast<uint32_t>(m.dq);
+          max_tau_ = std::max(max_tau_, cmd.motor_cmd[2].tau);
+        } else if (m.kp == 0.f && m.kd == 2.5f && m.tau == 0.f) {
+          e.kind = Sent::kDamping;
+        }
+        sent_.push_back(e);
+      });
+    }
+    return true;
+  }
+  long Count(Sent::Kind kind, int in_phase) const {
+    return static_cast<long>(std::count_if(
+        sent_.begin(), sent_.end(), [&](const Sent& e) { return e.kind == kind && e.phase == in_phase; }));
+  }
+  const std::vector<Sent>& sent() const { return sent_; }
+  float max_tau() const { return max_tau_; }  // of the calf (motor 2) in passed commands
+
+ private:
+  LowCmdReader& lowcmd_;
+  const RobotAndStack& robot_;
+  std::vector<Sent> sent_;
+  float max_tau_ = 0;
+};
+
+// Phase 2: the driver's health says "not-armed" (meanwhile the LowCmds keep being taken). False after 60 s.
+bool WaitForNotArmed(ipc::LatestReader<ipc::ProcessHealth>& driver_health, LowCmdLog& log) {
+  bool driver_saw_not_armed = false;
+  for (const auto give_up = std::chrono::steady_clock::now() + 60s;
+       !driver_saw_not_armed && std::chrono::steady_clock::now() < give_up;) {
+    ipc::ProcessHealth h{};
+    driver_saw_not_armed = driver_health.Read(&h) && std::string(h.status_text) == "not-armed";
+    bool once = false;  // meanwhile, one round of taking what the driver sends
+    if (!driver_saw_not_armed) log.Collect([&] { return std::exchange(once, true); }, 10s);
+  }
+  return driver_saw_not_armed;
+}
+
+// The dampings of the armed-and-fresh phase (sent[0, end)), judged against the publication times.
+struct ArmedFreshDampings {
+  int unexplained = 0, explained = 0, before_first = 0;
+  bool actives_in_order = true;
+};
+
+// A damping between passed commands a and b (in the order sent, which reliable DDS keeps) comes from a cycle
+// that found the command or the status stale. Stale command: the cycle read seq s with a <= s < b, and
+// nothing was published for more than the timeout after s. Stale status: no status for 200 ms, so a command
+// gap of more than 100 ms next to a status read between a and b. Either way some gap between consecutive
+// publications of seqs a-1 .. b+2 exceeds the command timeout.
+ArmedFreshDampings JudgeArmedFreshDampings(const std::vector<Sent>& sent, std::size_t end,
+                                           const std::vector<int64_t>& published_ns, int64_t last_fresh) {
+  auto max_gap_ns = [&](int64_t from, int64_t to) {
+    int64_t gap = 0;
+    for (int64_t s = std::max<int64_t>(from, 0); s < std::min<int64_t>(to, last_fresh); ++s)
+      gap = std::max(
+          gap, published_ns[static_cast<std::size_t>(s + 1)] - published_ns[static_cast<std::size_t>(s)]);
+    return gap;
+  };
+  ArmedFreshDampings r;
+  int64_t prev_active = -1;
+  for (std::size_t i = 0; i < end; ++i) {
+    if (sent[i].kind == Sent::kActive) {
+      r.actives_in_order = r.actives_in_order && static_cast<int64_t>(sent[i].seq) >= prev_active;
+      prev_active = sent[i].seq;
+      continue;
+    }
+    if (sent[i].kind != Sent::kDamping) continue;
+    if (prev_active < 0) {  // before the first command reached the driver (start-up, discovery)
+      ++r.before_first;
+      continue;
+    }
+    std::size_t next = i + 1;
+    while (next < end && sent[next].kind != Sent::kActive) ++next;
+    if (next == end) continue;  // after the last passed command: judged with phase 1
+    if (max_gap_ns(prev_active - 1, static_cast<int64_t>(sent[next].seq) + 2) > kCommandTimeoutNs) {
+      ++r.explained;
+    } else {
+      ++r.unexplained;
+    }
+  }
+  return r;
+}
+
 TEST(Go2DriverProcess, PassesArmedFreshCommandsAndDampsOnStaleCommandsOrWhenNotArmed) {
   const std::string stack = "go2drv" + std::to_string(getpid());
   const test::LockedDdsDomain locked;
@@ -75,127 +274,29 @@ TEST(Go2DriverProcess, PassesArmedFreshCommandsAndDampsOnStaleCommandsOrWhenNotA
   ropt.history_depth = 256;
   LowCmdReader lowcmd(participant, ropt);
 
-  const pid_t driver = fork();
-  if (driver == 0) {
-    const std::string bin = std::string(std::getenv("LOCOMANIP_BIN_DIR")) + "/locomanip-go2-driver";
-    const std::string dom = std::to_string(domain);
-    execl(bin.c_str(), bin.c_str(), "--stack", stack.c_str(), "--domain", dom.c_str(), "--clock", "wall",
-          "--command-timeout-ms", "20", "--damping-kd", "2.5", nullptr);
-    _exit(127);
-  }
-  struct Reaper {  // never leave the driver running, whatever assertion returns early
-    pid_t pid;
-    ~Reaper() {
-      if (pid > 0) {
-        kill(pid, SIGKILL);
-        waitpid(pid, nullptr, 0);
-      }
-    }
-  } reaper{driver};
-
-  // Phases: 0 armed + fresh commands, 1 commands stop, 2 not armed (no commands), 3 not armed + fresh
-  // commands.
-  std::atomic<int> phase{0}, phase_seen{-1};
-  std::atomic<bool> stop{false};
-  constexpr uint32_t kMaxSeq = 1 << 18;
-  std::vector<int64_t> published_ns(kMaxSeq, 0);  // written by the robot thread before last_seq
-  std::atomic<int64_t> last_seq{-1};
-  std::thread robot([&] {
-    LowStateImage img{};
-    uint32_t tick = 0, seq = 0;
-    while (!stop) {
-      const int p = phase.load();  // one read per iteration: status and command of the same phase
-      img.tick = tick++;
-      for (int i = 0; i < 12; ++i) img.motor_state[i].q = 0.1f * static_cast<float>(i);
-      lowstate.Write(img);
-      ipc::SupervisorStatus s{};
-      s.mode = p >= 2 ? ipc::SafetyMode::kDamping : ipc::SafetyMode::kRunning;
-      status.Publish(s, runtime::MonotonicNowNs());
-      if ((p == 0 || p == 3) && seq < kMaxSeq) {
-        ipc::Go2Command c{};
-        c.mode = ipc::LegCommandMode::kActive;
-        for (int i = 0; i < 12; ++i) {
-          c.q[i] = p == 3 ? kPhase3Q : 0.5f;
-          c.dq[i] = static_cast<float>(seq);  // exact in a float below 2^24
-          c.kp[i] = 33.f;
-          c.kd[i] = 1.5f;
-          c.tau[i] = 100.f;  // beyond every motor's limit: must be clamped
-        }
-        const int64_t t = runtime::MonotonicNowNs();
-        published_ns[seq] = t;
-        command.Publish(c, t);
-        last_seq.store(seq++, std::memory_order_release);
-      }
-      phase_seen.store(p);
-      std::this_thread::sleep_for(std::chrono::milliseconds(2));
-    }
-  });
-  struct Joiner {
-    std::atomic<bool>& stop;
-    std::thread& t;
-    ~Joiner() {
-      stop = true;
-      if (t.joinable()) t.join();
-    }
-  } joiner{stop, robot};
-
-  std::vector<Sent> sent;
-  sent.reserve(1 << 16);
-  float max_tau = 0;
-  // Takes LowCmds until `done()` holds; false if it did not within the deadline (a hang bound, not a timing
-  // claim).
-  auto collect = [&](const auto& done, std::chrono::seconds deadline) {
-    const auto give_up = std::chrono::steady_clock::now() + deadline;
-    while (!done()) {
-      if (std::chrono::steady_clock::now() > give_up) return false;
-      if (!lowcmd.WaitForData(50ms)) continue;
-      lowcmd.TakeEach([&](const LowCmdImage& cmd) {
-        const MotorCmdImage& m = cmd.motor_cmd[0];
-        Sent e{Sent::kOther, 0, m.q, phase.load()};
-        if (m.kp == 33.f && m.kd == 1.5f) {
-          e.kind = Sent::kActive;
-          e.seq = static_cast<uint32_t>(m.dq);
-          max_tau = std::max(max_tau, cmd.motor_cmd[2].tau);
-        } else if (m.kp == 0.f && m.kd == 2.5f && m.tau == 0.f) {
-          e.kind = Sent::kDamping;
-        }
-        sent.push_back(e);
-      });
-    }
-    return true;
-  };
-  auto count = [&](Sent::Kind kind, int in_phase) {
-    return std::count_if(sent.begin(), sent.end(),
-                         [&](const Sent& e) { return e.kind == kind && e.phase == in_phase; });
-  };
+  const pid_t driver = SpawnDriver(stack, domain);
+  Reaper reaper{driver};
+  RobotAndStack robot(lowstate, status, command);  // phase 0
+  LowCmdLog log(lowcmd, robot);
 
   // 0. Armed and fresh: 250 passed commands (DDS discovery included in the deadline).
-  ASSERT_TRUE(collect([&] { return count(Sent::kActive, 0) >= 250; }, 60s)) << "commands never passed";
-  const std::size_t phase0_end = sent.size();
+  ASSERT_TRUE(log.Collect([&] { return log.Count(Sent::kActive, 0) >= 250; }, 60s))
+      << "commands never passed";
+  const std::size_t phase0_end = log.sent().size();
   // 1. The command stops. The last command is the last one published before the robot thread saw phase 1.
-  phase = 1;
-  while (phase_seen.load() != 1) std::this_thread::sleep_for(1ms);
-  const int64_t last_fresh = last_seq.load(std::memory_order_acquire);
-  ASSERT_TRUE(collect([&] { return count(Sent::kDamping, 1) >= 100; }, 60s))
+  robot.EnterPhase(1);
+  const int64_t last_fresh = robot.last_seq();
+  ASSERT_TRUE(log.Collect([&] { return log.Count(Sent::kDamping, 1) >= 100; }, 60s))
       << "no damping after the command stopped";
   // 2. Not armed; commands resume only once the driver has reported it is not armed, so every one it reads is
   //    read in a cycle after that one, whose status check can only find DAMPING.
-  phase = 2;
-  bool driver_saw_not_armed = false;
-  for (const auto give_up = std::chrono::steady_clock::now() + 60s;
-       !driver_saw_not_armed && std::chrono::steady_clock::now() < give_up;) {
-    ipc::ProcessHealth h{};
-    driver_saw_not_armed = driver_health.Read(&h) && std::string(h.status_text) == "not-armed";
-    bool once = false;  // meanwhile, one round of taking what the driver sends
-    if (!driver_saw_not_armed) collect([&] { return std::exchange(once, true); }, 10s);
-  }
-  ASSERT_TRUE(driver_saw_not_armed) << "the driver never reported not-armed";
-  phase = 3;
-  while (phase_seen.load() != 3) std::this_thread::sleep_for(1ms);
-  const std::size_t phase3_start = sent.size();
-  ASSERT_TRUE(collect(
+  robot.SetPhase(2);
+  ASSERT_TRUE(WaitForNotArmed(driver_health, log)) << "the driver never reported not-armed";
+  robot.EnterPhase(3);
+  const std::size_t phase3_start = log.sent().size();
+  ASSERT_TRUE(log.Collect(
       [&] {
-        return std::count_if(sent.begin() + static_cast<std::ptrdiff_t>(phase3_start), sent.end(),
+        return std::count_if(log.sent().begin() + static_cast<std::ptrdiff_t>(phase3_start), log.sent().end(),
                              [](const Sent& e) { return e.kind == Sent::kDamping; }) >= 100;
       },
       60s));
@@ -204,8 +305,7 @@ TEST(Go2DriverProcess, PassesArmedFreshCommandsAndDampsOnStaleCommandsOrWhenNotA
   for (const auto give_up = std::chrono::steady_clock::now() + 30s;
        !(got_state = state.Read(&st)) && std::chrono::steady_clock::now() < give_up;)
     std::this_thread::sleep_for(10ms);
-  stop = true;
-  robot.join();
+  robot.Stop();
   kill(driver, SIGTERM);
   int status_code = 0;
   waitpid(driver, &status_code, 0);
@@ -213,41 +313,9 @@ TEST(Go2DriverProcess, PassesArmedFreshCommandsAndDampsOnStaleCommandsOrWhenNotA
   const int bad_crc = static_cast<int>(lowcmd.counters().bad_crc);
   ipc::UnlinkStack(stack);
 
-  // Armed and fresh: a damping between passed commands a and b (in the order sent, which reliable DDS keeps)
-  // comes from a cycle that found the command or the status stale. Stale command: the cycle read seq s with
-  // a <= s < b, and nothing was published for more than the timeout after s. Stale status: no status for 200
-  // ms, so a command gap of more than 100 ms next to a status read between a and b. Either way some gap
-  // between consecutive publications of seqs a-1 .. b+2 exceeds the command timeout.
-  auto max_gap_ns = [&](int64_t from, int64_t to) {
-    int64_t gap = 0;
-    for (int64_t s = std::max<int64_t>(from, 0); s < std::min<int64_t>(to, last_fresh); ++s)
-      gap = std::max(
-          gap, published_ns[static_cast<std::size_t>(s + 1)] - published_ns[static_cast<std::size_t>(s)]);
-    return gap;
-  };
-  int unexplained = 0, explained = 0, before_first = 0;
-  bool actives_in_order = true;
-  int64_t prev_active = -1;
-  for (std::size_t i = 0; i < phase0_end; ++i) {
-    if (sent[i].kind == Sent::kActive) {
-      actives_in_order = actives_in_order && static_cast<int64_t>(sent[i].seq) >= prev_active;
-      prev_active = sent[i].seq;
-      continue;
-    }
-    if (sent[i].kind != Sent::kDamping) continue;
-    if (prev_active < 0) {  // before the first command reached the driver (start-up, discovery)
-      ++before_first;
-      continue;
-    }
-    std::size_t next = i + 1;
-    while (next < phase0_end && sent[next].kind != Sent::kActive) ++next;
-    if (next == phase0_end) continue;  // after the last passed command: judged with phase 1
-    if (max_gap_ns(prev_active - 1, static_cast<int64_t>(sent[next].seq) + 2) > kCommandTimeoutNs) {
-      ++explained;
-    } else {
-      ++unexplained;
-    }
-  }
+  const std::vector<Sent>& sent = log.sent();
+  const ArmedFreshDampings armed =
+      JudgeArmedFreshDampings(sent, phase0_end, robot.published_ns(), last_fresh);
   // Command stopped: the cycles that can pass the last command are the one that first read it and those due
   // within the timeout after its publication (every later cycle is due after it was published), 20 / 2 + 1.
   const auto last_passes = std::count_if(sent.begin(), sent.end(), [&](const Sent& e) {
@@ -263,16 +331,16 @@ TEST(Go2DriverProcess, PassesArmedFreshCommandsAndDampsOnStaleCommandsOrWhenNotA
       "armed+fresh: %ld passed, %d damping before the first command, %d damping explained by a publication "
       "gap > 20 ms, %d unexplained | stale command: the last one passed %ld time(s), then %ld damping | "
       "not armed: %ld passed, %ld damping | max calf tau sent %.2f N·m\n",
-      static_cast<long>(count(Sent::kActive, 0)), before_first, explained, unexplained,
-      static_cast<long>(last_passes), static_cast<long>(count(Sent::kDamping, 1)),
-      static_cast<long>(passed_later), static_cast<long>(count(Sent::kDamping, 3)), max_tau);
-  EXPECT_EQ(unexplained, 0) << "the gate damped a fresh command while armed";
-  EXPECT_TRUE(actives_in_order) << "passed commands arrived out of order";
+      log.Count(Sent::kActive, 0), armed.before_first, armed.explained, armed.unexplained,
+      static_cast<long>(last_passes), log.Count(Sent::kDamping, 1), static_cast<long>(passed_later),
+      log.Count(Sent::kDamping, 3), log.max_tau());
+  EXPECT_EQ(armed.unexplained, 0) << "the gate damped a fresh command while armed";
+  EXPECT_TRUE(armed.actives_in_order) << "passed commands arrived out of order";
   EXPECT_LE(last_passes, kCommandTimeoutNs / kDriverPeriodNs + 1)
       << "a stale command must never reach the motors";
   EXPECT_EQ(passed_later, 0) << "nothing passes while the stack is not armed";
   EXPECT_EQ(others, 0) << "every LowCmd is the controller's command or the driver's damping";
-  EXPECT_FLOAT_EQ(max_tau, 45.43f) << "calf torque clamped to its limit (go2.md §3.2)";
+  EXPECT_FLOAT_EQ(log.max_tau(), 45.43f) << "calf torque clamped to its limit (go2.md §3.2)";
   EXPECT_EQ(bad_crc, 0);
   ASSERT_TRUE(got_state);
   EXPECT_FLOAT_EQ(st.q[5], 0.5f) << "rt/lowstate reaches go2.state";
