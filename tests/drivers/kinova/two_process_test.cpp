@@ -143,25 +143,37 @@ struct FeedbackTally {
   }
 };
 
-TEST(KinovaTwoProcess,
-     StandInDatagramTransport_HandshakeAndLosslessExchangeBetweenTwoProcessesThenEmulatorWatchdog) {
-  const std::string name = "twoproc-" + std::to_string(getpid());
-  const std::string dir = "/tmp";
-  DatagramCanTransport link =
-      DatagramCanTransport::Open(DatagramCanConfig::ForLink(name, LinkEnd::kMaster, dir));
-  // The emulator answers every frame it receives with at most one frame, so the replies it has in flight are
-  // at most the master's frames in flight plus one cycle's worth: with the master's send buffer a quarter of
-  // the emulator's (same 16-byte datagrams), the emulator's sends can never find its buffer full.
+// The emulator answers every frame it receives with at most one frame, so the replies it has in flight are
+// at most the master's frames in flight plus one cycle's worth: with the master's send buffer a quarter of
+// the emulator's (same 16-byte datagrams), the emulator's sends can never find its buffer full.
+void QuarterTheSendBuffer(int fd) {
   int default_sndbuf = 0, sndbuf = 0;
   socklen_t len = sizeof(int);
-  ASSERT_EQ(getsockopt(link.fd(), SOL_SOCKET, SO_SNDBUF, &default_sndbuf, &len), 0);
+  ASSERT_EQ(getsockopt(fd, SOL_SOCKET, SO_SNDBUF, &default_sndbuf, &len), 0);
   const int request = default_sndbuf / 8;  // the kernel doubles the value set
-  ASSERT_EQ(setsockopt(link.fd(), SOL_SOCKET, SO_SNDBUF, &request, sizeof(request)), 0);
+  ASSERT_EQ(setsockopt(fd, SOL_SOCKET, SO_SNDBUF, &request, sizeof(request)), 0);
   len = sizeof(int);
-  ASSERT_EQ(getsockopt(link.fd(), SOL_SOCKET, SO_SNDBUF, &sndbuf, &len), 0);
+  ASSERT_EQ(getsockopt(fd, SOL_SOCKET, SO_SNDBUF, &sndbuf, &len), 0);
   ASSERT_LE(sndbuf, default_sndbuf / 2) << "the master's send buffer must stay well below the emulator's";
-  ReliableEnd end(link);
+}
 
+// The helper process (the actuator emulator on the other end of the link), its stdout read through a pipe.
+// Never left running, whatever assertion fails.
+struct EmulatorProcess {
+  pid_t pid = -1;
+  int out_fd = -1;
+  std::string out;
+  ~EmulatorProcess() {
+    if (pid > 0) {
+      kill(pid, SIGKILL);
+      waitpid(pid, nullptr, 0);
+    }
+    if (out_fd >= 0) close(out_fd);
+  }
+};
+
+// Starts the emulator on link `name` in `dir` and waits for its "ready".
+void StartEmulator(const std::string& name, const std::string& dir, EmulatorProcess* emu) {
   int out_pipe[2];
   ASSERT_EQ(pipe2(out_pipe, O_CLOEXEC), 0);
   const pid_t child = fork();
@@ -173,41 +185,52 @@ TEST(KinovaTwoProcess,
     _exit(127);
   }
   close(out_pipe[1]);
-  std::string child_out;
-  struct ChildReaper {  // never leave the helper running, whatever assertion fails
-    pid_t pid;
-    ~ChildReaper() {
-      if (pid > 0) {
-        kill(pid, SIGKILL);
-        waitpid(pid, nullptr, 0);
-      }
-    }
-  } reaper{child};
-  ASSERT_TRUE(ReadUntil(out_pipe[0], "ready\n", 30'000, &child_out)) << "helper did not start: " << child_out;
+  emu->pid = child;
+  emu->out_fd = out_pipe[0];
+  ASSERT_TRUE(ReadUntil(emu->out_fd, "ready\n", 30'000, &emu->out)) << "helper did not start: " << emu->out;
+}
 
-  // The retry budget of the handshake (20 resends 10 ms apart) is a wall-clock bound, right for the robot and
-  // tested on a deterministic schedule in protocol_sim_test; here the budget only bounds a hang (60 s).
-  ArmCanMasterConfig config;
-  config.max_retries = 6000;
-  ArmCanMaster master(config);
+// Stops the emulator (SIGTERM: it prints its counters and exits 0) and parses its counters.
+void StopEmulator(EmulatorProcess* emu, std::map<std::string, double>* stats) {
+  ASSERT_EQ(kill(emu->pid, SIGTERM), 0);
+  ReadUntil(emu->out_fd, "finger0_target=", 30'000, &emu->out);
+  ReadUntil(emu->out_fd, "\n@@eof", 2'000, &emu->out);  // read to EOF
+  int status = 0;
+  ASSERT_EQ(waitpid(emu->pid, &status, 0), emu->pid);
+  emu->pid = -1;
+  close(emu->out_fd);
+  emu->out_fd = -1;
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << emu->out;
+  *stats = ParseStats(emu->out);
+}
+
+// The master's cycles: counts of the handshake and of the running exchange.
+struct Exchange {
+  int64_t t_start = 0, t_end = 0;
+  int cycles = 0, cycles_to_running = -1, running_cycles = 0, cycles_after_running = 0;
+  uint64_t skipped_periods = 0, commands_at_running = 0;
+};
+
+constexpr int kRunningCycles = 1500;  // 3 s of 500 Hz once running
+
+// The master at 500 Hz against the emulator: the handshake, then kRunningCycles cycles of torque commands
+// (sines). The retry budget of the handshake (20 resends 10 ms apart) is a wall-clock bound, right for the
+// robot and tested on a deterministic schedule in protocol_sim_test; here the budget only bounds a hang.
+void RunExchange(ArmCanMaster& master, ReliableEnd& end, Exchange* x) {
   ArmInput input;
   input.finger_target = {0.7, 0.7, 0.7};
   FrameBatch tx;
-  FeedbackTally outside;  // feedback frames read after the master's last Step
   constexpr int64_t kPeriod = 2'000'000;
-  constexpr int kCycles = 1500;  // 3 s of 500 Hz once running
-  const int64_t t_start = NowNs();
-  const int64_t give_up = t_start + 120'000'000'000;  // a hang bound, not a timing claim
-  int64_t due = t_start;
-  master.Start(t_start);
-  int cycles = 0, cycles_to_running = -1, running_cycles = 0, cycles_after_running = 0;
-  uint64_t skipped_periods = 0, commands_at_running = 0;
-  while (running_cycles < kCycles && NowNs() < give_up) {
+  x->t_start = NowNs();
+  const int64_t give_up = x->t_start + 120'000'000'000;  // a hang bound, not a timing claim
+  int64_t due = x->t_start;
+  master.Start(x->t_start);
+  while (x->running_cycles < kRunningCycles && NowNs() < give_up) {
     // Phase-keeping like runtime::PeriodicLoop: a late wake-up skips the missed periods instead of bursting.
     due += kPeriod;
     if (NowNs() > due) {
       const int64_t missed = (NowNs() - due) / kPeriod + 1;
-      skipped_periods += static_cast<uint64_t>(missed);
+      x->skipped_periods += static_cast<uint64_t>(missed);
       due += missed * kPeriod;
     }
     SleepUntil(due);
@@ -215,38 +238,37 @@ TEST(KinovaTwoProcess,
     const std::vector<can_frame>& rx = end.DrainAll();
     input.stamp_ns = now;
     for (int j = 0; j < kNumJoints; ++j)
-      input.tau[static_cast<std::size_t>(j)] = 0.3 * std::sin(2.0 * M_PI * (now - t_start) * 1e-9 + j);
+      input.tau[static_cast<std::size_t>(j)] = 0.3 * std::sin(2.0 * M_PI * (now - x->t_start) * 1e-9 + j);
     const MasterPhase phase = master.Step(now, input, rx, &tx);
-    ++cycles;
+    ++x->cycles;
     ASSERT_NE(phase, MasterPhase::kFailed) << "handshake failed";
     ASSERT_NE(phase, MasterPhase::kFault) << "an actuator faulted";
-    if (cycles_to_running >= 0) ++cycles_after_running;
+    if (x->cycles_to_running >= 0) ++x->cycles_after_running;
     if (phase == MasterPhase::kRunning) {
-      if (cycles_to_running < 0) {
-        cycles_to_running = cycles;
-        commands_at_running = master.counters().commands_sent;
+      if (x->cycles_to_running < 0) {
+        x->cycles_to_running = x->cycles;
+        x->commands_at_running = master.counters().commands_sent;
       }
-      ++running_cycles;
+      ++x->running_cycles;
     }
     for (const can_frame& f : tx.view()) ASSERT_TRUE(end.Send(f)) << "the link is lost";
   }
-  const int64_t t_end = NowNs();
-  ASSERT_GE(cycles_to_running, 0) << "never reached kRunning";
-  ASSERT_EQ(running_cycles, kCycles) << "the exchange did not complete within the hang bound";
+  x->t_end = NowNs();
+}
 
-  // Stop commanding and ask each joint for its feedback, round after round, until every joint answers that it
-  // is in safe hold. The watchdog counts 200 ms from when the emulator *processed* the last command, which a
-  // stalled emulator does late, so no fixed silence is assumed: the rounds repeat until the outcome (a hang
-  // bound of 30 s). Each round ends with a get-feedback to finger 0: its reply is a finger feedback frame,
-  // the (finger commands + k)-th one for round k (every finger command is answered by exactly one, in order
-  // on the link), so the joint frames before it are this round's answers (or older ones).
+// Stop commanding and ask each joint for its feedback, round after round, until every joint answers that it
+// is in safe hold. The watchdog counts 200 ms from when the emulator *processed* the last command, which a
+// stalled emulator does late, so no fixed silence is assumed: the rounds repeat until the outcome (a hang
+// bound of 30 s). Each round ends with a get-feedback to finger 0: its reply is a finger feedback frame,
+// the (finger commands + k)-th one for round k (every finger command is answered by exactly one, in order
+// on the link), so the joint frames before it are this round's answers (or older ones).
+void AwaitSafeHold(const ArmCanMaster& master, ReliableEnd& end, FeedbackTally* outside, int* rounds,
+                   bool* all_safe_hold) {
   SleepUntil(NowNs() + 250'000'000);
   const uint64_t finger_replies_to_commands = master.counters().finger_commands_sent;
-  int rounds = 0;
-  bool all_safe_hold = false;
   const int64_t hold_give_up = NowNs() + 30'000'000'000;
-  while (!all_safe_hold && NowNs() < hold_give_up) {
-    ++rounds;
+  while (!*all_safe_hold && NowNs() < hold_give_up) {
+    ++*rounds;
     for (uint8_t a : kJointAddress) {
       can_frame f;
       ASSERT_EQ(EncodeGetFeedback(a, &f), CodecStatus::kOk);
@@ -255,49 +277,70 @@ TEST(KinovaTwoProcess,
     can_frame marker;
     ASSERT_EQ(EncodeGetFeedback(kFingerAddress[0], &marker), CodecStatus::kOk);
     ASSERT_TRUE(end.Send(marker));
-    const uint64_t round_done = finger_replies_to_commands + static_cast<uint64_t>(rounds);
-    while (master.counters().finger_feedback + outside.finger < round_done && NowNs() < hold_give_up) {
-      outside.Count(end.DrainAll());
+    const uint64_t round_done = finger_replies_to_commands + static_cast<uint64_t>(*rounds);
+    while (master.counters().finger_feedback + outside->finger < round_done && NowNs() < hold_give_up) {
+      outside->Count(end.DrainAll());
       SleepUntil(NowNs() + 5'000'000);
     }
-    all_safe_hold = true;
-    for (JointMode m : outside.last_mode) all_safe_hold = all_safe_hold && m == JointMode::kSafeHold;
-    if (!all_safe_hold) SleepUntil(NowNs() + 50'000'000);
+    *all_safe_hold = true;
+    for (JointMode m : outside->last_mode) *all_safe_hold = *all_safe_hold && m == JointMode::kSafeHold;
+    if (!*all_safe_hold) SleepUntil(NowNs() + 50'000'000);
   }
+}
 
-  ASSERT_EQ(kill(child, SIGTERM), 0);
-  ReadUntil(out_pipe[0], "finger0_target=", 30'000, &child_out);
-  ReadUntil(out_pipe[0], "\n@@eof", 2'000, &child_out);  // read to EOF
-  int status = 0;
-  ASSERT_EQ(waitpid(child, &status, 0), child);
-  reaper.pid = -1;
-  close(out_pipe[0]);
-  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << child_out;
-  const auto emu = ParseStats(child_out);
-  outside.Count(end.DrainAll());  // whatever the emulator sent last (its datagrams outlive it in our queue)
-
-  const MasterCounters& c = master.counters();
-  const double seconds = (t_end - t_start) * 1e-9;
-  const uint64_t run_commands = c.commands_sent - commands_at_running;
-  uint64_t step_joint_feedback = 0;
-  for (int j = 0; j < kNumJoints; ++j) step_joint_feedback += master.joint(j).feedback_count;
-  const double rate = cycles / (seconds > 0 ? seconds : 1.0);
+// What depends on timing: printed and recorded as properties, never a pass criterion.
+void ReportTiming(const Exchange& x, const MasterCounters& c, const ReliableEnd& end,
+                  const std::map<std::string, double>& emu, int rounds) {
+  const double seconds = (x.t_end - x.t_start) * 1e-9;
+  const double rate = x.cycles / (seconds > 0 ? seconds : 1.0);
   std::printf(
       "[ stats    ] handshake %d cycles; %d cycles in %.2f s (%.0f Hz), %llu periods skipped; commands %llu; "
       "on time %llu, late %llu, missing at next cycle %llu; feedback timeouts %llu, actuator dropouts %llu; "
       "send waits %llu; emulator received %.0f, seq gaps %.0f, sent feedback %.0f, watchdog trips %.0f; "
       "safe hold after %d round(s)\n",
-      cycles_to_running, cycles, seconds, rate, static_cast<unsigned long long>(skipped_periods),
+      x.cycles_to_running, x.cycles, seconds, rate, static_cast<unsigned long long>(x.skipped_periods),
       static_cast<unsigned long long>(c.commands_sent), static_cast<unsigned long long>(c.feedback_on_time),
       static_cast<unsigned long long>(c.feedback_late), static_cast<unsigned long long>(c.feedback_missing),
       static_cast<unsigned long long>(c.feedback_timeouts),
       static_cast<unsigned long long>(c.actuator_dropouts), static_cast<unsigned long long>(end.send_waits),
       emu.at("commands_received"), emu.at("seq_gaps"), emu.at("feedback_sent"), emu.at("watchdog_trips"),
       rounds);
-  // Timing is a benchmark figure here, never a pass criterion.
-  RecordProperty("cycle_rate_hz", std::to_string(rate));
-  RecordProperty("handshake_cycles", std::to_string(cycles_to_running));
-  RecordProperty("feedback_on_time", std::to_string(c.feedback_on_time));
+  ::testing::Test::RecordProperty("cycle_rate_hz", std::to_string(rate));
+  ::testing::Test::RecordProperty("handshake_cycles", std::to_string(x.cycles_to_running));
+  ::testing::Test::RecordProperty("feedback_on_time", std::to_string(c.feedback_on_time));
+}
+
+TEST(KinovaTwoProcess,
+     StandInDatagramTransport_HandshakeAndLosslessExchangeBetweenTwoProcessesThenEmulatorWatchdog) {
+  const std::string name = "twoproc-" + std::to_string(getpid());
+  const std::string dir = "/tmp";
+  DatagramCanTransport link =
+      DatagramCanTransport::Open(DatagramCanConfig::ForLink(name, LinkEnd::kMaster, dir));
+  ASSERT_NO_FATAL_FAILURE(QuarterTheSendBuffer(link.fd()));
+  ReliableEnd end(link);
+  EmulatorProcess emulator;
+  ASSERT_NO_FATAL_FAILURE(StartEmulator(name, dir, &emulator));
+
+  ArmCanMasterConfig config;
+  config.max_retries = 6000;  // the handshake's retry budget bounds a hang only (60 s): see RunExchange
+  ArmCanMaster master(config);
+  Exchange x;
+  ASSERT_NO_FATAL_FAILURE(RunExchange(master, end, &x));
+  ASSERT_GE(x.cycles_to_running, 0) << "never reached kRunning";
+  ASSERT_EQ(x.running_cycles, kRunningCycles) << "the exchange did not complete within the hang bound";
+  FeedbackTally outside;  // feedback frames read after the master's last Step
+  int rounds = 0;
+  bool all_safe_hold = false;
+  ASSERT_NO_FATAL_FAILURE(AwaitSafeHold(master, end, &outside, &rounds, &all_safe_hold));
+  std::map<std::string, double> emu;
+  ASSERT_NO_FATAL_FAILURE(StopEmulator(&emulator, &emu));
+  outside.Count(end.DrainAll());  // whatever the emulator sent last (its datagrams outlive it in our queue)
+
+  const MasterCounters& c = master.counters();
+  const uint64_t run_commands = c.commands_sent - x.commands_at_running;
+  uint64_t step_joint_feedback = 0;
+  for (int j = 0; j < kNumJoints; ++j) step_joint_feedback += master.joint(j).feedback_count;
+  ReportTiming(x, c, end, emu, rounds);
 
   // Handshake: every joint entered torque mode (again, after a stall beyond the watchdog made the master
   // re-enter it).
@@ -305,7 +348,7 @@ TEST(KinovaTwoProcess,
   // Exchange: from the first running cycle on, every joint is in kTorque or re-entering (kSwitch) — no fault,
   // no failure (asserted above) — and each such joint gets exactly one command per Step: exactly 4 per cycle,
   // whatever the schedule.
-  EXPECT_EQ(run_commands, 4u * static_cast<uint64_t>(cycles_after_running));
+  EXPECT_EQ(run_commands, 4u * static_cast<uint64_t>(x.cycles_after_running));
   // Lossless and in sequence in the master → emulator direction: every frame was sent (back-pressure, no
   // drop).
   EXPECT_EQ(end.send_failures, 0u);
