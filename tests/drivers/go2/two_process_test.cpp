@@ -142,6 +142,138 @@ void PrintTo(const RoundTripCase& c, std::ostream* os) {
   *os << c.name;
 }
 
+// Puts the send time into the command's sn words (the echo copies them back).
+void StampNow(LowCmdImage* c) {
+  const uint64_t now = static_cast<uint64_t>(NowNs());
+  c->sn[0] = static_cast<uint32_t>(now);
+  c->sn[1] = static_cast<uint32_t>(now >> 32);
+}
+
+// Sequence numbers (LowCmd reserve) at or above this mark the warm-up commands.
+constexpr uint32_t kWarmUp = 1'000'000;
+constexpr uint32_t kCount = 1250;  // commands of the measured stream
+
+// Receiver thread: blocks on the waitset, takes every LowState. Warm-up echoes (reserve >= kWarmUp) prove
+// that both directions are matched at both ends before the measured stream starts (instead of a sleep).
+// Stopped whatever assertion returns early.
+class EchoReceiver {
+ public:
+  explicit EchoReceiver(LowStateReader& reader) : reader_(reader) {
+    echoed_seq_.reserve(4096);
+    rtt_us_.reserve(4096);
+    thread_ = std::thread([this] { Run(); });
+  }
+  ~EchoReceiver() { Stop(); }
+  void Stop() {
+    stop_ = true;
+    reader_.Wake();
+    if (thread_.joinable()) thread_.join();
+  }
+  uint32_t warm_up_echoes() const { return warm_up_echoes_.load(); }
+  uint32_t stream_echoes() const { return stream_echoes_.load(); }
+  // After Stop():
+  const std::vector<uint32_t>& echoed_seq() const { return echoed_seq_; }  // in arrival order
+  const std::vector<double>& rtt_us() const { return rtt_us_; }
+  uint32_t content_mismatches() const { return content_mismatches_; }
+
+ private:
+  void Run() {
+    while (!stop_.load()) {
+      if (!reader_.WaitForData(100ms)) continue;
+      const int64_t now = NowNs();
+      reader_.TakeEach([&](const LowStateImage& s) {
+        if (s.reserve >= kWarmUp) {
+          ++warm_up_echoes_;
+          return;
+        }
+        echoed_seq_.push_back(s.reserve);
+        if (s.motor_state[FR_1].q != static_cast<float>(s.reserve)) ++content_mismatches_;
+        const int64_t sent = static_cast<int64_t>(static_cast<uint64_t>(s.sn[0]) | (uint64_t{s.sn[1]} << 32));
+        rtt_us_.push_back(static_cast<double>(now - sent) * 1e-3);
+        ++stream_echoes_;
+      });
+    }
+  }
+
+  LowStateReader& reader_;
+  std::atomic<bool> stop_{false};
+  std::atomic<uint32_t> warm_up_echoes_{0}, stream_echoes_{0};
+  std::vector<uint32_t> echoed_seq_;
+  std::vector<double> rtt_us_;
+  uint32_t content_mismatches_ = 0;
+  std::thread thread_;
+};
+
+// Warm-up commands every 10 ms until one is echoed (a hang bound of 60 s). Returns how many were sent.
+uint32_t WarmUp(LowCmdWriter& writer, const EchoReceiver& rx, LowCmdImage* cmd) {
+  uint32_t warm_ups = 0;
+  const auto warm_up_deadline = std::chrono::steady_clock::now() + 60s;  // a hang bound
+  while (rx.warm_up_echoes() == 0 && std::chrono::steady_clock::now() < warm_up_deadline) {
+    cmd->reserve = kWarmUp + warm_ups++;
+    StampNow(cmd);
+    writer.Write(*cmd);
+    std::this_thread::sleep_for(10ms);
+  }
+  return warm_ups;
+}
+
+// The measured stream: which commands the writer accepted, and how long sending took.
+struct Stream {
+  std::vector<bool> written = std::vector<bool>(kCount, false);
+  uint32_t writes_ok = 0;
+  double send_seconds = 0;
+};
+
+// 500 Hz for 2.5 s on an absolute-time sleep (catches up after a late wake-up instead of drifting); command i
+// carries i in reserve and as motor FR_1's q.
+Stream SendStream(LowCmdWriter& writer, LowCmdImage* cmd) {
+  Stream s;
+  constexpr int64_t kPeriodNs = 2'000'000;
+  timespec next;
+  clock_gettime(CLOCK_MONOTONIC, &next);
+  const int64_t t_start = NowNs();
+  for (uint32_t i = 0; i < kCount; ++i) {
+    next.tv_nsec += kPeriodNs;
+    while (next.tv_nsec >= 1'000'000'000) {
+      next.tv_nsec -= 1'000'000'000;
+      ++next.tv_sec;
+    }
+    clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
+    cmd->reserve = i;
+    cmd->motor_cmd[FR_1].q = static_cast<float>(i);
+    StampNow(cmd);
+    if (writer.Write(*cmd)) {
+      s.written[i] = true;
+      ++s.writes_ok;
+    }
+  }
+  s.send_seconds = static_cast<double>(NowNs() - t_start) * 1e-9;
+  return s;
+}
+
+// The rate and the round-trip times: benchmark figures, printed and recorded as properties, never asserted.
+void ReportRoundTrips(const RoundTripCase& tc, uint32_t warm_ups, const Stream& s, const EchoReceiver& rx,
+                      std::map<std::string, uint64_t>& e, const WireCounters& c) {
+  const std::vector<double>& rtt_us = rx.rtt_us();
+  const uint64_t lost_total = kCount - rx.echoed_seq().size();
+  std::printf(
+      "[%s] %u warm-up command(s); sent %u LowCmd in %.3f s (%.1f Hz), %u accepted by the writer; echo "
+      "accepted "
+      "%llu (warm-ups included); stream echoes %zu (lost end-to-end %llu), tick gaps %llu (missing %llu), "
+      "dds_sample_lost %llu, echo write errors %llu\n"
+      "[%s] round trip us: p50 %.0f  p90 %.0f  p99 %.0f  max %.0f\n",
+      tc.name, warm_ups, kCount, s.send_seconds, kCount / s.send_seconds, s.writes_ok,
+      static_cast<unsigned long long>(e["accepted"]), rx.echoed_seq().size(),
+      static_cast<unsigned long long>(lost_total), static_cast<unsigned long long>(c.tick_gaps),
+      static_cast<unsigned long long>(c.ticks_missing), static_cast<unsigned long long>(c.dds_sample_lost),
+      static_cast<unsigned long long>(e["write_errors"]), tc.name, Percentile(rtt_us, 0.5),
+      Percentile(rtt_us, 0.9), Percentile(rtt_us, 0.99), Percentile(rtt_us, 1.0));
+  ::testing::Test::RecordProperty("send_hz", std::to_string(kCount / s.send_seconds));
+  ::testing::Test::RecordProperty("lost_end_to_end", std::to_string(lost_total));
+  ::testing::Test::RecordProperty("rtt_p50_us", std::to_string(Percentile(rtt_us, 0.5)));
+  ::testing::Test::RecordProperty("rtt_p99_us", std::to_string(Percentile(rtt_us, 0.99)));
+}
+
 class Go2TwoProcess : public ::testing::TestWithParam<RoundTripCase> {};
 
 // A reliable path with histories deeper than anything ever in flight loses nothing, whatever the scheduling:
@@ -175,137 +307,47 @@ TEST_P(Go2TwoProcess, CommandStreamIsEchoedInOrderIntactAndLosslessOverReliableQ
   ASSERT_TRUE(writer.WaitForReaders(1, 30s)) << "echo's LowCmd reader never matched";
   ASSERT_TRUE(reader.WaitForWriters(1, 30s)) << "echo's LowState writer never matched";
 
-  // Receiver thread: blocks on the waitset, takes every LowState. Warm-up echoes (reserve >= kWarmUp) prove
-  // that both directions are matched at both ends before the measured stream starts (instead of a sleep).
-  constexpr uint32_t kCount = 1250;
-  constexpr uint32_t kWarmUp = 1'000'000;
-  std::atomic<bool> stop{false};
-  std::atomic<uint32_t> warm_up_echoes{0}, stream_echoes{0};
-  std::vector<uint32_t> echoed_seq;
-  std::vector<double> rtt_us;
-  uint32_t content_mismatches = 0;
-  echoed_seq.reserve(4096);
-  rtt_us.reserve(4096);
-  std::thread rx([&] {
-    while (!stop.load()) {
-      if (!reader.WaitForData(100ms)) continue;
-      const int64_t now = NowNs();
-      reader.TakeEach([&](const LowStateImage& s) {
-        if (s.reserve >= kWarmUp) {
-          ++warm_up_echoes;
-          return;
-        }
-        echoed_seq.push_back(s.reserve);
-        if (s.motor_state[FR_1].q != static_cast<float>(s.reserve)) ++content_mismatches;
-        const int64_t sent = static_cast<int64_t>(static_cast<uint64_t>(s.sn[0]) | (uint64_t{s.sn[1]} << 32));
-        rtt_us.push_back(static_cast<double>(now - sent) * 1e-3);
-        ++stream_echoes;
-      });
-    }
-  });
-  struct Joiner {  // stop the receiver whatever assertion returns early
-    std::atomic<bool>& stop;
-    LowStateReader& reader;
-    std::thread& rx;
-    ~Joiner() {
-      stop = true;
-      reader.Wake();
-      if (rx.joinable()) rx.join();
-    }
-  } joiner{stop, reader, rx};
-
+  EchoReceiver rx(reader);
   LowCmdImage cmd = CanonicalLowCmd();
-  const auto stamp = [&](LowCmdImage* c) {
-    const uint64_t now = static_cast<uint64_t>(NowNs());
-    c->sn[0] = static_cast<uint32_t>(now);
-    c->sn[1] = static_cast<uint32_t>(now >> 32);
-  };
-  uint32_t warm_ups = 0;
-  const auto warm_up_deadline = std::chrono::steady_clock::now() + 60s;  // a hang bound
-  while (warm_up_echoes.load() == 0 && std::chrono::steady_clock::now() < warm_up_deadline) {
-    cmd.reserve = kWarmUp + warm_ups++;
-    stamp(&cmd);
-    writer.Write(cmd);
-    std::this_thread::sleep_for(10ms);
-  }
-  ASSERT_GT(warm_up_echoes.load(), 0u) << "no round trip within 60 s";
-
-  // 500 Hz for 2.5 s on an absolute-time sleep (catches up after a late wake-up instead of drifting).
-  constexpr int64_t kPeriodNs = 2'000'000;
-  timespec next;
-  clock_gettime(CLOCK_MONOTONIC, &next);
-  const int64_t t_start = NowNs();
-  std::vector<bool> written(kCount, false);
-  uint32_t writes_ok = 0;
-  for (uint32_t i = 0; i < kCount; ++i) {
-    next.tv_nsec += kPeriodNs;
-    while (next.tv_nsec >= 1'000'000'000) {
-      next.tv_nsec -= 1'000'000'000;
-      ++next.tv_sec;
-    }
-    clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
-    cmd.reserve = i;
-    cmd.motor_cmd[FR_1].q = static_cast<float>(i);
-    stamp(&cmd);
-    if (writer.Write(cmd)) {
-      written[i] = true;
-      ++writes_ok;
-    }
-  }
-  const double send_seconds = static_cast<double>(NowNs() - t_start) * 1e-9;
+  const uint32_t warm_ups = WarmUp(writer, rx, &cmd);
+  ASSERT_GT(rx.warm_up_echoes(), 0u) << "no round trip within 60 s";
+  const Stream s = SendStream(writer, &cmd);
   // Reliable: wait for every echo (a hang bound of 60 s). Best effort: stragglers.
   if (tc.reliable) {
     const auto deadline = std::chrono::steady_clock::now() + 60s;
-    while (stream_echoes.load() < writes_ok && std::chrono::steady_clock::now() < deadline)
+    while (rx.stream_echoes() < s.writes_ok && std::chrono::steady_clock::now() < deadline)
       std::this_thread::sleep_for(10ms);
   } else {
     std::this_thread::sleep_for(500ms);
   }
-  stop = true;
-  reader.Wake();
-  rx.join();
+  rx.Stop();
   echo.Terminate();
   ASSERT_EQ(echo.Wait(30s), 0) << echo.output();
   auto e = echo.Values();
 
   const WireCounters& c = reader.counters();
-  const uint64_t lost_total = kCount - echoed_seq.size();
+  const std::vector<uint32_t>& echoed_seq = rx.echoed_seq();
   const bool in_order = std::is_sorted(echoed_seq.begin(), echoed_seq.end()) &&
                         std::adjacent_find(echoed_seq.begin(), echoed_seq.end()) == echoed_seq.end();
   bool only_written = true;
-  for (uint32_t s : echoed_seq) only_written = only_written && s < kCount && written[s];
-  std::printf(
-      "[%s] %u warm-up command(s); sent %u LowCmd in %.3f s (%.1f Hz), %u accepted by the writer; echo "
-      "accepted "
-      "%llu (warm-ups included); stream echoes %zu (lost end-to-end %llu), tick gaps %llu (missing %llu), "
-      "dds_sample_lost %llu, echo write errors %llu\n"
-      "[%s] round trip us: p50 %.0f  p90 %.0f  p99 %.0f  max %.0f\n",
-      tc.name, warm_ups, kCount, send_seconds, kCount / send_seconds, writes_ok,
-      static_cast<unsigned long long>(e["accepted"]), echoed_seq.size(),
-      static_cast<unsigned long long>(lost_total), static_cast<unsigned long long>(c.tick_gaps),
-      static_cast<unsigned long long>(c.ticks_missing), static_cast<unsigned long long>(c.dds_sample_lost),
-      static_cast<unsigned long long>(e["write_errors"]), tc.name, Percentile(rtt_us, 0.5),
-      Percentile(rtt_us, 0.9), Percentile(rtt_us, 0.99), Percentile(rtt_us, 1.0));
-  RecordProperty("send_hz", std::to_string(kCount / send_seconds));
-  RecordProperty("lost_end_to_end", std::to_string(lost_total));
-  RecordProperty("rtt_p50_us", std::to_string(Percentile(rtt_us, 0.5)));
-  RecordProperty("rtt_p99_us", std::to_string(Percentile(rtt_us, 0.99)));
+  for (uint32_t seq : echoed_seq) only_written = only_written && seq < kCount && s.written[seq];
+  ReportRoundTrips(tc, warm_ups, s, rx, e, c);
 
   // Nothing malformed in either direction.
   EXPECT_EQ(e["bad_crc"] + e["bad_head"] + e["bad_level_flag"] + e["non_finite"], 0u) << echo.output();
   EXPECT_EQ(c.bad_crc + c.bad_head + c.bad_level_flag + c.non_finite, 0u);
   EXPECT_EQ(c.tick_backwards, 0u);
   // Every accepted state is the echo of a distinct command the writer accepted, in sending order, intact.
-  EXPECT_EQ(echoed_seq.size() + warm_up_echoes.load(), c.accepted);
+  EXPECT_EQ(echoed_seq.size() + rx.warm_up_echoes(), c.accepted);
   EXPECT_TRUE(in_order);
   EXPECT_TRUE(only_written);
-  EXPECT_EQ(content_mismatches, 0u);
+  EXPECT_EQ(rx.content_mismatches(), 0u);
   EXPECT_LE(e["accepted"], uint64_t{kCount} + warm_ups);
   if (tc.reliable) {
     // No loss on the reliable path: every command the writer accepted came back, and no LowState is missing
     // after the first one received (the ticks count every command the echo accepted, warm-ups included).
-    EXPECT_EQ(writes_ok, kCount) << "a reliable write waited 2 s for room: the echo hung";
-    EXPECT_EQ(echoed_seq.size(), writes_ok);
+    EXPECT_EQ(s.writes_ok, kCount) << "a reliable write waited 2 s for room: the echo hung";
+    EXPECT_EQ(echoed_seq.size(), s.writes_ok);
     EXPECT_EQ(e["write_errors"], 0u) << echo.output();
     EXPECT_EQ(c.tick_gaps, 0u);
     EXPECT_EQ(c.ticks_missing, 0u);
