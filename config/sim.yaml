@@ -37,8 +37,19 @@ variables:
   # a CPU of its own, as on the robot, where no simulator shares it (tools/bench/README.md).
   nmpc_cpus: ""
   stack_cpus: ""
+  # Real-time settings (config/robot.yaml's on the robot; none here, as a simulation need not be real time).
+  # `locomanip bench rt` sets them as on the robot: SCHED_FIFO priorities (0: none) and mlockall.
+  rt_fifo_sim: "0"
+  rt_fifo_supervisor: "0"
+  rt_fifo_drivers: "0"
+  rt_fifo_estimator: "0"
+  rt_fifo_controller: "0"
+  rt_fifo_nmpc: "0"
+  rt_fifo_teleop: "0"
+  rt_lock_memory: "false"
 supervisor:
   rate_hz: 100
+  rt: {fifo_priority: "${rt_fifo_supervisor}", lock_memory: "${rt_lock_memory}"}
   startup_timeout_s: 30
   hang_timeout_s: 2.0
   rate_tolerance: 0.25
@@ -53,7 +64,7 @@ processes:
   # The simulator is the robot (Unitree SDK2 DDS on domain 1 over lo, the arm's CAN frames over the stand-in link)
   # and owns simulated time.
   - name: sim
-    rt: {cpus: "${stack_cpus}"}
+    rt: {cpus: "${stack_cpus}", fifo_priority: "${rt_fifo_sim}", lock_memory: "${rt_lock_memory}"}
     executable: locomanip-sim
     rate_hz: 1000
     clock_master: true
@@ -61,7 +72,7 @@ processes:
            "--dds-domain", "${dds_domain}",
            "--record-video", "${video}", "--world", "${world}", "--initial-perturbation", "${initial_perturbation}"]
   - name: go2-driver
-    rt: {cpus: "${stack_cpus}"}
+    rt: {cpus: "${stack_cpus}", fifo_priority: "${rt_fifo_drivers}", lock_memory: "${rt_lock_memory}"}
     executable: locomanip-go2-driver
     rate_hz: 500
     rank: 0
@@ -71,7 +82,7 @@ processes:
     channels:
       - {name: go2.state, max_age_ms: 100}   # generous: this VM has ms-long hiccups (platform.md)
   - name: kinova-driver
-    rt: {cpus: "${stack_cpus}"}
+    rt: {cpus: "${stack_cpus}", fifo_priority: "${rt_fifo_drivers}", lock_memory: "${rt_lock_memory}"}
     executable: locomanip-kinova-driver
     rate_hz: 500
     rank: 0
@@ -83,7 +94,7 @@ processes:
   # References (ipc::Reference on "reference") from a scripted trajectory; `--source joystick` or `remote` for a
   # DualShock 4 or the Go2's own remote (tools/teleop/README.md). Rank 1: it runs before the NMPC in each step.
   - name: teleop
-    rt: {cpus: "${stack_cpus}"}
+    rt: {cpus: "${stack_cpus}", fifo_priority: "${rt_fifo_teleop}", lock_memory: "${rt_lock_memory}"}
     executable: locomanip-teleop
     rate_hz: 50
     rank: 1
@@ -92,7 +103,7 @@ processes:
   # Base state estimator: go2.state → estimate (ipc/messages/estimate.hpp), with the contact schedule the NMPC
   # and the WBC use (same gait, same start time, timing from config/nmpc.yaml).
   - name: estimator
-    rt: {cpus: "${stack_cpus}"}
+    rt: {cpus: "${stack_cpus}", fifo_priority: "${rt_fifo_estimator}", lock_memory: "${rt_lock_memory}"}
     executable: locomanip-estimator
     rate_hz: 500
     rank: 1
@@ -111,7 +122,7 @@ processes:
   # unless the world models compute latency: then the modelled solve time decides the deadline (one period) and
   # when the plan becomes visible (mpc/process/compute_latency.hpp).
   - name: nmpc
-    rt: {cpus: "${nmpc_cpus}"}
+    rt: {cpus: "${nmpc_cpus}", fifo_priority: "${rt_fifo_nmpc}", lock_memory: "${rt_lock_memory}"}
     executable: locomanip-${nmpc}
     rate_hz: 60
     rank: 2
@@ -121,7 +132,7 @@ processes:
   # The leg (and arm) controller: locomanip-wbc (eq. (12) QP tracking nmpc.plan; the stand controller until a
   # valid plan arrives) or locomanip-stand.
   - name: controller
-    rt: {cpus: "${stack_cpus}"}
+    rt: {cpus: "${stack_cpus}", fifo_priority: "${rt_fifo_controller}", lock_memory: "${rt_lock_memory}"}
     executable: locomanip-${controller}
     rate_hz: 500
     rank: 3

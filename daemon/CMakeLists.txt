@@ -1,10 +1,11 @@
 # daemon: the process runtime every locomanip process links (runtime/) and the supervisor (supervisor/).
 add_library(locomanip_runtime STATIC
   runtime/clock.cpp runtime/lockstep_clock.cpp runtime/health_publisher.cpp runtime/rt_setup.cpp runtime/log.cpp
-  runtime/signals.cpp runtime/process_context.cpp runtime/stack_start.cpp)
+  runtime/signals.cpp runtime/process_context.cpp runtime/stack_start.cpp runtime/timing_record.cpp)
 add_library(locomanip::runtime ALIAS locomanip_runtime)
 target_include_directories(locomanip_runtime PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
-target_link_libraries(locomanip_runtime PUBLIC locomanip_ipc CLI11::CLI11 Threads::Threads)
+target_link_libraries(locomanip_runtime PUBLIC locomanip_ipc CLI11::CLI11 Threads::Threads
+                      PRIVATE nlohmann_json::nlohmann_json)
 locomanip_target_defaults(locomanip_runtime)
 
 # Preflight checks of the machine against a deployment (preflight/README.md): the supervisor runs those that need

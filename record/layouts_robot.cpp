@@ -9,7 +9,8 @@ namespace locomanip::record {
 LOCOMANIP_RECORD_LAYOUT(ipc::Go2State, F(header), F(tick), F(motor_mode_bits), F(q), F(dq), F(tau_est),
                         F(imu_quat), F(imu_gyro), F(imu_acc), F(imu_rpy), F(foot_force), F(wireless_remote),
                         F(samples_accepted), F(samples_rejected), F(tick_gaps), F(reserved));
-LOCOMANIP_RECORD_LAYOUT(ipc::Go2Command, F(header), F(mode), F(source), F(q), F(dq), F(kp), F(kd), F(tau));
+LOCOMANIP_RECORD_LAYOUT(ipc::Go2Command, F(header), F(mode), F(source), F(q), F(dq), F(kp), F(kd), F(tau),
+                        F(state_stamp_ns), F(estimate_sample_stamp_ns), F(plan_stamp_ns));
 LOCOMANIP_RECORD_LAYOUT(ipc::ArmState, F(header), F(q), F(dq), F(tau), F(temperature), F(joint_mode),
                         F(fault), F(finger_position), F(link_phase), F(feedback_missing), F(frames_rejected),
                         F(feedback_mask), F(reserved));

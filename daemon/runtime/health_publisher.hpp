@@ -6,6 +6,7 @@
 #include <string>
 
 #include "daemon/runtime/cycle_stats.hpp"
+#include "daemon/runtime/timing_record.hpp"
 #include "ipc/latest_channel.hpp"
 #include "ipc/messages/system.hpp"
 
@@ -40,6 +41,11 @@ class HealthPublisher {
 
   const ipc::ProcessHealth& record() const noexcept { return record_; }
 
+  // The whole-run timing record PeriodicLoop also feeds, if one is attached (ProcessContext does, for
+  // `locomanip bench rt`); nullptr otherwise. Not owned.
+  void AttachTiming(TimingRecord* timing) noexcept { timing_ = timing; }
+  TimingRecord* timing() const noexcept { return timing_; }
+
  private:
   ipc::LatestWriter<ipc::ProcessHealth> writer_;
   ipc::ProcessHealth record_{};
@@ -47,6 +53,7 @@ class HealthPublisher {
   int64_t last_publish_ns_ = INT64_MIN;
   int64_t window_start_ns_ = INT64_MIN;
   uint64_t window_start_cycles_ = 0;
+  TimingRecord* timing_ = nullptr;
 };
 
 }  // namespace locomanip::runtime

@@ -50,16 +50,22 @@ class PeriodicLoop {
       if (health_) health_->Beat();
       const CycleAction action = body(CycleInfo{next, woke, cycles_});
       ++cycles_;
-      exec_.Add(static_cast<float>(MonotonicNowNs() - exec_start) * 1e-3f);
+      const int64_t exec_end = MonotonicNowNs();
+      exec_.Add(static_cast<float>(exec_end - exec_start) * 1e-3f);
       late_.Add(static_cast<float>(woke - next) * 1e-3f);
       ++k;
       const int64_t now = clock_.Now();
+      uint64_t skipped_now = 0;
       if (now >= Due(k)) {
         const uint64_t resume = FirstGridIndexAtOrAfter(now + 1);
-        skipped_ += resume - k;
+        skipped_now = resume - k;
+        skipped_ += skipped_now;
         k = resume;
         ++overruns_;
       }
+      if (health_ && health_->timing())
+        health_->timing()->OnCycle(next, woke, static_cast<double>(exec_end - exec_start) * 1e-3,
+                                   skipped_now);
       if (health_) health_->MaybePublish(now, exec_, late_, cycles_, skipped_, overruns_);
       if (action == CycleAction::kStop) return WaitStatus::kOk;
     }

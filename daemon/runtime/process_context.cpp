@@ -40,6 +40,9 @@ void AddProcessOptions(CLI::App& app, ProcessOptions& o, const std::string& defa
   // deployment with its full command line and this flag: a misspelt option or a bad value is then found
   // before the robot is powered, not at start-up. It runs after the whole command line parsed and validated,
   // and before the process opens anything (no shared memory, no real-time settings, no files).
+  app.add_option("--timing-report", o.timing_report,
+                 "write the whole-run timing (wake-up, cycle time, misses) to this JSON file at exit "
+                 "(default: $LOCOMANIP_TIMING_DIR/<name>.json when that is set)");
   app.add_flag("--check-args", o.check_args,
                "parse and validate the command line, print \"arguments ok\" and exit 0");
   app.final_callback([&app, &o]() {
@@ -81,9 +84,27 @@ ProcessContext::ProcessContext(const ProcessOptions& options, bool participate_i
   }
   health_ = std::make_unique<HealthPublisher>(options_.stack, options_.name, period_ns_);
   rtlog_ = std::make_unique<RtLogger>(options_.stack, options_.name);
+  if (options_.timing_report.empty()) {
+    const char* dir = std::getenv("LOCOMANIP_TIMING_DIR");
+    if (dir != nullptr && dir[0] != '\0')
+      options_.timing_report = std::string(dir) + "/" + options_.name + ".json";
+  }
+  if (!options_.timing_report.empty()) {
+    timing_ = std::make_unique<TimingRecord>();  // value-initialised: every page touched before the loop runs
+    health_->AttachTiming(timing_.get());
+  }
 }
 
-ProcessContext::~ProcessContext() = default;
+ProcessContext::~ProcessContext() {
+  if (!timing_) return;
+  health_->AttachTiming(nullptr);
+  try {
+    WriteTimingReport(*timing_, options_.name, static_cast<double>(period_ns_) * 1e-3,
+                      options_.timing_report);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s: %s\n", options_.name.c_str(), e.what());
+  }
+}
 
 void ProcessContext::Ready() {
   health_->SetState(ipc::ProcessState::kRunning);

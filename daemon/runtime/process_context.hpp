@@ -12,6 +12,7 @@
 #include "daemon/runtime/health_publisher.hpp"
 #include "daemon/runtime/log.hpp"
 #include "daemon/runtime/rt_setup.hpp"
+#include "daemon/runtime/timing_record.hpp"
 #include "ipc/latest_channel.hpp"
 
 namespace locomanip::runtime {
@@ -35,6 +36,10 @@ struct ProcessOptions {
   // --check-args: the command line is parsed and validated, then the process exits 0 before it opens anything
   // (AddProcessOptions installs the exit as CLI11's final callback).
   bool check_args = false;
+  // --timing-report FILE: the whole-run timing record (timing_record.hpp) written here when the process ends.
+  // Unset: LOCOMANIP_TIMING_DIR/<name>.json if that environment variable names a directory (`locomanip bench
+  // rt` sets it for a whole stack), else none.
+  std::string timing_report;
 };
 
 void AddProcessOptions(CLI::App& app, ProcessOptions& options, const std::string& default_name,
@@ -59,6 +64,9 @@ class ProcessContext {
   const ProcessOptions& options() const { return options_; }
   const std::string& stack() const { return options_.stack; }
   bool lockstep() const { return options_.clock == "lockstep"; }
+  // The whole-run timing record, when one is written at exit (--timing-report); nullptr otherwise. Processes
+  // with latencies of their own declare them as its extras.
+  TimingRecord* timing() { return timing_.get(); }
 
  private:
   ProcessOptions options_;
@@ -66,6 +74,7 @@ class ProcessContext {
   std::unique_ptr<Clock> clock_;
   std::unique_ptr<HealthPublisher> health_;
   std::unique_ptr<RtLogger> rtlog_;
+  std::unique_ptr<TimingRecord> timing_;  // when a report is wanted
 };
 
 }  // namespace locomanip::runtime

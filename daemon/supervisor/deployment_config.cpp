@@ -71,11 +71,38 @@ std::vector<int> ParseCpus(const ConfigNode& n, const Variables& vars) {
   return out;
 }
 
+// A scalar that may name variables (fifo_priority: "${rt_fifo_drivers}", so `locomanip bench rt` can give the
+// simulation deployment the robot's settings with --var): substituted, then read as an integer in [lo, hi].
+int64_t IntWithVariables(const ConfigNode& n, const std::string& key, int64_t fallback, int64_t lo,
+                         int64_t hi, const Variables& vars) {
+  const auto v = n.Optional(key);
+  if (!v) return fallback;
+  if (v->AsString().find("${") == std::string::npos)
+    return n.GetInt(key, fallback, lo, hi);  // its own message
+  const std::string text = Substitute(*v, v->AsString(), vars);
+  char* end = nullptr;
+  const long long x = std::strtoll(text.c_str(), &end, 10);
+  if (text.empty() || *end != '\0' || x < lo || x > hi)
+    v->Fail("\"" + text + "\" is not an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]",
+            "an integer, or a variable that holds one");
+  return x;
+}
+
+bool BoolWithVariables(const ConfigNode& n, const std::string& key, bool fallback, const Variables& vars) {
+  const auto v = n.Optional(key);
+  if (!v) return fallback;
+  if (v->AsString().find("${") == std::string::npos) return v->AsBool();  // YAML's own forms (yes, on, …)
+  const std::string text = Substitute(*v, v->AsString(), vars);
+  if (text == "true") return true;
+  if (text == "false") return false;
+  v->Fail("\"" + text + "\" is not a boolean", "true or false, or a variable that holds one");
+}
+
 runtime::RtSettings ParseRt(const ConfigNode& n, bool strict, const Variables& vars) {
   runtime::RtSettings rt;
   rt.strict = strict;
-  rt.lock_memory = n.GetBool("lock_memory", false);
-  rt.fifo_priority = static_cast<int>(n.GetInt("fifo_priority", 0, 0, 99));
+  rt.lock_memory = BoolWithVariables(n, "lock_memory", false, vars);
+  rt.fifo_priority = static_cast<int>(IntWithVariables(n, "fifo_priority", 0, 0, 99, vars));
   if (auto cpus = n.Optional("cpus")) rt.cpus = ParseCpus(*cpus, vars);
   rt.timer_slack_ns = n.GetInt("timer_slack_ns", -1, -1, 10'000'000);
   rt.keep_heap = n.GetBool("keep_heap", true);

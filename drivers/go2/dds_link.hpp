@@ -220,6 +220,9 @@ class Go2Reader {
   bool TakeLatest(Image* out) noexcept;
 
   const WireCounters& counters() const noexcept;
+  // The writer's source timestamp (DDS, CLOCK_REALTIME ns) of the newest accepted sample; 0 before the first.
+  // Comparable with this host's CLOCK_REALTIME only when the writer shares the host's clock (the simulator).
+  int64_t newest_source_stamp_ns() const noexcept;
 
   // Setup and diagnostics (not RT).
   uint32_t matched_writers() const noexcept;

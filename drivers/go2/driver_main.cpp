@@ -19,10 +19,12 @@
 #include <string>
 #include <vector>
 
+#include "daemon/runtime/chain_wait.hpp"
 #include "daemon/runtime/log.hpp"
 #include "daemon/runtime/periodic_loop.hpp"
 #include "daemon/runtime/process_context.hpp"
 #include "drivers/common/output_gate.hpp"
+#include "drivers/go2/answer_latency.hpp"
 #include "drivers/go2/constants.hpp"
 #include "drivers/go2/dds_link.hpp"
 #include "drivers/go2/foreign_writer_watch.hpp"
@@ -73,6 +75,7 @@ int main(int argc, char** argv) {
   bool check_head = false;
   double lowstate_rate_hz = 1000.0;  // the simulator publishes every physics step; unitree_mujoco up to ~1 kHz (go2.md)
   double foreign_poll_ms = 100;
+  double chain_wait_us = 1000;
   go2::SettleConfig settle_config;
   app.add_option("--domain", domain, "DDS domain: 0 on the robot, 1 for the simulator");
   app.add_option("--interface", interface, "network interface wired to the robot (\"lo\" for the simulator)");
@@ -96,6 +99,12 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.f, 300.f));
   app.add_option("--settle-kd", settle_config.kd, "SETTLING: joint damping, N·m/(rad/s)")
       ->check(CLI::Range(0.f, 20.f));
+  app.add_option(
+         "--chain-wait-us", chain_wait_us,
+         "wall clock: wait at most this long after publishing go2.state for the command that answers it, "
+         "then write rt/lowcmd with the newest (daemon/runtime/chain_wait.hpp; 0: no wait; the lockstep "
+         "clock never waits)")
+      ->check(CLI::Range(0.0, 1e4));
   app.add_flag("--check-head", check_head, "also reject rt/lowstate with a wrong head/level_flag (our simulator)");
   CLI11_PARSE(app, argc, argv);
 
@@ -144,6 +153,7 @@ int main(int argc, char** argv) {
     drivers::GateReason last_reason = drivers::GateReason::kPass;
     uint32_t last_foreign_writers = 0;
     go2::LowCmdOutput output(go2::LowCmdOutputConfig{static_cast<float>(damping_kd), settle_config});
+    go2::AnswerLatency answer(ctx.timing());  // for `locomanip bench rt`; a no-op without a timing report
 
     if (lockstep) {
       // Matched both ways from our side before declaring ourselves ready (time starts only once every process
@@ -157,6 +167,8 @@ int main(int argc, char** argv) {
         LOCOMANIP_LOG_WARN("lockstep: rt/lowstate writer or rt/lowcmd reader not matched within %.0f s",
                            lockstep_match_wait_s);
     }
+    const int64_t chain_wait_ns = lockstep ? 0 : static_cast<int64_t>(chain_wait_us * 1e3);
+
     ctx.Ready();
     runtime::PeriodicLoop loop(ctx.clock(), ctx.exact_period_ns(), &health);
     loop.Run([&](const runtime::CycleInfo& c) {
@@ -181,6 +193,21 @@ int main(int argc, char** argv) {
         state.tick_gaps = static_cast<uint32_t>(wc.tick_gaps);
         state_out.Publish(state, c.now_ns);
         last_state_ns = c.now_ns;
+        // The age at take is wall time against the writer's clock: unknown on the lockstep clock.
+        answer.OnStateTaken(c.now_ns, lockstep || state_in.newest_source_stamp_ns() == 0
+                                          ? -1
+                                          : go2::RealtimeNowNs() - state_in.newest_source_stamp_ns());
+        // The command computed from this sample (through the estimator; the stand controller reads it
+        // directly).
+        const int64_t taken = c.now_ns;
+        if (chain_wait_ns > 0)
+          runtime::WaitForNewInput(
+              command_in, &command,
+              [&](const ipc::Go2Command& k) {
+                return k.estimate_sample_stamp_ns >= taken ||
+                       (k.estimate_sample_stamp_ns == 0 && k.state_stamp_ns >= taken);
+              },
+              runtime::MonotonicNowNs() + chain_wait_ns);
       } else if (c.now_ns - last_state_ns > state_timeout) {
         ++stale_state;
       }
@@ -199,7 +226,10 @@ int main(int argc, char** argv) {
         last_reason = reason;
       }
       // 3. Command out: exactly one rt/lowcmd per cycle (the simulator's lockstep protocol counts on it).
-      if (cmd_out.Write(cmd)) ++sent;
+      if (cmd_out.Write(cmd)) {
+        ++sent;
+        if (reason == drivers::GateReason::kPass) answer.OnCommandWritten(ctx.clock().Now(), command);
+      }
 
       health.SetInput(0, c.now_ns - last_state_ns <= state_timeout ? ipc::Freshness::kFresh : ipc::Freshness::kStale,
                       c.now_ns - last_state_ns);

@@ -41,11 +41,14 @@ enum class LegCommandMode : uint32_t {
   kActive = 1,   // the driver sends the fields (clamped to limits)
 };
 
-// Written by the leg controller (stand controller or WBC) on "go2.command"; the driver turns it into rt/lowcmd:
-// tau + kp (q − q_meas) + kd (dq − dq_meas) per motor.
+// Written by the leg controller (stand controller or WBC) on "go2.command"; the driver turns it into
+// rt/lowcmd: tau + kp (q − q_meas) + kd (dq − dq_meas) per motor.
+//
+// v2: the stamps of what the command answers, so the Go2 driver can measure the LowState → LowCmd latency
+// through the chain (driver → estimator → controller → driver; `locomanip bench rt`). 0 = not known.
 struct Go2Command {
   static constexpr char kTypeName[] = "locomanip.Go2Command";
-  static constexpr uint32_t kVersion = 1;
+  static constexpr uint32_t kVersion = 2;
   MsgHeader header;
   LegCommandMode mode;
   uint32_t source;  // which controller wrote it (1 stand, 2 wbc, 3 hold stance), for logs
@@ -54,8 +57,11 @@ struct Go2Command {
   float kp[kLegJoints];
   float kd[kLegJoints];
   float tau[kLegJoints];
+  int64_t state_stamp_ns;            // header.stamp_ns of the go2.state the controller read (joint feedback)
+  int64_t estimate_sample_stamp_ns;  // the go2.state its base estimate was computed from (BaseEstimate)
+  int64_t plan_stamp_ns;  // state_stamp_ns of the NMPC plan it tracked (its age at use: now − this)
 };
-static_assert(sizeof(Go2Command) == 32 + 8 + 5 * 48);
+static_assert(sizeof(Go2Command) == 32 + 8 + 5 * 48 + 3 * 8);
 
 // Written by the Kinova driver on "arm.state" from the actuators' feedback frames.
 struct ArmState {

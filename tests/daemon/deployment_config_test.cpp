@@ -95,6 +95,33 @@ TEST(DeploymentConfig, OutOfRangeValueShowsTheRange) {
   EXPECT_NE(e.find("[0, 99]"), std::string::npos) << e;
 }
 
+// config/sim.yaml gives its processes the robot's real-time settings through variables (`locomanip bench
+// rt`).
+TEST(DeploymentConfig, RealTimeSettingsMayComeFromVariables) {
+  const std::string text =
+      Replace(Replace(kGood, "fifo_priority: 80", "fifo_priority: \"${prio}\", lock_memory: \"${lock}\""),
+              "  scenario: flat.yaml\n", "  scenario: flat.yaml\n  prio: \"0\"\n  lock: \"false\"\n");
+  const auto d = ParseDeploymentConfig(text, "cfg/test.yaml", {{"prio", "90"}, {"lock", "true"}});
+  EXPECT_EQ(d.processes[1].rt.fifo_priority, 90);
+  EXPECT_TRUE(d.processes[1].rt.lock_memory);
+  const auto off = ParseDeploymentConfig(text, "cfg/test.yaml", {{"prio", "0"}, {"lock", "false"}});
+  EXPECT_EQ(off.processes[1].rt.fifo_priority, 0);
+  EXPECT_FALSE(off.processes[1].rt.lock_memory);
+  const auto bad = [&](const VariableOverrides& vars) {
+    try {
+      ParseDeploymentConfig(text, "cfg/test.yaml", vars);
+    } catch (const std::exception& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  const std::string e = bad({{"prio", "120"}, {"lock", "true"}});
+  EXPECT_NE(e.find("processes[1].rt.fifo_priority: \"120\" is not an integer in [0, 99]"), std::string::npos)
+      << e;
+  const std::string b = bad({{"prio", "90"}, {"lock", "maybe"}});
+  EXPECT_NE(b.find("processes[1].rt.lock_memory: \"maybe\" is not a boolean"), std::string::npos) << b;
+}
+
 TEST(DeploymentConfig, ClockSkewBoundDefaultsTo50MsAndIsChecked) {
   EXPECT_EQ(ParseDeploymentConfig(kGood, "cfg/test.yaml").max_clock_skew_ms, 50);
   EXPECT_EQ(

@@ -76,6 +76,10 @@ install(PROGRAMS ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}/locomanip-plot-robustness DES
 configure_file(faults.py ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}/locomanip-bench-faults @ONLY
                FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)
 install(PROGRAMS ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}/locomanip-bench-faults DESTINATION ${CMAKE_INSTALL_BINDIR})
+# locomanip-bench-rt (`locomanip bench rt`): real time under stress-ng load, with cyclictest as the reference (rt.py).
+configure_file(rt.py ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}/locomanip-bench-rt @ONLY
+               FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)
+install(PROGRAMS ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}/locomanip-bench-rt DESTINATION ${CMAKE_INSTALL_BINDIR})
 if(LOCOMANIP_BUILD_TESTS)
   # Smoke (issue #19 point 6): two cases of the matrix on the wall clock, each reaching its defined state
   # (SETTLING after the estimator's SIGKILL and after the arm's CAN link is cut), and the JSON's schema. Alone

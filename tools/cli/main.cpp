@@ -33,7 +33,7 @@ void Usage(FILE* out) {
       "  plot DIR                                plots of a run (velocity.png, trajectory.png, "
       "arm_tracking.png)\n"
       "  clock, ...                              see `locomanip <name> --help`\n"
-      "  bench <ipc|sim|nmpc|wbc|qp|estimator|terrain|robustness|faults>  benchmarks and campaigns "
+      "  bench <ipc|sim|nmpc|wbc|qp|estimator|terrain|robustness|faults|rt>  benchmarks and campaigns "
       "(locomanip-bench-<name>)\n\n"
       "  --version                  print the version and git revision\n");
 }
@@ -59,14 +59,14 @@ int main(int argc, char** argv) {
   if (cmd == "check") return tools::CheckCommand(args);
 
   // `locomanip bench NAME ...` runs locomanip-bench-NAME (ipc, sim, nmpc, wbc, qp, terrain, robustness,
-  // faults).
+  // faults, rt).
   std::string name = cmd;
   int first_arg = 2;
   if (cmd == "bench") {
     if (argc < 3) {
       std::fprintf(
           stderr,
-          "usage: locomanip bench <ipc|sim|nmpc|wbc|qp|estimator|terrain|robustness|faults> [args]\n");
+          "usage: locomanip bench <ipc|sim|nmpc|wbc|qp|estimator|terrain|robustness|faults|rt> [args]\n");
       return 2;
     }
     name = "bench-" + std::string(argv[2]);

@@ -176,8 +176,10 @@ int main(int argc, char** argv) {
   if (!r.exact_clock) {
     // A wall-clock recording: the replay's cycles are not the recorded ones (other instants, other counts), so
     // the counters and sequence numbers differ by construction.
-    for (const char* f : {"header.seq", "header.stamp_ns", "nmpc.plan:sequence_of_state", "nmpc.plan:state_stamp_ns",
-                          "estimate:update_count", "estimate:sample_stamp_ns"})
+    for (const char* f :
+         {"header.seq", "header.stamp_ns", "nmpc.plan:sequence_of_state", "nmpc.plan:state_stamp_ns",
+          "estimate:update_count", "estimate:sample_stamp_ns", "go2.command:state_stamp_ns",
+          "go2.command:estimate_sample_stamp_ns", "go2.command:plan_stamp_ns"})
       co.ignore.push_back(f);
   }
   for (const auto& i : ignore) co.ignore.push_back(i);

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "daemon/runtime/chain_wait.hpp"
 #include "daemon/runtime/periodic_loop.hpp"
 #include "daemon/runtime/process_context.hpp"
 #include "ipc/latest_channel.hpp"
@@ -36,6 +37,11 @@ int main(int argc, char** argv) {
   app.add_option("--gait", gait, "contact schedule: stand (all feet in stance) | trot (mpc/gait.hpp)")
       ->check(CLI::IsMember({"stand", "trot"}));
   app.add_option("--state-timeout-ms", state_timeout_ms, "go2.state older than this is not used");
+  double chain_wait_us = 500;
+  app.add_option("--chain-wait-us", chain_wait_us,
+                 "wall clock: wait at most this long each cycle for this period's go2.state (daemon/runtime/"
+                 "chain_wait.hpp; 0: no wait; the lockstep clock never waits)")
+      ->check(CLI::Range(0.0, 1e4));
   double gait_start_s = std::numeric_limits<double>::quiet_NaN();
   app.add_option("--gait-start-s", gait_start_s,
                  "clock time (s) the trot starts at, all feet standing before (default: the config's gait.start_time)");
@@ -87,9 +93,15 @@ int main(int argc, char** argv) {
     uint64_t last_seq = 0;
     int64_t last_stamp = -1;
 
+    const int64_t chain_wait_ns = ctx.lockstep() ? 0 : static_cast<int64_t>(chain_wait_us * 1e3);
+
     ctx.Ready();
     runtime::PeriodicLoop loop(ctx.clock(), ctx.exact_period_ns(), &health);
     loop.Run([&](const runtime::CycleInfo& c) {
+      if (chain_wait_ns > 0)  // the sample the Go2 driver publishes in this period
+        runtime::WaitForNewInput(
+            state_in, &state, [&](const ipc::Go2State& s) { return s.header.seq != last_seq; },
+            runtime::MonotonicNowNs() + chain_wait_ns);
       const ipc::Freshness fs = state_in.Check(c.now_ns, state_timeout, &state);
       health.SetInput(0, fs, fs == ipc::Freshness::kNoData ? -1 : c.now_ns - state.header.stamp_ns);
       if (fs != ipc::Freshness::kFresh) {

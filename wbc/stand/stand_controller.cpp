@@ -110,6 +110,7 @@ void StandController::Step(int64_t now_ns, const ipc::Go2State& state, const flo
     out->kd[i] = static_cast<float>(config_.kd);
     out->tau[i] = static_cast<float>(blend * tau_ff_(i));
   }
+  out->state_stamp_ns = state.header.stamp_ns;  // what the command answers (the driver's end-to-end latency)
 }
 
 }  // namespace locomanip::wbc

@@ -3,6 +3,7 @@
 // It begins standing up when the supervisor arms the stack, and waits (legs damped by the driver) otherwise.
 #include <CLI/CLI.hpp>
 
+#include "daemon/runtime/chain_wait.hpp"
 #include "daemon/runtime/periodic_loop.hpp"
 #include "daemon/runtime/process_context.hpp"
 #include "drivers/common/output_gate.hpp"
@@ -27,6 +28,11 @@ int main(int argc, char** argv) {
   app.add_option("--kd", config.kd, "joint damping, N·m/(rad/s)")->check(CLI::Range(0.0, 20.0));
   app.add_option("--lie-after", lie_after_s, "lie down this many seconds after standing up began (-1: never)");
   app.add_option("--state-timeout-ms", state_timeout_ms, "go2.state older than this: command damping");
+  double chain_wait_us = 800;
+  app.add_option("--chain-wait-us", chain_wait_us,
+                 "wall clock: wait at most this long each cycle for this period's go2.state (daemon/runtime/"
+                 "chain_wait.hpp; 0: no wait; the lockstep clock never waits)")
+      ->check(CLI::Range(0.0, 1e4));
   // Accepted and ignored, so that a deployment switches between this and locomanip-wbc with one variable
   // (config/sim.yaml passes the gait to whichever controller runs); the stand controller has no gait.
   std::string ignored_gait;
@@ -74,10 +80,18 @@ int main(int argc, char** argv) {
     for (auto& f : arm_cmd.finger_target) f = std::numeric_limits<float>::quiet_NaN();
     int64_t stand_started = -1;
 
+    const int64_t chain_wait_ns = ctx.lockstep() ? 0 : static_cast<int64_t>(chain_wait_us * 1e3);
+    uint64_t last_state_seq = 0;
+
     ctx.Ready();
     runtime::PeriodicLoop loop(ctx.clock(), ctx.exact_period_ns(), &health);
     loop.Run([&](const runtime::CycleInfo& c) {
+      if (chain_wait_ns > 0)  // the sample the Go2 driver publishes in this period
+        runtime::WaitForNewInput(
+            state_in, &state, [&](const ipc::Go2State& s) { return s.header.seq != last_state_seq; },
+            runtime::MonotonicNowNs() + chain_wait_ns);
       const ipc::Freshness fs = state_in.Check(c.now_ns, state_timeout, &state);
+      last_state_seq = state.header.seq;
       const ipc::Freshness fa = arm_in.Check(c.now_ns, state_timeout, &arm);
       int64_t sup_age = -1;
       ipc::Freshness fsup;

@@ -207,6 +207,10 @@ void WbcCycle::FillCommands(int64_t now_ns, ipc::Freshness arm_freshness) noexce
     stand_.Step(now_ns, state, arm_freshness == ipc::Freshness::kFresh ? inputs_.arm.q : nullptr, &cmd);
     arm_cmd.mode = ipc::ArmCommandMode::kHold;
   }
+  // What this command answers, for the driver's end-to-end latency (ipc::Go2Command v2).
+  cmd.state_stamp_ns = state.header.stamp_ns;
+  cmd.estimate_sample_stamp_ns = inputs_.estimate.sample_stamp_ns;
+  cmd.plan_stamp_ns = QpInCharge(machine_.mode()) && have_plan_ ? plan_->state_stamp_ns : 0;
   // The gripper: the reference's 0 (open) … 1 (closed) as the finger servos' target angle, 0 … 1.51 rad (the
   // proximal finger range, kinova.md §1.7). Without a fresh reference the fingers keep their last target
   // (NaN).

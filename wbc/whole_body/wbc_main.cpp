@@ -15,6 +15,7 @@
 #include <string>
 
 #include "config/world/world_spec.hpp"
+#include "daemon/runtime/chain_wait.hpp"
 #include "daemon/runtime/periodic_loop.hpp"
 #include "daemon/runtime/process_context.hpp"
 #include "drivers/common/output_gate.hpp"
@@ -42,6 +43,7 @@ struct WbcOptions {
   std::string gait = "trot";
   double gait_start_s = std::numeric_limits<double>::quiet_NaN();
   double state_timeout_ms = 20, estimate_timeout_ms = 20, supervisor_timeout_ms = 200;
+  double chain_wait_us = 800;  // wall clock: for the estimate of this period's go2.state (chain_wait.hpp)
   double arm_kp = 0.0, arm_kd = 0.0;
   std::string arm_pd_config, dump_path, world_path, wbc_model = "full", arm_wrench = "plan";
   int dump_capacity = 15000;
@@ -59,6 +61,10 @@ void AddWbcOptions(CLI::App& app, WbcOptions& o) {
                  "clock time (s) the trot starts at (default: the config's)");
   app.add_option("--state-timeout-ms", o.state_timeout_ms, "go2.state / arm.state older than this: damping");
   app.add_option("--estimate-timeout-ms", o.estimate_timeout_ms, "estimate older than this: safe stance");
+  app.add_option("--chain-wait-us", o.chain_wait_us,
+                 "wall clock: wait at most this long each cycle for the estimate of this period's go2.state "
+                 "(daemon/runtime/chain_wait.hpp; 0: no wait; the lockstep clock never waits)")
+      ->check(CLI::Range(0.0, 1e4));
   app.add_option("--plan-timeout-ms", c.plan_timeout_ms, "newest valid plan older than this: plan-hold");
   app.add_option(
       "--plan-hold-ms", c.plan_hold_ms,
@@ -212,10 +218,22 @@ int main(int argc, char** argv) {
     DeclareHealth(health);
     wbc::WbcCycleInputs& in = cycle->inputs();
 
+    // `locomanip bench rt`: how old the NMPC plan is when the QP uses it (now − the plan's measurement time).
+    runtime::LatencyHistogram* plan_age_at_use =
+        ctx.timing() ? &ctx.timing()->DeclareExtra(0, "plan_age_at_use_us") : nullptr;
+
+    const int64_t chain_wait_ns = ctx.lockstep() ? 0 : static_cast<int64_t>(o.chain_wait_us * 1e3);
+    int64_t last_estimate_sample = 0;
+
     ctx.Ready();
     cycle->Activate();
     runtime::PeriodicLoop loop(ctx.clock(), ctx.exact_period_ns(), &health);
     loop.Run([&](const runtime::CycleInfo& c) {
+      if (chain_wait_ns > 0)  // the estimate the estimator makes of this period's go2.state
+        runtime::WaitForNewInput(
+            estimate_in, &in.estimate,
+            [&](const ipc::BaseEstimate& e) { return e.sample_stamp_ns > last_estimate_sample; },
+            runtime::MonotonicNowNs() + chain_wait_ns);
       in.state_freshness = state_in.Check(c.now_ns, Ns(o.state_timeout_ms), &in.state);
       in.arm_freshness = arm_in.Check(c.now_ns, Ns(o.state_timeout_ms), &in.arm);
       in.estimate_freshness = estimate_in.Check(c.now_ns, Ns(o.estimate_timeout_ms), &in.estimate);
@@ -230,6 +248,7 @@ int main(int argc, char** argv) {
       // Read before Step: plan_buffer() may be swapped with the kept plan during the cycle.
       const int64_t plan_age = age(in.plan_freshness, cycle->plan_buffer()->header.stamp_ns);
       wbc::WbcCycleOutput& r = cycle->Step(c.now_ns);
+      last_estimate_sample = in.estimate.sample_stamp_ns;
       health.SetInput(0, in.state_freshness, age(in.state_freshness, in.state.header.stamp_ns));
       health.SetInput(1, r.arm_freshness, age(r.arm_freshness, in.arm.header.stamp_ns));
       health.SetInput(2, in.estimate_freshness, age(in.estimate_freshness, in.estimate.header.stamp_ns));
@@ -237,6 +256,8 @@ int main(int argc, char** argv) {
       health.SetInput(4, fsup, sup_age);
       legs_out.Publish(r.legs, c.now_ns);
       arm_out.Publish(r.arm, c.now_ns);
+      if (plan_age_at_use && r.legs.plan_stamp_ns > 0)
+        plan_age_at_use->Add(static_cast<double>(c.now_ns - r.legs.plan_stamp_ns) * 1e-3);
       if (r.mode_changed) {
         const bool warn = r.mode == wbc::WbcMode::kSafeStance || r.mode == wbc::WbcMode::kSettling;
         ctx.rtlog().Push(warn ? ipc::LogLevel::kWarn : ipc::LogLevel::kInfo, 1, wbc::ToString(r.mode),

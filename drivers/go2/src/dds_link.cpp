@@ -309,6 +309,7 @@ struct Go2Reader<Image>::Impl {
   std::array<dds_sample_info_t, kBatch> infos{};
   std::array<Image, kBatch> accepted{};
   WireCounters counters;
+  int64_t newest_source_stamp_ns = 0;  // source_timestamp of the newest accepted sample
   bool have_tick = false;
   uint32_t last_tick = 0;
   std::array<dds_instance_handle_t, kMaxTrackedWriters> writers{};  // [0] is the primary writer
@@ -460,6 +461,7 @@ std::span<const Image> Go2Reader<Image>::TakeBatch(bool* more) noexcept {
     m.Count(status);
     if (status != FrameStatus::kOk) continue;
     m.Track(image);
+    m.newest_source_stamp_ns = m.infos[static_cast<size_t>(i)].source_timestamp;
     ++k;
   }
   if (!*more) m.RefreshStatus();
@@ -483,6 +485,10 @@ bool Go2Reader<Image>::TakeLatest(Image* out) noexcept {
 template <class Image>
 const WireCounters& Go2Reader<Image>::counters() const noexcept {
   return impl_->counters;
+}
+template <class Image>
+int64_t Go2Reader<Image>::newest_source_stamp_ns() const noexcept {
+  return impl_->newest_source_stamp_ns;
 }
 template <class Image>
 dds_entity_t Go2Reader<Image>::handle() const noexcept {

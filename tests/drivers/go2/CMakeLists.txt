@@ -12,6 +12,7 @@ locomanip_add_gtest(go2_wire_unit_test
 
 # What the driver sends to the motors (lowcmd_output.hpp), decided directly.
 locomanip_add_gtest(go2_lowcmd_output_test SOURCES lowcmd_output_test.cpp LIBS locomanip_go2_output)
+locomanip_add_gtest(go2_answer_latency_test SOURCES answer_latency_test.cpp LIBS locomanip_runtime locomanip_ipc)
 
 locomanip_add_gtest(go2_wire_dds_test
   SOURCES wire_types_test.cpp link_test.cpp

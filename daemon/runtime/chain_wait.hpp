@@ -1,0 +1,44 @@
+// The 500 Hz chain within one period on the wall clock: the Go2 driver publishes go2.state, the estimator
+// turns it into an estimate, the controller into go2.command, and the driver writes the LowCmd that answers
+// it — all in the same 2 ms period, instead of one period per stage.
+//
+// Why: the stages tick together on the same grid (periodic_loop.hpp), so without waiting each one reads what
+// the stage before published in the *previous* period, and a LowState was answered 2–4 ms after it arrived
+// (measured by `locomanip bench rt`, 2026-12-24: p50 2.9 ms). Each stage therefore waits, at its due time and
+// bounded, for its input of this period: the estimator for a go2.state it has not fused, the controller for
+// an estimate from the newest go2.state, the driver for the command that answers the go2.state it just
+// published. A stage whose input does not come in time goes on with what it has (the behaviour before), so a
+// dead or late stage costs at most the bound, never a cycle. Measured after (same bench, 15 s, no load): the
+// go2.state → LowCmd path p50 225 µs, p99 350 µs. What remains of the LowState → LowCmd figure is the sample's
+// wait in the driver's DDS reader until its cycle takes it (p50 0.84 ms against the simulator's 1 kHz): the
+// driver's grid is not locked to the robot's publication phase.
+//
+// On the lockstep clock nothing waits: the clock already runs the stages of an instant in rank order, and
+// simulated time must not depend on wall-clock waits (the callers pass a zero bound there).
+//
+// RT class: @realtime (futex wait with a timeout; no allocation).
+#pragma once
+
+#include <cstdint>
+
+#include "daemon/runtime/clock.hpp"
+#include "ipc/latest_channel.hpp"
+
+namespace locomanip::runtime {
+
+// Reads `reader` into *out until is_new(*out) holds or the monotonic clock passes `deadline_ns`, sleeping on
+// the channel's futex in between. Returns whether a new message was read (*out holds the newest either way,
+// if any was ever written).
+template <ipc::ShmMessage T, class IsNew>
+bool WaitForNewInput(const ipc::LatestReader<T>& reader, T* out, IsNew&& is_new,
+                     int64_t deadline_ns) noexcept {
+  for (;;) {
+    const uint64_t seen = reader.published();
+    if (reader.Read(out) && is_new(*out)) return true;
+    const int64_t left = deadline_ns - MonotonicNowNs();
+    if (left <= 0) return false;
+    reader.WaitForUpdate(seen, left);
+  }
+}
+
+}  // namespace locomanip::runtime
