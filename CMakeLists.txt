@@ -44,6 +44,7 @@ find_package(Threads REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 QUIET)
+find_package(nlohmann_json 3.10 REQUIRED)  # the one JSON library (record/json.hpp), Debian's nlohmann-json3-dev
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
 

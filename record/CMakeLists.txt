@@ -9,7 +9,7 @@ add_library(locomanip_record STATIC
   mcap_format.cpp
   mcap_writer.cpp
   mcap_reader.cpp
-  json_value.cpp
+  json.cpp
   message_codec.cpp
   layout_registry.cpp
   layouts_system.cpp
@@ -19,5 +19,5 @@ add_library(locomanip_record STATIC
   channel_tap.cpp)
 add_library(locomanip::record ALIAS locomanip_record)
 target_include_directories(locomanip_record PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
-target_link_libraries(locomanip_record PUBLIC locomanip_ipc PRIVATE PkgConfig::ZSTD)
+target_link_libraries(locomanip_record PUBLIC locomanip_ipc nlohmann_json::nlohmann_json PRIVATE PkgConfig::ZSTD)
 locomanip_target_defaults(locomanip_record)

@@ -24,9 +24,47 @@ void AppendNumber(std::string* out, T v) {
       *out += "null";
       return;
     }
+    if (v == 0 && std::signbit(v)) {  // "-0" would read back as the integer 0: the sign bit is kept
+      *out += "-0.0";
+      return;
+    }
   }
   const auto r = std::to_chars(buf, buf + sizeof(buf), v);
   out->append(buf, r.ptr);
+}
+
+// `s` as a JSON string literal (quotes included). Bytes >= 0x80 and control characters are written as \u00XX,
+// so any byte string survives a round trip (DecodeJson maps U+0000..U+00FF back to single bytes).
+void AppendJsonString(std::string* out, std::string_view s) {
+  out->push_back('"');
+  for (unsigned char c : s) {
+    switch (c) {
+      case '"':
+        *out += "\\\"";
+        break;
+      case '\\':
+        *out += "\\\\";
+        break;
+      case '\n':
+        *out += "\\n";
+        break;
+      case '\t':
+        *out += "\\t";
+        break;
+      case '\r':
+        *out += "\\r";
+        break;
+      default:
+        if (c < 0x20 || c >= 0x80) {
+          char b[8];
+          std::snprintf(b, sizeof(b), "\\u%04x", c);
+          *out += b;
+        } else {
+          out->push_back(static_cast<char>(c));
+        }
+    }
+  }
+  out->push_back('"');
 }
 
 void EncodeElement(const FieldDesc& f, const unsigned char* p, std::string* out);
@@ -121,86 +159,120 @@ void EncodeElement(const FieldDesc& f, const unsigned char* p, std::string* out)
   }
 }
 
-void SchemaOfElement(const FieldDesc& f, std::string* out);
+Json SchemaOfStruct(const StructLayout& s);
 
-void SchemaOfStruct(const StructLayout& s, std::string* out, bool top, const MessageLayout* m) {
-  *out += "{";
-  if (top) {
-    *out += "\"$schema\":\"https://json-schema.org/draft/2020-12/schema\",\"title\":";
-    AppendJsonString(out, m->type_name);
-    *out += ",\"description\":";
-    AppendJsonString(out, std::string("locomanip shared-memory message ") + m->type_name + " v" +
-                              std::to_string(m->version) + ", " + std::to_string(m->size) +
-                              " bytes; generated from the field tables of record/");
-    *out += ",\"x-version\":" + std::to_string(m->version) + ",\"x-size\":" + std::to_string(m->size) +
-            ",\"x-layout-hash\":\"" + LayoutHashText(m->layout_hash) + "\",";
-  } else {
-    *out += "\"title\":";
-    AppendJsonString(out, s.name);
-    *out += ",";
-  }
-  *out += "\"type\":\"object\",\"properties\":{";
-  for (uint32_t i = 0; i < s.num_fields; ++i) {
-    const FieldDesc& f = s.fields[i];
-    if (i > 0) *out += ",";
-    AppendJsonString(out, f.name);
-    *out += ":";
-    std::string leaf;
-    SchemaOfElement(f, &leaf);
-    const uint32_t array_dims = f.kind == FieldKind::kChar && f.rank > 0 ? f.rank - 1 : f.rank;
-    std::string wrapped = leaf;
-    for (int d = static_cast<int>(array_dims) - 1; d >= 0; --d)
-      wrapped = "{\"type\":\"array\",\"minItems\":" + std::to_string(f.dims[d]) +
-                ",\"maxItems\":" + std::to_string(f.dims[d]) + ",\"items\":" + wrapped + "}";
-    // Annotate the outermost schema of the field with its C type and offset.
-    wrapped.pop_back();
-    wrapped += ",\"x-ctype\":\"" + std::string(f.kind == FieldKind::kStruct ? f.sub->name : ToString(f.kind));
-    for (uint32_t d = 0; d < f.rank; ++d) wrapped += "[" + std::to_string(f.dims[d]) + "]";
-    wrapped += "\",\"x-offset\":" + std::to_string(f.offset) + "}";
-    *out += wrapped;
-  }
-  *out += "},\"required\":[";
-  for (uint32_t i = 0; i < s.num_fields; ++i) {
-    if (i > 0) *out += ",";
-    AppendJsonString(out, s.fields[i].name);
-  }
-  *out += "]}";
-}
-
-void SchemaOfElement(const FieldDesc& f, std::string* out) {
+Json SchemaOfElement(const FieldDesc& f) {
   switch (f.kind) {
     case FieldKind::kF32:
     case FieldKind::kF64:
-      *out += "{\"type\":[\"number\",\"null\"]}";
-      break;
+      return {{"type", {"number", "null"}}};
     case FieldKind::kChar:
-      *out +=
-          "{\"type\":\"string\",\"maxLength\":" + std::to_string(f.rank > 0 ? f.dims[f.rank - 1] : 1) + "}";
-      break;
+      return {{"type", "string"}, {"maxLength", f.rank > 0 ? f.dims[f.rank - 1] : 1}};
     case FieldKind::kStruct:
-      SchemaOfStruct(*f.sub, out, false, nullptr);
-      break;
+      return SchemaOfStruct(*f.sub);
     default: {
       const bool is_signed = f.kind == FieldKind::kI8 || f.kind == FieldKind::kI16 ||
                              f.kind == FieldKind::kI32 || f.kind == FieldKind::kI64;
       const unsigned bits = f.elem_size * 8;
-      std::string lo = is_signed ? "-" + std::to_string(1ull << (bits - 1)) : "0";
-      std::string hi = is_signed ? std::to_string((1ull << (bits - 1)) - 1)
-                                 : (bits == 64 ? std::to_string(std::numeric_limits<uint64_t>::max())
-                                               : std::to_string((1ull << bits) - 1));
-      *out += "{\"type\":\"integer\",\"minimum\":" + lo + ",\"maximum\":" + hi + "}";
+      Json schema = {{"type", "integer"}};
+      if (is_signed) {
+        schema["minimum"] = -static_cast<int64_t>((1ull << (bits - 1)) - 1) - 1;
+        schema["maximum"] = static_cast<int64_t>((1ull << (bits - 1)) - 1);
+      } else {
+        schema["minimum"] = 0;
+        schema["maximum"] = bits == 64 ? std::numeric_limits<uint64_t>::max() : (1ull << bits) - 1;
+      }
+      return schema;
     }
   }
 }
 
+// The type, properties and required members of a struct's schema.
+void StructMembers(const StructLayout& s, Json* schema) {
+  Json properties = Json::object(), required = Json::array();
+  for (uint32_t i = 0; i < s.num_fields; ++i) {
+    const FieldDesc& f = s.fields[i];
+    const uint32_t array_dims = f.kind == FieldKind::kChar && f.rank > 0 ? f.rank - 1 : f.rank;
+    Json wrapped = SchemaOfElement(f);
+    for (int d = static_cast<int>(array_dims) - 1; d >= 0; --d)
+      wrapped = {
+          {"type", "array"}, {"minItems", f.dims[d]}, {"maxItems", f.dims[d]}, {"items", std::move(wrapped)}};
+    // Annotate the outermost schema of the field with its C type and offset.
+    std::string ctype = f.kind == FieldKind::kStruct ? f.sub->name : ToString(f.kind);
+    for (uint32_t d = 0; d < f.rank; ++d) ctype += "[" + std::to_string(f.dims[d]) + "]";
+    wrapped["x-ctype"] = ctype;
+    wrapped["x-offset"] = f.offset;
+    properties[f.name] = std::move(wrapped);
+    required.push_back(f.name);
+  }
+  (*schema)["type"] = "object";
+  (*schema)["properties"] = std::move(properties);
+  (*schema)["required"] = std::move(required);
+}
+
+Json SchemaOfStruct(const StructLayout& s) {
+  Json schema = {{"title", s.name}};
+  StructMembers(s, &schema);
+  return schema;
+}
+
 // ---- decoding ----
 
+// A JSON integer within T's range (1.0 and 1e3 are not integers).
 template <class T>
-bool ParseInteger(const JsonValue& v, T* out) {
-  if (v.kind() != JsonValue::Kind::kNumber) return false;
-  const std::string& t = v.text();
-  const auto r = std::from_chars(t.data(), t.data() + t.size(), *out);
-  return r.ec == std::errc() && r.ptr == t.data() + t.size();
+bool ParseInteger(const Json& v, T* out) {
+  if (v.is_number_unsigned()) {
+    const uint64_t u = v.get<uint64_t>();
+    if (u > static_cast<uint64_t>(std::numeric_limits<T>::max())) return false;
+    *out = static_cast<T>(u);
+    return true;
+  }
+  if (!v.is_number_integer()) return false;
+  const int64_t i = v.get<int64_t>();
+  if constexpr (std::is_unsigned_v<T>) {
+    if (i < 0 || static_cast<uint64_t>(i) > static_cast<uint64_t>(std::numeric_limits<T>::max()))
+      return false;
+  } else {
+    if (i < static_cast<int64_t>(std::numeric_limits<T>::min()) ||
+        i > static_cast<int64_t>(std::numeric_limits<T>::max()))
+      return false;
+  }
+  *out = static_cast<T>(i);
+  return true;
+}
+
+// A float field: a JSON number (an integer one converted once, not through double), null → quiet NaN.
+template <class T>
+bool ParseFloat(const Json& v, T* out) {
+  if (v.is_null()) {
+    *out = std::numeric_limits<T>::quiet_NaN();
+  } else if (v.is_number_unsigned()) {
+    *out = static_cast<T>(v.get<uint64_t>());
+  } else if (v.is_number_integer()) {
+    *out = static_cast<T>(v.get<int64_t>());
+  } else if (v.is_number_float()) {
+    *out = static_cast<T>(v.get<double>());
+  } else {
+    return false;
+  }
+  return true;
+}
+
+// The bytes of a text field from a JSON string (UTF-8): U+0000..U+00FF become the single byte of that value
+// (EncodeJson writes every byte >= 0x80 as \u00XX), other characters stay UTF-8.
+std::string TextBytes(const std::string& utf8) {
+  std::string out;
+  out.reserve(utf8.size());
+  for (std::size_t i = 0; i < utf8.size(); ++i) {
+    const auto c = static_cast<unsigned char>(utf8[i]);
+    if ((c == 0xC2 || c == 0xC3) && i + 1 < utf8.size()) {
+      out.push_back(static_cast<char>(((c & 0x1F) << 6) | (static_cast<unsigned char>(utf8[i + 1]) & 0x3F)));
+      ++i;
+    } else {
+      out.push_back(static_cast<char>(c));
+    }
+  }
+  return out;
 }
 
 template <class T>
@@ -208,160 +280,130 @@ void Store(unsigned char* p, T v) {
   std::memcpy(p, &v, sizeof(T));
 }
 
-bool DecodeElement(const FieldDesc& f, const JsonValue& v, unsigned char* p, const std::string& path,
+bool DecodeElement(const FieldDesc& f, const Json& v, unsigned char* p, const std::string& path,
                    std::string* error);
 
-bool DecodeStruct(const StructLayout& s, const JsonValue& v, unsigned char* base, const std::string& path,
+bool DecodeText(const FieldDesc& f, const Json& m, unsigned char* p, const std::string& fpath,
+                std::string* error) {
+  const uint32_t len = f.rank > 0 ? f.dims[f.rank - 1] : 1;
+  const uint32_t texts = f.elements() / len;
+  std::vector<const Json*> items;
+  if (f.rank > 1) {
+    if (!m.is_array() || m.size() != texts) {
+      *error = fpath + ": expected an array of " + std::to_string(texts) + " strings";
+      return false;
+    }
+    for (const auto& it : m) items.push_back(&it);
+  } else {
+    items.push_back(&m);
+  }
+  for (uint32_t t = 0; t < texts; ++t) {
+    const std::string bytes = items[t]->is_string() ? TextBytes(items[t]->get_ref<const std::string&>()) : "";
+    if (!items[t]->is_string() || bytes.size() > len) {
+      *error = fpath + ": expected a string of at most " + std::to_string(len) + " bytes";
+      return false;
+    }
+    std::memset(p + t * len, 0, len);
+    std::memcpy(p + t * len, bytes.data(), bytes.size());
+  }
+  return true;
+}
+
+// Nested arrays, row-major.
+struct ArrayWalk {
+  const FieldDesc& f;
+  std::string* error;
+  bool Dim(uint32_t d, const Json& a, unsigned char* q, const std::string& at) const {
+    if (!a.is_array() || a.size() != f.dims[d]) {
+      *error = at + ": expected an array of " + std::to_string(f.dims[d]) + " elements";
+      return false;
+    }
+    uint32_t stride = f.elem_size;
+    for (uint32_t k = d + 1; k < f.rank; ++k) stride *= f.dims[k];
+    for (uint32_t i = 0; i < f.dims[d]; ++i) {
+      const std::string ip = at + "[" + std::to_string(i) + "]";
+      const bool ok = d + 1 == f.rank ? DecodeElement(f, a[i], q + i * f.elem_size, ip, error)
+                                      : Dim(d + 1, a[i], q + i * stride, ip);
+      if (!ok) return false;
+    }
+    return true;
+  }
+};
+
+bool DecodeStruct(const StructLayout& s, const Json& v, unsigned char* base, const std::string& path,
                   std::string* error) {
-  if (v.kind() != JsonValue::Kind::kObject) {
+  if (!v.is_object()) {
     *error = (path.empty() ? std::string("message") : path) + ": expected an object";
     return false;
   }
   for (uint32_t i = 0; i < s.num_fields; ++i) {
     const FieldDesc& f = s.fields[i];
     const std::string fpath = path.empty() ? f.name : path + "." + f.name;
-    const JsonValue* m = v.Find(f.name);
-    if (m == nullptr) {
+    const auto m = v.find(f.name);
+    if (m == v.end()) {
       *error = fpath + ": missing";
       return false;
     }
     unsigned char* p = base + f.offset;
-    if (f.kind == FieldKind::kChar) {
-      const uint32_t len = f.rank > 0 ? f.dims[f.rank - 1] : 1;
-      const uint32_t texts = f.elements() / len;
-      std::vector<const JsonValue*> items;
-      if (f.rank > 1) {
-        if (m->kind() != JsonValue::Kind::kArray || m->array().size() != texts) {
-          *error = fpath + ": expected an array of " + std::to_string(texts) + " strings";
-          return false;
-        }
-        for (const auto& it : m->array()) items.push_back(&it);
-      } else {
-        items.push_back(m);
-      }
-      for (uint32_t t = 0; t < texts; ++t) {
-        if (items[t]->kind() != JsonValue::Kind::kString || items[t]->text().size() > len) {
-          *error = fpath + ": expected a string of at most " + std::to_string(len) + " bytes";
-          return false;
-        }
-        std::memset(p + t * len, 0, len);
-        std::memcpy(p + t * len, items[t]->text().data(), items[t]->text().size());
-      }
-      continue;
-    }
-    if (f.rank == 0) {
-      if (!DecodeElement(f, *m, p, fpath, error)) return false;
-      continue;
-    }
-    struct Walk {
-      const FieldDesc& f;
-      std::string* error;
-      bool Dim(uint32_t d, const JsonValue& a, unsigned char* q, const std::string& at) const {
-        if (a.kind() != JsonValue::Kind::kArray || a.array().size() != f.dims[d]) {
-          *error = at + ": expected an array of " + std::to_string(f.dims[d]) + " elements";
-          return false;
-        }
-        uint32_t stride = f.elem_size;
-        for (uint32_t k = d + 1; k < f.rank; ++k) stride *= f.dims[k];
-        for (uint32_t i = 0; i < f.dims[d]; ++i) {
-          const std::string ip = at + "[" + std::to_string(i) + "]";
-          const bool ok = d + 1 == f.rank ? DecodeElement(f, a.array()[i], q + i * f.elem_size, ip, error)
-                                          : Dim(d + 1, a.array()[i], q + i * stride, ip);
-          if (!ok) return false;
-        }
-        return true;
-      }
-    };
-    if (!Walk{f, error}.Dim(0, *m, p, fpath)) return false;
+    const bool ok = f.kind == FieldKind::kChar ? DecodeText(f, *m, p, fpath, error)
+                    : f.rank == 0              ? DecodeElement(f, *m, p, fpath, error)
+                                               : ArrayWalk{f, error}.Dim(0, *m, p, fpath);
+    if (!ok) return false;
   }
   return true;
 }
 
-bool DecodeElement(const FieldDesc& f, const JsonValue& v, unsigned char* p, const std::string& path,
+template <class T>
+bool DecodeInteger(const Json& v, unsigned char* p) {
+  T x;
+  if (!ParseInteger(v, &x)) return false;
+  Store(p, x);
+  return true;
+}
+
+template <class T>
+bool DecodeFloat(const Json& v, unsigned char* p) {
+  T x;
+  if (!ParseFloat(v, &x)) return false;
+  Store(p, x);
+  return true;
+}
+
+bool DecodeElement(const FieldDesc& f, const Json& v, unsigned char* p, const std::string& path,
                    std::string* error) {
   bool ok = true;
   switch (f.kind) {
-    case FieldKind::kU8: {
-      uint8_t x;
-      ok = ParseInteger(v, &x);
-      if (ok) Store(p, x);
+    case FieldKind::kU8:
+      ok = DecodeInteger<uint8_t>(v, p);
       break;
-    }
-    case FieldKind::kU16: {
-      uint16_t x;
-      ok = ParseInteger(v, &x);
-      if (ok) Store(p, x);
+    case FieldKind::kU16:
+      ok = DecodeInteger<uint16_t>(v, p);
       break;
-    }
-    case FieldKind::kU32: {
-      uint32_t x;
-      ok = ParseInteger(v, &x);
-      if (ok) Store(p, x);
+    case FieldKind::kU32:
+      ok = DecodeInteger<uint32_t>(v, p);
       break;
-    }
-    case FieldKind::kU64: {
-      uint64_t x;
-      ok = ParseInteger(v, &x);
-      if (ok) Store(p, x);
+    case FieldKind::kU64:
+      ok = DecodeInteger<uint64_t>(v, p);
       break;
-    }
-    case FieldKind::kI8: {
-      int8_t x;
-      ok = ParseInteger(v, &x);
-      if (ok) Store(p, x);
+    case FieldKind::kI8:
+    case FieldKind::kChar:
+      ok = DecodeInteger<int8_t>(v, p);
       break;
-    }
-    case FieldKind::kI16: {
-      int16_t x;
-      ok = ParseInteger(v, &x);
-      if (ok) Store(p, x);
+    case FieldKind::kI16:
+      ok = DecodeInteger<int16_t>(v, p);
       break;
-    }
-    case FieldKind::kI32: {
-      int32_t x;
-      ok = ParseInteger(v, &x);
-      if (ok) Store(p, x);
+    case FieldKind::kI32:
+      ok = DecodeInteger<int32_t>(v, p);
       break;
-    }
-    case FieldKind::kI64: {
-      int64_t x;
-      ok = ParseInteger(v, &x);
-      if (ok) Store(p, x);
+    case FieldKind::kI64:
+      ok = DecodeInteger<int64_t>(v, p);
       break;
-    }
     case FieldKind::kF32:
-    case FieldKind::kF64: {
-      if (v.is_null()) {
-        if (f.kind == FieldKind::kF32)
-          Store(p, std::numeric_limits<float>::quiet_NaN());
-        else
-          Store(p, std::numeric_limits<double>::quiet_NaN());
-        break;
-      }
-      if (v.kind() != JsonValue::Kind::kNumber) {
-        ok = false;
-        break;
-      }
-      const std::string& t = v.text();
-      if (f.kind == FieldKind::kF32) {
-        float x = 0;
-        const auto r = std::from_chars(t.data(), t.data() + t.size(), x);
-        ok = r.ec == std::errc();
-        if (ok) Store(p, x);
-      } else {
-        double x = 0;
-        const auto r = std::from_chars(t.data(), t.data() + t.size(), x);
-        ok = r.ec == std::errc();
-        if (ok) Store(p, x);
-      }
+      ok = DecodeFloat<float>(v, p);
       break;
-    }
-    case FieldKind::kChar: {
-      int8_t x;
-      ok = ParseInteger(v, &x);
-      if (ok) Store(p, x);
+    case FieldKind::kF64:
+      ok = DecodeFloat<double>(v, p);
       break;
-    }
     case FieldKind::kStruct:
       return DecodeStruct(*f.sub, v, p, path, error);
   }
@@ -382,13 +424,20 @@ std::string EncodeJson(const MessageLayout& layout, const void* bytes) {
   return s;
 }
 
-std::string JsonSchema(const MessageLayout& layout) {
-  std::string s;
-  SchemaOfStruct(*layout.layout, &s, true, &layout);
-  return s;
+std::string JsonSchema(const MessageLayout& m) {
+  Json schema = {{"$schema", "https://json-schema.org/draft/2020-12/schema"},
+                 {"title", m.type_name},
+                 {"description", std::string("locomanip shared-memory message ") + m.type_name + " v" +
+                                     std::to_string(m.version) + ", " + std::to_string(m.size) +
+                                     " bytes; generated from the field tables of record/"},
+                 {"x-version", m.version},
+                 {"x-size", m.size},
+                 {"x-layout-hash", LayoutHashText(m.layout_hash)}};
+  StructMembers(*m.layout, &schema);
+  return DumpJson(schema);
 }
 
-bool DecodeJson(const MessageLayout& layout, const JsonValue& json, std::string* out, std::string* error) {
+bool DecodeJson(const MessageLayout& layout, const Json& json, std::string* out, std::string* error) {
   out->assign(layout.size, '\0');
   return DecodeStruct(*layout.layout, json, reinterpret_cast<unsigned char*>(out->data()), "", error);
 }
@@ -399,26 +448,26 @@ std::string LayoutHashText(uint64_t hash) {
   return b;
 }
 
-void FlattenJson(const JsonValue& v, const std::string& prefix,
+void FlattenJson(const Json& v, const std::string& prefix,
                  std::vector<std::pair<std::string, std::string>>* out) {
-  switch (v.kind()) {
-    case JsonValue::Kind::kObject:
-      for (const auto& [k, m] : v.object()) FlattenJson(m, prefix.empty() ? k : prefix + "." + k, out);
+  switch (v.type()) {
+    case Json::value_t::object:
+      for (auto m = v.begin(); m != v.end(); ++m)
+        FlattenJson(m.value(), prefix.empty() ? m.key() : prefix + "." + m.key(), out);
       break;
-    case JsonValue::Kind::kArray:
-      for (std::size_t i = 0; i < v.array().size(); ++i)
-        FlattenJson(v.array()[i], prefix + "[" + std::to_string(i) + "]", out);
+    case Json::value_t::array:
+      for (std::size_t i = 0; i < v.size(); ++i)
+        FlattenJson(v[i], prefix + "[" + std::to_string(i) + "]", out);
       break;
-    case JsonValue::Kind::kNull:
+    case Json::value_t::null:
+    case Json::value_t::discarded:
       out->emplace_back(prefix, "");
       break;
-    case JsonValue::Kind::kBool:
-      out->emplace_back(prefix, v.boolean() ? "true" : "false");
+    case Json::value_t::string:
+      out->emplace_back(prefix, v.get_ref<const std::string&>());
       break;
-    case JsonValue::Kind::kNumber:
-    case JsonValue::Kind::kString:
-      out->emplace_back(prefix, v.text());
-      break;
+    default:  // booleans, numbers, binary
+      out->emplace_back(prefix, DumpJson(v));
   }
 }
 

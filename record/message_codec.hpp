@@ -9,7 +9,7 @@
 #include <utility>
 #include <vector>
 
-#include "record/json_value.hpp"
+#include "record/json.hpp"
 #include "record/message_layout.hpp"
 
 namespace locomanip::record {
@@ -26,14 +26,14 @@ std::string JsonSchema(const MessageLayout& layout);
 
 // Back from JSON to the raw message bytes (*out resized to layout.size). null → quiet NaN for floats; text is
 // NUL-padded. False with *error naming the field when a member is missing, of the wrong type or out of range.
-bool DecodeJson(const MessageLayout& layout, const JsonValue& json, std::string* out, std::string* error);
+bool DecodeJson(const MessageLayout& layout, const Json& json, std::string* out, std::string* error);
 
 // "0x" + 16 hex digits, the form the channel metadata stores the layout hash in.
 std::string LayoutHashText(uint64_t hash);
 
 // Flattens any JSON value to (column, text) pairs: objects by "a.b", arrays by "a[3]", strings unquoted, null
 // as the empty string. Used by `locomanip log export --csv`.
-void FlattenJson(const JsonValue& value, const std::string& prefix,
+void FlattenJson(const Json& value, const std::string& prefix,
                  std::vector<std::pair<std::string, std::string>>* out);
 
 }  // namespace locomanip::record

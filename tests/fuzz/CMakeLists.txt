@@ -54,8 +54,9 @@ locomanip_add_fuzzer(fuzz_scenario SOURCES scenario_fuzz.cpp ${PROJECT_SOURCE_DI
 locomanip_add_fuzzer(fuzz_world_spec SOURCES world_spec_fuzz.cpp LIBS locomanip_config)
 # 4. MCAP reader on damaged files.
 locomanip_add_fuzzer(fuzz_mcap_reader SOURCES mcap_reader_fuzz.cpp LIBS locomanip_record)
-# 5. JSON readers: the recorder's JsonValue (+ DecodeJson), the campaign programs' flat JSON and .jsonl readers.
-locomanip_add_fuzzer(fuzz_json_value SOURCES json_value_fuzz.cpp LIBS locomanip_record)
+# 5. JSON readers (nlohmann-json through record/json.hpp): a recorded message (ParseJson + DecodeJson), the
+#    campaign programs' summaries and .jsonl files.
+locomanip_add_fuzzer(fuzz_message_codec SOURCES message_codec_fuzz.cpp LIBS locomanip_record)
 if(TARGET locomanip_bench_robustness)  # LOCOMANIP_BUILD_BENCH
   locomanip_add_fuzzer(fuzz_flat_json SOURCES flat_json_fuzz.cpp LIBS locomanip_bench_robustness)
 endif()

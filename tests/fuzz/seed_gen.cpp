@@ -1,11 +1,12 @@
 // fuzz_seed_gen OUT_DIR: writes the binary seed inputs of the fuzz targets (tools/fuzz.sh seeds), built with
 // the project's own writers so that the seeds are what the stack really produces:
-//   OUT_DIR/fuzz_go2_frame/     LowCmd / LowState, sealed (StampHead + StampCrc), as raw struct bytes and as CDR
+//   OUT_DIR/fuzz_go2_frame/     LowCmd / LowState, sealed (StampHead + StampCrc), as raw struct bytes and as
+//   CDR
 //                               (dds_stream_write), with the mode byte of go2_frame_fuzz.cpp in front
 //   OUT_DIR/fuzz_kinova_codec/  one valid frame of every protocol function (the codec's Encode*)
 //   OUT_DIR/fuzz_mcap_reader/   small MCAP files from McapWriter (zstd / none, one and several chunks, with
 //                               metadata; one cut short like a killed recorder)
-//   OUT_DIR/fuzz_json_value/    EncodeJson of every small message layout (zeroed and patterned messages)
+//   OUT_DIR/fuzz_message_codec/    EncodeJson of every small message layout (zeroed and patterned messages)
 #include <linux/can.h>
 #include <sys/stat.h>
 
@@ -189,7 +190,7 @@ void Mcap(const std::string& tmp) {
   }
 }
 
-void Json() {
+void MessageJson() {
   using namespace locomanip::record;
   for (const auto* l : SmallLayouts()) {
     const std::string zero(l->size, '\0');
@@ -198,14 +199,15 @@ void Json() {
     std::string name = l->type_name;
     for (char& c : name)
       if (c == '.') c = '_';
-    WriteFile("fuzz_json_value", name + "_zero.json", a.data(), a.size());
-    WriteFile("fuzz_json_value", name + "_pattern.json", b.data(), b.size());
+    WriteFile("fuzz_message_codec", name + "_zero.json", a.data(), a.size());
+    WriteFile("fuzz_message_codec", name + "_pattern.json", b.data(), b.size());
   }
   const std::string misc[] = {
       R"({"a":[1,2.5,-3e-2,true,false,null],"s":"\u00e9\ud83d\ude00\n\t\"x\"","o":{"k":{}}})",
       R"([[], {}, "", 0, -0, 1E+2])", R"("\u0000\u00ff")", R"(18446744073709551615)"};
   int i = 0;
-  for (const std::string& m : misc) WriteFile("fuzz_json_value", "misc_" + std::to_string(i++) + ".json", m.data(), m.size());
+  for (const std::string& m : misc)
+    WriteFile("fuzz_message_codec", "misc_" + std::to_string(i++) + ".json", m.data(), m.size());
 }
 
 }  // namespace
@@ -220,7 +222,7 @@ int main(int argc, char** argv) {
   Go2();
   Kinova();
   Mcap(out_dir);
-  Json();
+  MessageJson();
   std::printf("seeds written under %s\n", out_dir.c_str());
   return 0;
 }

@@ -7,7 +7,7 @@ endif()
 # the iceoryx packages are missing, and says so in its output).
 find_package(iceoryx_posh CONFIG QUIET)
 add_executable(locomanip-bench-ipc ipc_bench_main.cpp ipc_bench_common.cpp ipc_bench_ours.cpp)
-target_link_libraries(locomanip-bench-ipc PRIVATE locomanip_ipc Threads::Threads)
+target_link_libraries(locomanip-bench-ipc PRIVATE locomanip_ipc locomanip_record Threads::Threads)
 if(iceoryx_posh_FOUND)
   target_sources(locomanip-bench-ipc PRIVATE ipc_bench_iceoryx.cpp)
   target_link_libraries(locomanip-bench-ipc PRIVATE iceoryx_posh::iceoryx_posh)
@@ -25,6 +25,17 @@ if(LOCOMANIP_BUILD_TESTS)
            COMMAND /bin/sh ${CMAKE_CURRENT_SOURCE_DIR}/ipc_bench_smoke.sh $<TARGET_FILE:locomanip-bench-ipc>)
   set_tests_properties(Bench.IpcQuickPrintsJson PROPERTIES LABELS bench TIMEOUT 600 SKIP_RETURN_CODE 77
                        RUN_SERIAL TRUE)
+endif()
+
+# locomanip-bench-json-codec: the recorder's hand-written message encoder against the same encoding through
+# nlohmann-json, in one run (record/README.md, "JSON: one library"). The smoke test only checks that it runs.
+add_executable(locomanip-bench-json-codec json_codec_bench_main.cpp)
+target_link_libraries(locomanip-bench-json-codec PRIVATE locomanip_record)
+locomanip_target_defaults(locomanip-bench-json-codec)
+install(TARGETS locomanip-bench-json-codec RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+if(LOCOMANIP_BUILD_TESTS)
+  add_test(NAME Bench.JsonCodecRuns COMMAND locomanip-bench-json-codec --messages 3 --rounds 1)
+  set_tests_properties(Bench.JsonCodecRuns PROPERTIES LABELS bench TIMEOUT 120)
 endif()
 
 # locomanip-bench-terrain: the rough-terrain campaign (README.md), one `locomanip run` per seeded episode; its plots

@@ -6,6 +6,7 @@
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
+#include <charconv>
 #include <cstdint>
 #include <cstdio>
 #include <fstream>
@@ -15,10 +16,9 @@
 #include <string>
 #include <vector>
 
-#include "record/json_value.hpp"
+#include "record/json.hpp"
 #include "record/mcap_reader.hpp"
 #include "record/message_codec.hpp"
-#include "tools/common/json_writer.hpp"
 
 namespace {
 
@@ -59,28 +59,16 @@ std::string Get(const record::StringMap& m, const std::string& k) {
   return it == m.end() ? std::string() : it->second;
 }
 
-int Info(const std::string& file, bool json) {
-  std::optional<McapReader> reader;
-  try {
-    reader.emplace(file);
-  } catch (const record::McapError& e) {
-    if (json) {
-      tools::JsonWriter j;
-      j.BeginObject()
-          .Field("file", file)
-          .Field("mcap", false)
-          .Field("error", std::string(e.what()))
-          .EndObject();
-      std::printf("%s\n", j.str().c_str());
-    }
-    std::fprintf(stderr, "locomanip log: %s\n", e.what());
-    return 2;
-  }
-  McapReader& r = *reader;
+// What one pass over the messages tells: per-channel counts, times, sequence gaps.
+struct Scan {
   std::map<uint16_t, ChannelStats> stats;
   uint64_t total = 0;
-  r.ReadAll([&](const record::MessageView& m) {
-    ChannelStats& s = stats[m.channel_id];
+};
+
+Scan ScanMessages(McapReader& r) {
+  Scan scan;
+  r.ReadAll([&scan](const record::MessageView& m) {
+    ChannelStats& s = scan.stats[m.channel_id];
     if (s.messages == 0) {
       s.first_time = s.last_time = m.log_time;
       s.first_seq = m.sequence;
@@ -101,12 +89,16 @@ int Info(const std::string& file, bool json) {
     if (m.log_time > 0) s.first_stamped = std::min(s.first_stamped, m.log_time);
     ++s.messages;
     s.bytes += m.data.size();
-    ++total;
+    ++scan.total;
   });
-  // Time bases, the one with the most messages (the stack's clock) first.
+  return scan;
+}
+
+// Time bases, the one with the most messages (the stack's clock) first.
+std::vector<TimeBase> TimeBases(const McapReader& r, const Scan& scan) {
   std::vector<TimeBase> bases(2);
   bases[1].monotonic = true;
-  for (const auto& [id, s] : stats) {
+  for (const auto& [id, s] : scan.stats) {
     if (s.messages == 0) continue;
     const bool monotonic = s.min_read_offset <= kMonotonicReadOffsetNs;
     TimeBase& b = bases[monotonic ? 1 : 0];
@@ -121,153 +113,204 @@ int Info(const std::string& file, bool json) {
   std::erase_if(bases, [](const TimeBase& b) { return b.messages == 0; });
   std::stable_sort(bases.begin(), bases.end(),
                    [](const TimeBase& a, const TimeBase& b) { return a.messages > b.messages; });
-  const uint64_t t0 = bases.empty() ? 0 : bases[0].start, t1 = bases.empty() ? 0 : bases[0].end;
+  return bases;
+}
+
+double Rate(const ChannelStats& s) {
+  return s.messages > 1 && s.last_time > s.first_time
+             ? static_cast<double>(s.messages - 1) / (static_cast<double>(s.last_time - s.first_time) / 1e9)
+             : 0.0;
+}
+
+ChannelStats StatsOf(const Scan& scan, uint16_t id) {
+  const auto it = scan.stats.find(id);
+  return it == scan.stats.end() ? ChannelStats{} : it->second;
+}
+
+// Everything `info` reports, gathered once for the text and the JSON form.
+struct InfoReport {
+  std::string file;
+  const McapReader* reader = nullptr;
+  Scan scan;
+  std::vector<TimeBase> bases;
   std::set<std::string> compressions;
-  for (const auto& c : r.chunks()) compressions.insert(c.compression.empty() ? "none" : c.compression);
-  const record::Metadata* summary_md = nullptr;
-  for (const auto& md : r.metadata())
-    if (md.name == "locomanip.recording_summary") summary_md = &md;
-  auto rate = [](const ChannelStats& s) {
-    return s.messages > 1 && s.last_time > s.first_time
-               ? static_cast<double>(s.messages - 1) / (static_cast<double>(s.last_time - s.first_time) / 1e9)
-               : 0.0;
-  };
-  if (json) {
-    tools::JsonWriter j;
-    j.BeginObject();
-    j.Field("file", file);
-    j.Field("mcap", true);
-    j.Field("size_bytes", r.file_size());
-    j.Field("library", r.header().library);
-    j.Field("profile", r.header().profile);
-    j.Field("intact", r.intact());
-    j.Field("summary_used", r.summary_used());
-    j.Field("summary_problem", r.summary_problem());
-    j.Field("messages", total);
-    j.Field("chunks", static_cast<uint64_t>(r.chunks().size()));
-    j.Key("compression").BeginArray();
-    for (const auto& c : compressions) j.Value(c);
-    j.EndArray();
-    j.Field("start_ns", t0);
-    j.Field("end_ns", t1);
-    j.Field("duration_s", static_cast<double>(t1 - t0) / 1e9);  // of the first time base
-    j.Field("crc_errors", r.crc_errors());
-    j.Key("errors").BeginArray();
-    for (const auto& e : r.errors()) j.Value(e);
-    j.EndArray();
-    j.Key("channels").BeginArray();
-    for (const auto& [id, ch] : r.channels()) {
-      const ChannelStats s = stats.count(id) ? stats[id] : ChannelStats{};
-      j.BeginObject();
-      j.Field("id", static_cast<uint64_t>(id));
-      j.Field("topic", ch.topic);
-      auto sc = r.schemas().find(ch.schema_id);
-      j.Field("schema", sc == r.schemas().end() ? std::string() : sc->second.name);
-      j.Field("message_encoding", ch.message_encoding);
-      j.Field("kind", Get(ch.metadata, "kind"));
-      j.Field("layout_hash", Get(ch.metadata, "layout_hash"));
-      j.Field("messages", s.messages);
-      j.Field("bytes", s.bytes);
-      j.Field("first_seq", s.first_seq);
-      j.Field("last_seq", s.last_seq);
-      j.Field("start_ns", s.first_time);
-      j.Field("end_ns", s.last_time);
-      j.Field("rate_hz", rate(s));
-      j.Field("gaps", s.gaps);
-      j.Field("missing", s.missing);
-      j.Field("reordered", s.reordered);
-      if (summary_md) {
-        const std::string lost = Get(summary_md->metadata, ch.topic + ".lost");
-        if (!lost.empty()) j.Field("lost_while_recording", static_cast<uint64_t>(std::stoull(lost)));
-      }
-      if (r.statistics()) {
-        auto it = r.statistics()->channel_message_counts.find(id);
-        j.Field("statistics_messages",
-                it == r.statistics()->channel_message_counts.end() ? uint64_t{0} : it->second);
-      }
-      j.EndObject();
-    }
-    j.EndArray();
-    j.Key("metadata").BeginArray();
-    for (const auto& md : r.metadata()) {
-      j.BeginObject();
-      j.Field("name", md.name);
-      j.Key("values").BeginObject();
-      for (const auto& [k, v] : md.metadata)
-        j.Field(k, k == "content" ? std::to_string(v.size()) + " bytes" : v);
-      j.EndObject();
-      j.EndObject();
-    }
-    j.EndArray();
-    // Last, so that the channel list comes first in the text (tools search it for a topic).
-    j.Key("time_bases").BeginArray();
-    for (const auto& b : bases) {
-      j.BeginObject();
-      j.Field("clock", std::string(b.monotonic ? "monotonic" : "simulated"));
-      j.Field("start_ns", b.start);
-      j.Field("end_ns", b.end);
-      j.Field("duration_s", static_cast<double>(b.end - b.start) / 1e9);
-      j.Field("messages", b.messages);
-      j.Key("channels").BeginArray();
-      for (const auto& c : b.channels) j.Value(c);
-      j.EndArray();
-      j.EndObject();
-    }
-    j.EndArray();
-    j.EndObject();
-    std::printf("%s\n", j.str().c_str());
-  } else {
-    std::printf("file      %s (%llu bytes)\n", file.c_str(), static_cast<unsigned long long>(r.file_size()));
-    std::printf("writer    %s\n", r.header().library.c_str());
-    for (const auto& md : r.metadata()) {
-      if (md.name == "locomanip.build")
-        std::printf("build     locomanip %s (git %s)\n", Get(md.metadata, "version").c_str(),
-                    Get(md.metadata, "git_revision").c_str());
-      if (md.name == "locomanip.recording")
-        std::printf("recorded  stack '%s': %s\n", Get(md.metadata, "stack").c_str(),
-                    Get(md.metadata, "command_line").c_str());
-      if (md.name == "locomanip.config_file")
-        std::printf("config    %s (%zu bytes stored)\n", Get(md.metadata, "path").c_str(),
-                    Get(md.metadata, "content").size());
-      if (md.name == "locomanip.black_box")  // the supervisor's black box (daemon/supervisor/black_box.hpp)
-        std::printf("black box %s: %s (last %s s before it, %s s after)\n", Get(md.metadata, "trigger").c_str(),
-                    Get(md.metadata, "reason").c_str(), Get(md.metadata, "seconds").c_str(),
-                    Get(md.metadata, "after_s").c_str());
-    }
-    std::string comp;
-    for (const auto& c : compressions) comp += (comp.empty() ? "" : ", ") + c;
-    std::printf("messages  %llu in %zu chunks (%s)\n", static_cast<unsigned long long>(total),
-                r.chunks().size(), comp.empty() ? "-" : comp.c_str());
-    for (const auto& b : bases) {
-      std::string names;
-      for (const auto& c : b.channels) names += (names.empty() ? "" : ", ") + c;
-      if (b.channels.size() > 4) names = std::to_string(b.channels.size()) + " channels";
-      std::printf("span      %.3f s of %s from %.3f s to %.3f s (%s)\n",
-                  static_cast<double>(b.end - b.start) / 1e9,
-                  b.monotonic ? "CLOCK_MONOTONIC" : "simulated time", static_cast<double>(b.start) / 1e9,
-                  static_cast<double>(b.end) / 1e9, names.c_str());
-    }
-    std::printf("index     %s\n",
-                r.summary_used() ? "summary used" : ("linear scan: " + r.summary_problem()).c_str());
-    std::printf("\n%-24s %-28s %-6s %10s %9s %12s %12s %6s %8s\n", "channel", "schema", "kind", "messages",
-                "rate_hz", "first_seq", "last_seq", "gaps", "missing");
-    for (const auto& [id, ch] : r.channels()) {
-      const ChannelStats s = stats.count(id) ? stats[id] : ChannelStats{};
-      auto sc = r.schemas().find(ch.schema_id);
-      std::printf("%-24s %-28s %-6s %10llu %9.1f %12llu %12llu %6llu %8llu\n", ch.topic.c_str(),
-                  sc == r.schemas().end() ? "-" : sc->second.name.c_str(), Get(ch.metadata, "kind").c_str(),
-                  static_cast<unsigned long long>(s.messages), rate(s),
-                  static_cast<unsigned long long>(s.first_seq), static_cast<unsigned long long>(s.last_seq),
-                  static_cast<unsigned long long>(s.gaps), static_cast<unsigned long long>(s.missing));
-    }
-    if (r.errors().empty()) {
-      std::printf("\nintact: all CRCs verified\n");
-    } else {
-      std::printf("\nDAMAGED (%llu CRC errors):\n", static_cast<unsigned long long>(r.crc_errors()));
-      for (const auto& e : r.errors()) std::printf("  - %s\n", e.c_str());
-    }
+  const record::Metadata* summary = nullptr;  // locomanip.recording_summary, if recorded
+  uint64_t start_ns = 0, end_ns = 0;          // of the first time base
+};
+
+InfoReport Gather(const std::string& file, McapReader& r) {
+  InfoReport info;
+  info.file = file;
+  info.reader = &r;
+  info.scan = ScanMessages(r);
+  info.bases = TimeBases(r, info.scan);
+  if (!info.bases.empty()) {
+    info.start_ns = info.bases[0].start;
+    info.end_ns = info.bases[0].end;
   }
-  return r.intact() ? 0 : 1;
+  for (const auto& c : r.chunks()) info.compressions.insert(c.compression.empty() ? "none" : c.compression);
+  for (const auto& md : r.metadata())
+    if (md.name == "locomanip.recording_summary") info.summary = &md;
+  return info;
+}
+
+record::Json ChannelJson(const InfoReport& info, uint16_t id, const record::Channel& ch) {
+  const McapReader& r = *info.reader;
+  const ChannelStats s = StatsOf(info.scan, id);
+  const auto sc = r.schemas().find(ch.schema_id);
+  record::Json j = {{"id", id},
+                    {"topic", ch.topic},
+                    {"schema", sc == r.schemas().end() ? std::string() : sc->second.name},
+                    {"message_encoding", ch.message_encoding},
+                    {"kind", Get(ch.metadata, "kind")},
+                    {"layout_hash", Get(ch.metadata, "layout_hash")},
+                    {"messages", s.messages},
+                    {"bytes", s.bytes},
+                    {"first_seq", s.first_seq},
+                    {"last_seq", s.last_seq},
+                    {"start_ns", s.first_time},
+                    {"end_ns", s.last_time},
+                    {"rate_hz", record::JsonNumber(Rate(s))},
+                    {"gaps", s.gaps},
+                    {"missing", s.missing},
+                    {"reordered", s.reordered}};
+  if (info.summary) {
+    // A count the recorder wrote; anything else there is not a count and is left out.
+    const std::string lost = Get(info.summary->metadata, ch.topic + ".lost");
+    uint64_t n = 0;
+    const auto [end, ec] = std::from_chars(lost.data(), lost.data() + lost.size(), n);
+    if (!lost.empty() && ec == std::errc() && end == lost.data() + lost.size()) j["lost_while_recording"] = n;
+  }
+  if (r.statistics()) {
+    const auto it = r.statistics()->channel_message_counts.find(id);
+    j["statistics_messages"] = it == r.statistics()->channel_message_counts.end() ? uint64_t{0} : it->second;
+  }
+  return j;
+}
+
+std::string InfoJson(const InfoReport& info) {
+  const McapReader& r = *info.reader;
+  record::Json j = {
+      {"file", info.file},
+      {"mcap", true},
+      {"size_bytes", r.file_size()},
+      {"library", r.header().library},
+      {"profile", r.header().profile},
+      {"intact", r.intact()},
+      {"summary_used", r.summary_used()},
+      {"summary_problem", r.summary_problem()},
+      {"messages", info.scan.total},
+      {"chunks", static_cast<uint64_t>(r.chunks().size())},
+      {"compression", info.compressions},
+      {"start_ns", info.start_ns},
+      {"end_ns", info.end_ns},
+      {"duration_s", record::JsonNumber(static_cast<double>(info.end_ns - info.start_ns) / 1e9)},
+      {"crc_errors", r.crc_errors()},
+      {"errors", r.errors()}};
+  record::Json channels = record::Json::array();
+  for (const auto& [id, ch] : r.channels()) channels.push_back(ChannelJson(info, id, ch));
+  j["channels"] = std::move(channels);
+  record::Json metadata = record::Json::array();
+  for (const auto& md : r.metadata()) {
+    record::Json values = record::Json::object();
+    for (const auto& [k, v] : md.metadata)
+      values[k] = k == "content" ? std::to_string(v.size()) + " bytes" : v;
+    metadata.push_back({{"name", md.name}, {"values", std::move(values)}});
+  }
+  j["metadata"] = std::move(metadata);
+  // Last, so that the channel list comes first in the text (tools search it for a topic).
+  record::Json bases = record::Json::array();
+  for (const auto& b : info.bases)
+    bases.push_back({{"clock", b.monotonic ? "monotonic" : "simulated"},
+                     {"start_ns", b.start},
+                     {"end_ns", b.end},
+                     {"duration_s", record::JsonNumber(static_cast<double>(b.end - b.start) / 1e9)},
+                     {"messages", b.messages},
+                     {"channels", b.channels}});
+  j["time_bases"] = std::move(bases);
+  return record::DumpJson(j);
+}
+
+// The text form: where the file comes from, its size and spans.
+void PrintInfoHeader(const InfoReport& info) {
+  const McapReader& r = *info.reader;
+  std::printf("file      %s (%llu bytes)\n", info.file.c_str(),
+              static_cast<unsigned long long>(r.file_size()));
+  std::printf("writer    %s\n", r.header().library.c_str());
+  for (const auto& md : r.metadata()) {
+    if (md.name == "locomanip.build")
+      std::printf("build     locomanip %s (git %s)\n", Get(md.metadata, "version").c_str(),
+                  Get(md.metadata, "git_revision").c_str());
+    if (md.name == "locomanip.recording")
+      std::printf("recorded  stack '%s': %s\n", Get(md.metadata, "stack").c_str(),
+                  Get(md.metadata, "command_line").c_str());
+    if (md.name == "locomanip.config_file")
+      std::printf("config    %s (%zu bytes stored)\n", Get(md.metadata, "path").c_str(),
+                  Get(md.metadata, "content").size());
+    if (md.name == "locomanip.black_box")  // the supervisor's black box (daemon/supervisor/black_box.hpp)
+      std::printf("black box %s: %s (last %s s before it, %s s after)\n", Get(md.metadata, "trigger").c_str(),
+                  Get(md.metadata, "reason").c_str(), Get(md.metadata, "seconds").c_str(),
+                  Get(md.metadata, "after_s").c_str());
+  }
+  std::string comp;
+  for (const auto& c : info.compressions) comp += (comp.empty() ? "" : ", ") + c;
+  std::printf("messages  %llu in %zu chunks (%s)\n", static_cast<unsigned long long>(info.scan.total),
+              r.chunks().size(), comp.empty() ? "-" : comp.c_str());
+  for (const auto& b : info.bases) {
+    std::string names;
+    for (const auto& c : b.channels) names += (names.empty() ? "" : ", ") + c;
+    if (b.channels.size() > 4) names = std::to_string(b.channels.size()) + " channels";
+    std::printf("span      %.3f s of %s from %.3f s to %.3f s (%s)\n",
+                static_cast<double>(b.end - b.start) / 1e9,
+                b.monotonic ? "CLOCK_MONOTONIC" : "simulated time", static_cast<double>(b.start) / 1e9,
+                static_cast<double>(b.end) / 1e9, names.c_str());
+  }
+  std::printf("index     %s\n",
+              r.summary_used() ? "summary used" : ("linear scan: " + r.summary_problem()).c_str());
+}
+
+// The text form: one row per channel, then the damage.
+void PrintInfoChannels(const InfoReport& info) {
+  const McapReader& r = *info.reader;
+  std::printf("\n%-24s %-28s %-6s %10s %9s %12s %12s %6s %8s\n", "channel", "schema", "kind", "messages",
+              "rate_hz", "first_seq", "last_seq", "gaps", "missing");
+  for (const auto& [id, ch] : r.channels()) {
+    const ChannelStats s = StatsOf(info.scan, id);
+    auto sc = r.schemas().find(ch.schema_id);
+    std::printf("%-24s %-28s %-6s %10llu %9.1f %12llu %12llu %6llu %8llu\n", ch.topic.c_str(),
+                sc == r.schemas().end() ? "-" : sc->second.name.c_str(), Get(ch.metadata, "kind").c_str(),
+                static_cast<unsigned long long>(s.messages), Rate(s),
+                static_cast<unsigned long long>(s.first_seq), static_cast<unsigned long long>(s.last_seq),
+                static_cast<unsigned long long>(s.gaps), static_cast<unsigned long long>(s.missing));
+  }
+  if (r.errors().empty()) {
+    std::printf("\nintact: all CRCs verified\n");
+  } else {
+    std::printf("\nDAMAGED (%llu CRC errors):\n", static_cast<unsigned long long>(r.crc_errors()));
+    for (const auto& e : r.errors()) std::printf("  - %s\n", e.c_str());
+  }
+}
+
+int Info(const std::string& file, bool json) {
+  std::optional<McapReader> reader;
+  try {
+    reader.emplace(file);
+  } catch (const record::McapError& e) {
+    if (json)
+      std::printf(
+          "%s\n",
+          record::DumpJson({{"file", file}, {"mcap", false}, {"error", std::string(e.what())}}).c_str());
+    std::fprintf(stderr, "locomanip log: %s\n", e.what());
+    return 2;
+  }
+  const InfoReport info = Gather(file, *reader);
+  if (json) {
+    std::printf("%s\n", InfoJson(info).c_str());
+  } else {
+    PrintInfoHeader(info);
+    PrintInfoChannels(info);
+  }
+  return reader->intact() ? 0 : 1;
 }
 
 std::string CsvField(const std::string& v) {
@@ -302,9 +345,9 @@ int Export(const std::string& file, const std::string& channel, const std::strin
     auto ch = r.channels().find(m.channel_id);
     if (ch == r.channels().end() || ch->second.topic != channel) return;
     found_channel = true;
-    record::JsonValue v;
+    record::Json v;
     std::string error;
-    if (ch->second.message_encoding != "json" || !record::JsonValue::Parse(m.data, &v, &error)) {
+    if (ch->second.message_encoding != "json" || !record::ParseJson(m.data, &v, &error)) {
       if (first_error.empty())
         first_error =
             ch->second.message_encoding != "json"

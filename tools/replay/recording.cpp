@@ -6,7 +6,7 @@
 
 #include "ipc/message.hpp"
 #include "ipc/messages/system.hpp"
-#include "record/json_value.hpp"
+#include "record/json.hpp"
 #include "record/mcap_reader.hpp"
 #include "record/message_codec.hpp"
 
@@ -81,8 +81,8 @@ Recording LoadRecording(const std::string& path, const LoadOptions& options) {
       rc.layout = layout;
       it = by_id.emplace(m.channel_id, &rc).first;
     }
-    record::JsonValue json;
-    if (!record::JsonValue::Parse(m.data, &json, &error) ||
+    record::Json json;
+    if (!record::ParseJson(m.data, &json, &error) ||
         !record::DecodeJson(*it->second->layout, json, &bytes, &error)) {
       if (decode_errors.size() < 10)
         decode_errors.push_back("channel " + it->second->name + " message seq " + std::to_string(m.sequence) + ": " +

@@ -18,7 +18,7 @@
 
 #include "daemon/preflight/criticality.hpp"
 #include "daemon/preflight/deployment_facts.hpp"
-#include "record/json_value.hpp"
+#include "record/json.hpp"
 #include "shell_command.hpp"
 #include "tools/check/check_runner.hpp"
 #include "tools/check/config_check.hpp"
@@ -140,14 +140,14 @@ TEST(CheckReport, ExitCodeIsOneOnAProblemTwoWhenOnlyUnknownsAndZeroOtherwise) {
   EXPECT_EQ(with({Status::kOk, Status::kWarning, Status::kNotApplicable}), 0);
   EXPECT_EQ(with({Status::kOk, Status::kCannotCheck}), 2);
   EXPECT_EQ(with({Status::kCannotCheck, Status::kProblem}), 1);
-  record::JsonValue v;
+  record::Json v;
   std::string error;
   ASSERT_TRUE(
-      record::JsonValue::Parse(FindingsToJson({{"shm", Status::kProblem, true, "a \"b\"", "c"}}), &v, &error))
+      record::ParseJson(FindingsToJson({{"shm", Status::kProblem, true, "a \"b\"", "c"}}), &v, &error))
       << error;
-  EXPECT_FALSE(v.Find("ok")->boolean());
-  EXPECT_EQ(v.Find("exit_code")->number(), 1);
-  EXPECT_EQ(v.Find("findings")->array().at(0).Find("detail")->text(), "a \"b\"");
+  EXPECT_FALSE(v.at("ok").get<bool>());
+  EXPECT_EQ(v.at("exit_code"), 1);
+  EXPECT_EQ(v.at("findings").at(0).at("detail"), "a \"b\"");
 }
 
 // The command end to end on the simulation deployment, on a domain of the test's own. On this VM some
@@ -158,26 +158,27 @@ TEST(CheckCommand, JsonOnSimYamlFollowsTheSchemaAndTheExitCodeAgreesWithTheFindi
                           "/locomanip check --json --config " + std::getenv("LOCOMANIP_SOURCE_DIR") +
                           "/config/sim.yaml --var dds_domain=228";
   const test::CommandResult r = test::RunShell(cmd, true);
-  record::JsonValue v;
+  record::Json v;
   std::string error;
-  ASSERT_TRUE(record::JsonValue::Parse(r.output, &v, &error)) << error << "\n" << r.output;
-  ASSERT_EQ(v.kind(), record::JsonValue::Kind::kObject);
-  ASSERT_EQ(v.object().size(), 3u) << r.output;
-  ASSERT_TRUE(v.Find("ok") && v.Find("exit_code") && v.Find("findings")) << r.output;
-  EXPECT_EQ(v.Find("exit_code")->number(), r.exit_code);
-  EXPECT_EQ(v.Find("ok")->boolean(), r.exit_code == 0);
+  ASSERT_TRUE(record::ParseJson(r.output, &v, &error)) << error << "\n" << r.output;
+  ASSERT_TRUE(v.is_object());
+  ASSERT_EQ(v.size(), 3u) << r.output;
+  ASSERT_TRUE(v.contains("ok") && v.contains("exit_code") && v.contains("findings")) << r.output;
+  EXPECT_EQ(v.at("exit_code"), r.exit_code);
+  EXPECT_EQ(v.at("ok").get<bool>(), r.exit_code == 0);
   const std::set<std::string> statuses{"ok", "warning", "problem", "cannot_check", "not_applicable"};
   std::set<std::string> checks;
   bool problem = false, unknown = false;
-  for (const auto& f : v.Find("findings")->array()) {
-    ASSERT_EQ(f.object().size(), 5u) << r.output;
-    const std::string check = f.Find("check")->text(), status = f.Find("status")->text();
+  for (const auto& f : v.at("findings")) {
+    ASSERT_EQ(f.size(), 5u) << r.output;
+    const std::string check = f.at("check").get<std::string>(), status = f.at("status").get<std::string>();
     checks.insert(check);
     EXPECT_TRUE(statuses.count(status)) << check << ": " << status;
-    EXPECT_EQ(f.Find("critical")->kind(), record::JsonValue::Kind::kBool);
-    EXPECT_FALSE(f.Find("detail")->text().empty()) << check;
-    if (f.Find("critical")->boolean()) EXPECT_EQ(status, "problem") << check;
-    if (status == "problem" || status == "warning") EXPECT_FALSE(f.Find("fix")->text().empty()) << check;
+    ASSERT_TRUE(f.at("critical").is_boolean());
+    EXPECT_FALSE(f.at("detail").get<std::string>().empty()) << check;
+    if (f.at("critical").get<bool>()) EXPECT_EQ(status, "problem") << check;
+    if (status == "problem" || status == "warning")
+      EXPECT_FALSE(f.at("fix").get<std::string>().empty()) << check;
     problem |= status == "problem";
     unknown |= status == "cannot_check";
   }

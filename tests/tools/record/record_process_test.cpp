@@ -20,7 +20,7 @@
 
 #include "ipc/segment.hpp"
 #include "locomanip/version.hpp"
-#include "record/json_value.hpp"
+#include "record/json.hpp"
 #include "record/mcap_reader.hpp"
 
 namespace locomanip::record {
@@ -95,9 +95,14 @@ int RunProgram(const std::vector<std::string>& argv, std::string* out, std::stri
   return Wait(c.pid);
 }
 
-const JsonValue* ChannelInfo(const JsonValue& info, const std::string& topic) {
-  for (const auto& c : info.Find("channels")->array())
-    if (c.Find("topic")->text() == topic) return &c;
+// A member's text: a string's value, any other value as JSON ("0", "true").
+std::string Text(const Json& v) {
+  return v.is_string() ? v.get<std::string>() : DumpJson(v);
+}
+
+const Json* ChannelInfo(const Json& info, const std::string& topic) {
+  for (const auto& c : info.at("channels"))
+    if (Text(c.at("topic")) == topic) return &c;
   return nullptr;
 }
 
@@ -127,22 +132,22 @@ TEST(RecordProcess, RecordsEveryRingMessageAndTheLatestSequenceInOrder) {
   const std::string rec_err = ReadAll(rec.err);
   ASSERT_EQ(Wait(rec.pid), 0) << rec_err;
 
-  JsonValue summary;
+  Json summary;
   std::string error;
-  ASSERT_TRUE(JsonValue::Parse(summary_json, &summary, &error)) << error << "\n" << summary_json;
-  EXPECT_EQ(summary.Find("stop_reason")->text(), "signal");
+  ASSERT_TRUE(ParseJson(summary_json, &summary, &error)) << error << "\n" << summary_json;
+  EXPECT_EQ(Text(summary.at("stop_reason")), "signal");
 
   // The recording itself.
   McapReader r(file);
-  std::vector<JsonValue> ring, latest;
+  std::vector<Json> ring, latest;
   std::vector<uint64_t> latest_seq, ring_seq, latest_log_time;
   std::map<uint16_t, std::string> topic;
   for (const auto& [id, c] : r.channels()) topic[id] = c.topic;
   r.ReadAll([&](const MessageView& m) {
     // Channels are known from the summary before any message.
-    JsonValue v;
+    Json v;
     std::string e;
-    ASSERT_TRUE(JsonValue::Parse(m.data, &v, &e)) << e;
+    ASSERT_TRUE(ParseJson(m.data, &v, &e)) << e;
     if (topic[m.channel_id] == "log.pub") {
       ring_seq.push_back(m.sequence);
       ring.push_back(std::move(v));
@@ -155,12 +160,12 @@ TEST(RecordProcess, RecordsEveryRingMessageAndTheLatestSequenceInOrder) {
   EXPECT_TRUE(r.intact()) << (r.errors().empty() ? r.summary_problem() : r.errors().front());
   ASSERT_EQ(ring.size(), static_cast<std::size_t>(kCount));
   for (int i = 1; i <= kCount; ++i) {
-    const JsonValue& e = ring[static_cast<std::size_t>(i - 1)];
+    const Json& e = ring[static_cast<std::size_t>(i - 1)];
     EXPECT_EQ(ring_seq[static_cast<std::size_t>(i - 1)], static_cast<uint64_t>(i));
-    EXPECT_EQ(e.Find("header")->Find("seq")->text(), std::to_string(i));
-    EXPECT_EQ(e.Find("code")->text(), std::to_string(i));
-    EXPECT_DOUBLE_EQ(e.Find("value0")->number(), 0.25 * i);
-    EXPECT_EQ(e.Find("text")->text(), "event " + std::to_string(i));
+    EXPECT_EQ(Text(e.at("header").at("seq")), std::to_string(i));
+    EXPECT_EQ(Text(e.at("code")), std::to_string(i));
+    EXPECT_DOUBLE_EQ(e.at("value0").get<double>(), 0.25 * i);
+    EXPECT_EQ(Text(e.at("text")), "event " + std::to_string(i));
   }
   ASSERT_FALSE(latest.empty());
   EXPECT_EQ(latest_seq.back(), static_cast<uint64_t>(kCount));  // the last publication is always recorded
@@ -169,10 +174,10 @@ TEST(RecordProcess, RecordsEveryRingMessageAndTheLatestSequenceInOrder) {
     if (k > 0) {
       EXPECT_GT(seq, latest_seq[k - 1]);
     }
-    EXPECT_EQ(latest[k].Find("tick")->text(), std::to_string(seq));
-    EXPECT_FLOAT_EQ(static_cast<float>(latest[k].Find("q")->array()[3].number()),
+    EXPECT_EQ(Text(latest[k].at("tick")), std::to_string(seq));
+    EXPECT_FLOAT_EQ(static_cast<float>(latest[k].at("q").at(3).get<double>()),
                     0.5f * static_cast<float>(seq) + 3.0f);
-    EXPECT_EQ(latest[k].Find("foot_force")->array()[2].text(), "-" + std::to_string(seq));
+    EXPECT_EQ(Text(latest[k].at("foot_force").at(2)), "-" + std::to_string(seq));
     EXPECT_EQ(latest_log_time[k], seq * 1000000u);  // log_time = the header stamp
   }
   // Channel metadata identifies the layout; the file's metadata has the build, the command line, the config.
@@ -198,22 +203,22 @@ TEST(RecordProcess, RecordsEveryRingMessageAndTheLatestSequenceInOrder) {
   // locomanip log info --json reports the same counts; the ring lost nothing.
   std::string info_out;
   ASSERT_EQ(RunProgram({bin + "/locomanip", "log", "info", file, "--json"}, &info_out), 0) << info_out;
-  JsonValue info;
-  ASSERT_TRUE(JsonValue::Parse(info_out, &info, &error)) << error << "\n" << info_out;
-  EXPECT_EQ(info.Find("crc_errors")->text(), "0");
-  EXPECT_TRUE(info.Find("intact")->boolean());
-  EXPECT_EQ(info.Find("messages")->text(), std::to_string(ring.size() + latest.size()));
-  const JsonValue* ri = ChannelInfo(info, "log.pub");
-  const JsonValue* li = ChannelInfo(info, "go2.state");
+  Json info;
+  ASSERT_TRUE(ParseJson(info_out, &info, &error)) << error << "\n" << info_out;
+  EXPECT_EQ(Text(info.at("crc_errors")), "0");
+  EXPECT_TRUE(info.at("intact").get<bool>());
+  EXPECT_EQ(Text(info.at("messages")), std::to_string(ring.size() + latest.size()));
+  const Json* ri = ChannelInfo(info, "log.pub");
+  const Json* li = ChannelInfo(info, "go2.state");
   ASSERT_NE(ri, nullptr);
   ASSERT_NE(li, nullptr);
-  EXPECT_EQ(ri->Find("messages")->text(), std::to_string(kCount));
-  EXPECT_EQ(ri->Find("gaps")->text(), "0");
-  EXPECT_EQ(ri->Find("lost_while_recording")->text(), "0");
-  EXPECT_EQ(ri->Find("last_seq")->text(), std::to_string(kCount));
-  EXPECT_EQ(li->Find("messages")->text(), std::to_string(latest.size()));
-  EXPECT_EQ(li->Find("last_seq")->text(), std::to_string(kCount));
-  EXPECT_EQ(li->Find("kind")->text(), "latest");
+  EXPECT_EQ(Text(ri->at("messages")), std::to_string(kCount));
+  EXPECT_EQ(Text(ri->at("gaps")), "0");
+  EXPECT_EQ(Text(ri->at("lost_while_recording")), "0");
+  EXPECT_EQ(Text(ri->at("last_seq")), std::to_string(kCount));
+  EXPECT_EQ(Text(li->at("messages")), std::to_string(latest.size()));
+  EXPECT_EQ(Text(li->at("last_seq")), std::to_string(kCount));
+  EXPECT_EQ(Text(li->at("kind")), "latest");
 
   // locomanip log export --csv: a header row and one row per ring message.
   const std::string csv = (dir / "log.csv").string();

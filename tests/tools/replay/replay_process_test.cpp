@@ -24,7 +24,7 @@
 #include <sstream>
 #include <string>
 
-#include "record/json_value.hpp"
+#include "record/json.hpp"
 #include "shell_command.hpp"
 
 namespace locomanip::replay {
@@ -116,17 +116,18 @@ TEST(Replay, RecordReplayCompareEndToEnd) {
     EXPECT_EQ(mono_line.find("go2.state"), std::string::npos) << mono_line;
     // --json: the top-level span is the first time base's (the stack's simulated time).
     const CommandResult j = RunShell(Bin("locomanip-log") + " info --json " + recording("a"));
-    record::JsonValue info;
+    record::Json info;
     std::string error;
-    ASSERT_TRUE(record::JsonValue::Parse(j.output, &info, &error)) << error << "\n" << j.output;
-    ASSERT_NE(info.Find("duration_s"), nullptr) << j.output;
-    EXPECT_NEAR(info.Find("duration_s")->number(), sim_span, 0.0005) << j.output;  // the text has 3 decimals
-    EXPECT_EQ(info.Find("start_ns")->number(), 0.0) << j.output;
-    const auto* bases = info.Find("time_bases");
-    ASSERT_NE(bases, nullptr) << j.output;
-    ASSERT_EQ(bases->array().size(), 2u) << j.output;
-    EXPECT_EQ(bases->array()[0].Find("clock")->text(), "simulated") << j.output;
-    EXPECT_EQ(bases->array()[1].Find("clock")->text(), "monotonic") << j.output;
+    ASSERT_TRUE(record::ParseJson(j.output, &info, &error)) << error << "\n" << j.output;
+    ASSERT_TRUE(info.contains("duration_s")) << j.output;
+    EXPECT_NEAR(info.at("duration_s").get<double>(), sim_span, 0.0005)
+        << j.output;  // the text has 3 decimals
+    EXPECT_EQ(info.at("start_ns"), 0) << j.output;
+    ASSERT_TRUE(info.contains("time_bases")) << j.output;
+    const record::Json& bases = info.at("time_bases");
+    ASSERT_EQ(bases.size(), 2u) << j.output;
+    EXPECT_EQ(bases.at(0).at("clock"), "simulated") << j.output;
+    EXPECT_EQ(bases.at(1).at("clock"), "monotonic") << j.output;
   }
   {
     SCOPED_TRACE("two lockstep runs of the same deployment are bit-identical (the determinism premise)");

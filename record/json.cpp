@@ -1,0 +1,59 @@
+#include "record/json.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <exception>
+
+namespace locomanip::record {
+namespace {
+
+struct TooDeep {};
+
+// "[json.exception.parse_error.101] parse error at line 1, column 8: syntax error ..." → from "syntax error".
+std::string ParseErrorText(const nlohmann::json::parse_error& e) {
+  std::string what = e.what();
+  if (const auto at = what.find("] "); at != std::string::npos) what.erase(0, at + 2);
+  return "offset " + std::to_string(e.byte > 0 ? e.byte - 1 : 0) + ": " + what;
+}
+
+}  // namespace
+
+bool ParseJson(std::string_view text, Json* out, std::string* error) {
+  *out = nullptr;
+  const Json::parser_callback_t depth_check = [](int depth, Json::parse_event_t event, Json&) {
+    if ((event == Json::parse_event_t::object_start || event == Json::parse_event_t::array_start) &&
+        depth >= kMaxJsonDepth)
+      throw TooDeep{};
+    return true;
+  };
+  try {
+    *out = Json::parse(text.begin(), text.end(), depth_check);
+    return true;
+  } catch (const nlohmann::json::parse_error& e) {
+    *error = ParseErrorText(e);
+  } catch (const TooDeep&) {
+    *error = "nesting deeper than " + std::to_string(kMaxJsonDepth) + " levels";
+  } catch (const std::exception& e) {  // out_of_range (a number too large for a double), bad_alloc
+    *error = e.what();
+  }
+  *out = nullptr;
+  return false;
+}
+
+std::string DumpJson(const Json& json) {
+  return json.dump(-1, ' ', false, Json::error_handler_t::replace);
+}
+
+Json JsonNumber(double v) {
+  if (!std::isfinite(v)) return nullptr;
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%.12g", v);
+  const double rounded = std::strtod(buf, nullptr);
+  // %.12g prints an integral value below 1e12 without a fraction: keep it an integer so it prints the same.
+  if (std::fabs(rounded) < 1e12 && rounded == std::trunc(rounded) && !(rounded == 0 && std::signbit(rounded)))
+    return static_cast<int64_t>(rounded);
+  return rounded;
+}
+
+}  // namespace locomanip::record
