@@ -6,7 +6,7 @@ add_library(locomanip_tools_common STATIC common/stack_snapshot.cpp common/child
 set_source_files_properties(common/install_paths.cpp PROPERTIES COMPILE_DEFINITIONS
                             LOCOMANIP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_include_directories(locomanip_tools_common PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
-target_link_libraries(locomanip_tools_common PUBLIC locomanip_runtime locomanip_config)
+target_link_libraries(locomanip_tools_common PUBLIC locomanip_runtime locomanip_config locomanip_record)
 locomanip_target_defaults(locomanip_tools_common)
 
 add_executable(locomanip cli/main.cpp cli/health_command.cpp cli/operator_command.cpp cli/run_command.cpp

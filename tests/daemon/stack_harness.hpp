@@ -17,35 +17,53 @@
 #include <thread>
 
 #include "ipc/segment.hpp"
+#include "record/json.hpp"
 #include "shell_command.hpp"
 #include "tools/common/stack_snapshot.hpp"
 
 namespace locomanip::test {
 
-// The number after "key": in a flat JSON text such as run's summary (NaN if absent or null), and whether
-// "key": is true.
+// The first member named `key`, in document order at any depth, of a parsed JSON document; nullptr if none.
+inline const record::Json* FindMember(const record::Json& j, const std::string& key) {
+  if (j.is_object()) {
+    for (auto it = j.begin(); it != j.end(); ++it) {
+      if (it.key() == key) return &*it;
+      if (const record::Json* inner = FindMember(*it, key)) return inner;
+    }
+  } else if (j.is_array()) {
+    for (const auto& e : j)
+      if (const record::Json* inner = FindMember(e, key)) return inner;
+  }
+  return nullptr;
+}
+// The JSON text (e.g. run's summary) parsed; text that is not JSON fails the calling test.
+inline record::Json ParseOrFail(const std::string& json) {
+  record::Json j;
+  std::string error;
+  if (!record::ParseJson(json, &j, &error))
+    ADD_FAILURE() << "not JSON (" << error << "): " << json.substr(0, 200);
+  return j;
+}
+// The number at `key` (the first member of that name, at any depth; NaN if absent, null or not a number).
 inline double JsonNumber(const std::string& json, const std::string& key) {
-  const auto at = json.find("\"" + key + "\":");
-  if (at == std::string::npos) return std::nan("");
-  const char* p = json.c_str() + at + key.size() + 3;
-  while (*p == ' ') ++p;
-  if (std::string(p, 4) == "null") return std::nan("");
-  return std::strtod(p, nullptr);
+  const record::Json j = ParseOrFail(json);
+  const record::Json* v = FindMember(j, key);
+  return v != nullptr && v->is_number() ? v->get<double>() : std::nan("");
 }
 // The boolean at `key`. A missing key or a value that is not true/false fails the calling test (so that
 // EXPECT_FALSE(JsonBool(json, "fell")) cannot pass because the summary stopped writing "fell").
 inline bool JsonBool(const std::string& json, const std::string& key) {
-  const auto at = json.find("\"" + key + "\":");
-  if (at == std::string::npos) {
+  const record::Json j = ParseOrFail(json);
+  const record::Json* v = FindMember(j, key);
+  if (v == nullptr) {
     ADD_FAILURE() << "summary has no key \"" << key << "\"";
     return false;
   }
-  std::size_t p = at + key.size() + 3;
-  while (p < json.size() && json[p] == ' ') ++p;
-  if (json.compare(p, 4, "true") == 0) return true;
-  if (json.compare(p, 5, "false") == 0) return false;
-  ADD_FAILURE() << "summary key \"" << key << "\" is not a boolean: " << json.substr(p, 20);
-  return false;
+  if (!v->is_boolean()) {
+    ADD_FAILURE() << "summary key \"" << key << "\" is not a boolean: " << record::DumpJson(*v);
+    return false;
+  }
+  return v->get<bool>();
 }
 
 inline std::string BinDir() {

@@ -1,10 +1,10 @@
-// fuzz_flat_json: the campaign programs' JSON readers (tools/bench): ParseFlatJson (strict and lenient, the
-// reader of summary.json / sim_summary.json / episode lines), EpisodeFromJson and ReadEpisodes
-// (episodes.jsonl), TrialFromJson and ReadTrials (trials.jsonl), ClassifyEpisode (the document as the
-// simulator's and the run's summary), RestartedProcesses / NotAControllerResult on a parsed run summary, and
-// Summarize / SummaryJson over the episodes read. Input: any bytes (one
-// document, or a .jsonl file for the Read* functions).
-// Properties (beyond no crash / no sanitizer report):
+// fuzz_flat_json: the campaign programs' JSON readers (tools/bench, on nlohmann-json through
+// record/json.hpp): ParseFlatJson (strict and lenient, the reader of summary.json / sim_summary.json /
+// episode lines), EpisodeFromJson and ReadEpisodes (episodes.jsonl), TrialFromJson and ReadTrials
+// (trials.jsonl), ClassifyEpisode (the document as the simulator's and the run's summary), RestartedProcesses
+// / NotAControllerResult on a parsed run summary, and Summarize / SummaryJson over the episodes read. Input:
+// any bytes (one document, or a .jsonl file for the Read* functions). Properties (beyond no crash / no
+// sanitizer report):
 //   1. What strict parsing accepts, lenient parsing accepts with the same members.
 //   2. An episode / trial line that reads back writes out (EpisodeToJson / TrialToJson) to a line that reads
 //      back too, with the same text fields, and writing that again gives the same line (idempotent).
@@ -19,16 +19,6 @@
 namespace {
 
 using namespace locomanip::tools::bench;
-
-bool SameMembers(const FlatJson& a, const FlatJson& b) {
-  if (a.size() != b.size()) return false;
-  for (auto ia = a.begin(), ib = b.begin(); ia != a.end(); ++ia, ++ib) {
-    if (ia->first != ib->first || ia->second.kind != ib->second.kind || ia->second.text != ib->second.text ||
-        ia->second.boolean != ib->second.boolean)
-      return false;
-  }
-  return true;
-}
 
 void CheckEpisode(const std::string& line) {
   std::string error;
@@ -71,7 +61,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const auto lenient = ParseFlatJson(text, &error, /*lenient=*/true);
   if (strict) {
     FUZZ_CHECK(lenient.has_value(), "strict parse accepts, lenient rejects: %s", error.c_str());
-    FUZZ_CHECK(SameMembers(*strict, *lenient), "strict and lenient parses differ");
+    FUZZ_CHECK(*strict == *lenient, "strict and lenient parses differ");
   }
   if (lenient) {
     // The document as the simulator's summary and as the run's summary of one episode, with a straight

@@ -120,7 +120,7 @@ JobVerdict RobustnessJobs::Finish(const FinishedJob& job) {
     const auto sim = ParseFlatJson(ReadFile(job.run_dir_abs + "/sim_summary.json"), &perr);
     FlatJson merged = sim ? *sim : FlatJson{};
     if (run)
-      for (const auto& [k, v] : *run) merged[k] = v;
+      for (auto m = run->begin(); m != run->end(); ++m) merged[m.key()] = *m;
     t = JudgeTrial(s, task.controller, p.trial_id, p.value, merged, &error);
     if (!t && !run) error = "no summary.json (locomanip run exited " + std::to_string(job.exit_code) + ")";
   }

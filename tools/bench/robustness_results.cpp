@@ -307,14 +307,13 @@ std::string RobustnessSummaryJson(const std::vector<Suite>& suites,
   w.Field("all_plain_suites_passed", plain_ok);
   w.Field("complete", complete);
   w.EndObject();
-  std::string json = w.str();
-  json.pop_back();  // the closing brace: the extra members follow
-  for (const auto& [k, v] : extra) {
-    JsonWriter key;
-    key.Value(k);
-    json += "," + key.str() + ":" + v;
+  record::Json doc = w.json();
+  for (const auto& [key, raw] : extra) {  // JSON texts; one that is not JSON is kept as a string
+    record::Json v;
+    std::string error;
+    doc[key] = record::ParseJson(raw, &v, &error) ? std::move(v) : record::Json(raw);
   }
-  return json + "}";
+  return record::DumpJson(doc);
 }
 
 std::string RobustnessReportMarkdown(const std::vector<Suite>& suites,

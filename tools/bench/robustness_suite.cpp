@@ -117,21 +117,19 @@ Criterion LoadCriterion(const config::ConfigNode& n) {
   if (auto eq = n.Optional("equals")) {
     if (!eq->yaml().IsScalar()) eq->Fail("not a scalar", "true, false, a number or a string");
     const std::string s = eq->yaml().Scalar();
-    JsonScalar v;
+    record::Json v = s;
     if (s == "true" || s == "false") {
-      v.kind = JsonScalar::Kind::kBool;
-      v.boolean = s == "true";
+      v = s == "true";
     } else {
       try {
         std::size_t used = 0;
-        v.number = std::stod(s, &used);
-        v.kind = used == s.size() ? JsonScalar::Kind::kNumber : JsonScalar::Kind::kString;
+        const double number = std::stod(s, &used);
+        if (used == s.size()) v = number;
       } catch (const std::exception&) {
-        v.kind = JsonScalar::Kind::kString;
       }
     }
-    v.text = s;
     c.equals = v;
+    c.equals_text = s;
   }
   if (n.Has("min")) c.min = n.Required("min").AsDouble();
   if (n.Has("max")) c.max = n.Required("max").AsDouble();
@@ -146,7 +144,7 @@ Criterion LoadCriterion(const config::ConfigNode& n) {
 }  // namespace
 
 std::string Criterion::Describe() const {
-  if (equals) return key + " == " + equals->text;
+  if (equals) return key + " == " + equals_text;
   if (min && max) return Num(*min) + " <= " + key + " <= " + Num(*max);
   if (min) return key + " >= " + Num(*min);
   return key + " <= " + Num(*max);
@@ -160,29 +158,29 @@ CriterionResult CheckCriterion(const Criterion& c, const FlatJson& summary) {
     r.reason = c.key + " is not in the summary (expected " + c.Describe() + ")";
     return r;
   }
-  const JsonScalar& v = it->second;
-  using K = JsonScalar::Kind;
-  r.value = v.kind == K::kBool ? (v.boolean ? "true" : "false") : v.kind == K::kNull ? "null" : v.text;
+  const record::Json& v = *it;
+  r.value = v.is_string() ? v.get<std::string>() : record::DumpJson(v);
   if (c.equals) {
-    const JsonScalar& e = *c.equals;
-    if (e.kind == K::kBool)
-      r.pass = v.kind == K::kBool && v.boolean == e.boolean;
-    else if (e.kind == K::kNumber)
-      r.pass = v.kind == K::kNumber && v.number == e.number;
+    const record::Json& e = *c.equals;
+    if (e.is_boolean())
+      r.pass = v.is_boolean() && v == e;
+    else if (e.is_number())
+      r.pass = v.is_number() && v.get<double>() == e.get<double>();
     else
-      r.pass = v.kind == K::kString && v.text == e.text;
-    if (!r.pass) r.reason = c.key + " = " + r.value + ", expected " + e.text;
+      r.pass = v.is_string() && v == e;
+    if (!r.pass) r.reason = c.key + " = " + r.value + ", expected " + c.equals_text;
     return r;
   }
-  if (v.kind != K::kNumber || !std::isfinite(v.number)) {
+  const double number = v.is_number() ? v.get<double>() : NAN;
+  if (!std::isfinite(number)) {
     r.reason = c.key + " = " + r.value + " is not a number (expected " + c.Describe() + ")";
     return r;
   }
-  if (c.min && v.number < *c.min) {
+  if (c.min && number < *c.min) {
     r.reason = c.key + " = " + r.value + " < min " + Num(*c.min);
     return r;
   }
-  if (c.max && v.number > *c.max) {
+  if (c.max && number > *c.max) {
     r.reason = c.key + " = " + r.value + " > max " + Num(*c.max);
     return r;
   }

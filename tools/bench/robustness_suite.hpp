@@ -21,15 +21,17 @@ namespace locomanip::tools::bench {
 // One condition on the run's summary.json (flat JSON, tools/sim/README.md and `locomanip run`'s own keys).
 struct Criterion {
   std::string key;
-  // equals: a bool, a number or a string, compared by kind; else a range [min, max] (either side optional).
-  std::optional<JsonScalar> equals;
+  // equals: a bool, a number or a string, compared by kind (equals_text: as the suite wrote it); else a range
+  // [min, max] (either side optional).
+  std::optional<record::Json> equals;
+  std::string equals_text;
   std::optional<double> min, max;
   std::string Describe() const;  // "fell == false", "distance_m >= 10", "1 <= distance_m <= 5"
 };
 
 struct CriterionResult {
   bool pass = false;
-  std::string value;   // the summary's value as written ("9.67", "true", "missing")
+  std::string value;   // the summary's value ("9.67", "true", a string unquoted, "missing")
   std::string reason;  // empty on pass, else "distance_m = 9.67 < min 10"
 };
 CriterionResult CheckCriterion(const Criterion& c, const FlatJson& summary);

@@ -104,185 +104,51 @@ std::vector<int64_t> ShardSeeds(const std::vector<int64_t>& seeds, Shard shard) 
 
 // ---- flat JSON ----------------------------------------------------------------------------------------------------
 
-namespace {
-
-class FlatParser {
- public:
-  FlatParser(const std::string& s, bool lenient) : s_(s), lenient_(lenient) {}
-
-  std::optional<FlatJson> Parse(std::string* error) {
-    FlatJson out;
-    Ws();
-    if (!Eat('{')) return Fail(error, "expected '{'");
-    Ws();
-    if (Eat('}')) return out;
-    for (;;) {
-      Ws();
-      if (AtEnd() && lenient_) return out;
-      std::string key;
-      if (!String(&key)) return Fail(error, "expected a string key");
-      Ws();
-      if (!Eat(':')) return Fail(error, "expected ':' after \"" + key + "\"");
-      Ws();
-      JsonScalar v;
-      if (!Value(&v)) return Fail(error, "bad value of \"" + key + "\"");
-      out[key] = v;
-      Ws();
-      if (Eat(',')) continue;
-      if (Eat('}')) return out;
-      if (AtEnd() && lenient_) return out;
-      return Fail(error, "expected ',' or '}' after \"" + key + "\"");
-    }
+std::optional<FlatJson> ParseFlatJson(const std::string& text, std::string* error, bool lenient) {
+  FlatJson j;
+  std::string why;
+  bool ok = record::ParseJson(text, &j, &why);
+  if (!ok && lenient) {
+    // Cut short after a member or its comma: close the object and read again.
+    std::string closed = text;
+    while (!closed.empty() && std::isspace(static_cast<unsigned char>(closed.back()))) closed.pop_back();
+    if (!closed.empty() && closed.back() == ',') closed.pop_back();
+    std::string ignored;
+    ok = closed.find('{') != std::string::npos && record::ParseJson(closed + "}", &j, &ignored);
   }
-
- private:
-  bool AtEnd() const { return i_ >= s_.size(); }
-  void Ws() {
-    while (i_ < s_.size() && (s_[i_] == ' ' || s_[i_] == '\t' || s_[i_] == '\n' || s_[i_] == '\r')) ++i_;
+  if (ok && !j.is_object()) {
+    ok = false;
+    why = "offset 0: expected a JSON object, found " + std::string(j.type_name());
   }
-  bool Eat(char c) {
-    if (i_ < s_.size() && s_[i_] == c) {
-      ++i_;
-      return true;
-    }
-    return false;
-  }
-  std::optional<FlatJson> Fail(std::string* error, const std::string& what) {
-    if (error) *error = what + " at offset " + std::to_string(i_);
+  if (!ok) {
+    if (error) *error = why;
     return std::nullopt;
   }
-  static void Utf8(uint32_t cp, std::string* out) {
-    if (cp < 0x80) {
-      out->push_back(static_cast<char>(cp));
-    } else if (cp < 0x800) {
-      out->push_back(static_cast<char>(0xC0 | (cp >> 6)));
-      out->push_back(static_cast<char>(0x80 | (cp & 0x3F)));
-    } else {
-      out->push_back(static_cast<char>(0xE0 | (cp >> 12)));
-      out->push_back(static_cast<char>(0x80 | ((cp >> 6) & 0x3F)));
-      out->push_back(static_cast<char>(0x80 | (cp & 0x3F)));
-    }
-  }
-  bool String(std::string* out) {
-    if (!Eat('"')) return false;
-    while (i_ < s_.size()) {
-      const char c = s_[i_++];
-      if (c == '"') return true;
-      if (c != '\\') {
-        out->push_back(c);
-        continue;
-      }
-      if (i_ >= s_.size()) return false;
-      const char e = s_[i_++];
-      switch (e) {
-        case '"': out->push_back('"'); break;
-        case '\\': out->push_back('\\'); break;
-        case '/': out->push_back('/'); break;
-        case 'b': out->push_back('\b'); break;
-        case 'f': out->push_back('\f'); break;
-        case 'n': out->push_back('\n'); break;
-        case 'r': out->push_back('\r'); break;
-        case 't': out->push_back('\t'); break;
-        case 'u': {
-          if (i_ + 4 > s_.size()) return false;
-          const std::string hex = s_.substr(i_, 4);
-          char* end = nullptr;
-          const unsigned long cp = std::strtoul(hex.c_str(), &end, 16);
-          if (end != hex.c_str() + 4) return false;
-          i_ += 4;
-          Utf8(static_cast<uint32_t>(cp), out);
-          break;
-        }
-        default: return false;
-      }
-    }
-    return false;
-  }
-  // A nested object or array, skipped with its strings; kept as raw text.
-  bool Composite(std::string* raw) {
-    const std::size_t start = i_;
-    int depth = 0;
-    while (i_ < s_.size()) {
-      const char c = s_[i_];
-      if (c == '"') {
-        std::string ignored;
-        if (!String(&ignored)) return false;
-        continue;
-      }
-      ++i_;
-      if (c == '{' || c == '[') ++depth;
-      if (c == '}' || c == ']') {
-        if (--depth == 0) {
-          *raw = s_.substr(start, i_ - start);
-          return true;
-        }
-      }
-    }
-    return false;
-  }
-  bool Value(JsonScalar* v) {
-    if (i_ >= s_.size()) return false;
-    const char c = s_[i_];
-    if (c == '"') {
-      v->kind = JsonScalar::Kind::kString;
-      return String(&v->text);
-    }
-    if (c == '{' || c == '[') {
-      v->kind = JsonScalar::Kind::kComposite;
-      return Composite(&v->text);
-    }
-    for (const char* word : {"true", "false", "null"}) {
-      const std::size_t n = std::char_traits<char>::length(word);
-      if (s_.compare(i_, n, word) == 0) {
-        i_ += n;
-        v->kind = word[0] == 'n' ? JsonScalar::Kind::kNull : JsonScalar::Kind::kBool;
-        v->boolean = word[0] == 't';
-        return true;
-      }
-    }
-    const std::size_t start = i_;
-    while (i_ < s_.size() && std::string("+-0123456789.eE").find(s_[i_]) != std::string::npos) ++i_;
-    if (i_ == start) return false;
-    v->kind = JsonScalar::Kind::kNumber;
-    v->text = s_.substr(start, i_ - start);
-    char* end = nullptr;
-    v->number = std::strtod(v->text.c_str(), &end);
-    return end == v->text.c_str() + v->text.size();
-  }
-
-  const std::string& s_;
-  bool lenient_;
-  std::size_t i_ = 0;
-};
-
-}  // namespace
-
-std::optional<FlatJson> ParseFlatJson(const std::string& text, std::string* error, bool lenient) {
-  return FlatParser(text, lenient).Parse(error);
+  return j;
 }
 
 double Number(const FlatJson& j, const std::string& key, double fallback) {
   const auto it = j.find(key);
-  if (it == j.end() || it->second.kind != JsonScalar::Kind::kNumber) return fallback;
-  return it->second.number;
+  if (it == j.end() || !it->is_number()) return fallback;
+  return it->get<double>();
 }
 
 bool Bool(const FlatJson& j, const std::string& key, bool fallback) {
   const auto it = j.find(key);
-  if (it == j.end() || it->second.kind != JsonScalar::Kind::kBool) return fallback;
-  return it->second.boolean;
+  if (it == j.end() || !it->is_boolean()) return fallback;
+  return it->get<bool>();
 }
 
 std::string Text(const FlatJson& j, const std::string& key, const std::string& fallback) {
   const auto it = j.find(key);
-  if (it == j.end() || it->second.kind != JsonScalar::Kind::kString) return fallback;
-  return it->second.text;
+  if (it == j.end() || !it->is_string()) return fallback;
+  return it->get<std::string>();
 }
 
 std::string NumberText(const FlatJson& j, const std::string& key) {
   const auto it = j.find(key);
-  if (it == j.end() || it->second.kind != JsonScalar::Kind::kNumber) return "";
-  return it->second.text;
+  if (it == j.end() || !it->is_number()) return "";
+  return record::DumpJson(*it);
 }
 
 std::string NotAControllerResult(bool faulted, const std::string& fault_reason, const FlatJson& run,
@@ -320,17 +186,13 @@ std::string CutShortError(bool fell, bool faulted, double ran_s, double duration
 
 std::string RestartedProcesses(const FlatJson& run, const std::string& killed) {
   // {"sim":{"restarts":0,…},"nmpc":{"restarts":3,"state":"failed",…},…}: one nested object per process.
-  const auto it = run.find("processes");
-  if (it == run.end() || it->second.kind != JsonScalar::Kind::kComposite) return "";
-  std::string error, out;
-  const auto processes = ParseFlatJson(it->second.text, &error);
-  if (!processes) return "";
-  for (const auto& [name, value] : *processes) {
-    if (value.kind != JsonScalar::Kind::kComposite) continue;
-    const auto process = ParseFlatJson(value.text, &error);
-    const double restarts =
-        (process ? Number(*process, "restarts", 0.0) : 0.0) - (name == killed ? 1.0 : 0.0);
-    if (restarts > 0) out += (out.empty() ? "" : ", ") + name + " " + Fmt("%.0f", restarts) + "x";
+  const auto processes = run.find("processes");
+  if (processes == run.end() || !processes->is_object()) return "";
+  std::string out;
+  for (auto p = processes->begin(); p != processes->end(); ++p) {
+    if (!p->is_object()) continue;
+    const double restarts = Number(*p, "restarts", 0.0) - (p.key() == killed ? 1.0 : 0.0);
+    if (restarts > 0) out += (out.empty() ? "" : ", ") + p.key() + " " + Fmt("%.0f", restarts) + "x";
   }
   return out;
 }
@@ -548,7 +410,14 @@ std::string EpisodeToJson(const Episode& e) {
   j.Field("duration_s", e.duration_s);
   j.Field("success_distance_m", e.success_distance_m);
   j.Field("success", e.success);
-  j.Field("distance_m", e.distance_m);  // replaced below by the simulator's own text of the number
+  // The writer prints 12 significant digits; the number as the simulator wrote it, to the last digit, if
+  // known.
+  record::Json distance;
+  std::string ignored;
+  if (e.distance_text.empty() || !std::isfinite(e.distance_m) ||
+      !record::ParseJson(e.distance_text, &distance, &ignored) || !distance.is_number())
+    distance = record::JsonNumber(e.distance_m);
+  j.Field("distance_m", distance);
   j.Field("reached_m", e.reached_m);
   if (e.failure.empty()) {
     j.Key("failure").Null();
@@ -579,15 +448,7 @@ std::string EpisodeToJson(const Episode& e) {
   j.Field("final_state_hash", e.final_state_hash);
   j.Field("run_dir", e.run_dir);
   j.EndObject();
-  std::string s = j.str();
-  if (!e.distance_text.empty() && std::isfinite(e.distance_m)) {
-    // The writer prints 12 significant digits; keep the simulator's text instead.
-    const std::string key = "\"distance_m\":";
-    const auto at = s.find(key);
-    const auto end = s.find(',', at);
-    s = s.substr(0, at + key.size()) + e.distance_text + s.substr(end);
-  }
-  return s;
+  return j.str();
 }
 
 std::optional<Episode> EpisodeFromJson(const std::string& line, std::string* error) {
@@ -844,14 +705,13 @@ std::string SummaryJson(const CampaignSpec& spec, const std::vector<Episode>& ep
   }
   j.EndArray();
   j.EndObject();
-  std::string s = j.str();
-  s.pop_back();  // the closing '}': the extra members follow
-  for (const auto& [key, raw] : extra) {
-    JsonWriter k;
-    k.Value(key);
-    s += "," + k.str() + ":" + raw;
+  record::Json doc = j.json();
+  for (const auto& [key, raw] : extra) {  // JSON texts; one that is not JSON is kept as a string
+    record::Json v;
+    std::string error;
+    doc[key] = record::ParseJson(raw, &v, &error) ? std::move(v) : record::Json(raw);
   }
-  return s + "}";
+  return record::DumpJson(doc);
 }
 
 }  // namespace locomanip::tools::bench

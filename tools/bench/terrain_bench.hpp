@@ -12,6 +12,8 @@
 #include <string>
 #include <vector>
 
+#include "record/json.hpp"
+
 namespace locomanip::tools::bench {
 
 // ---- seeds and shards --------------------------------------------------------------------------------------------
@@ -34,13 +36,8 @@ std::vector<int64_t> ShardSeeds(const std::vector<int64_t>& seeds, Shard shard);
 
 // ---- flat JSON ----------------------------------------------------------------------------------------------------
 
-struct JsonScalar {
-  enum class Kind { kNull, kBool, kNumber, kString, kComposite } kind = Kind::kNull;
-  bool boolean = false;
-  double number = 0;
-  std::string text;  // kString: the unescaped string; kNumber: the number as written; kComposite: the raw text
-};
-using FlatJson = std::map<std::string, JsonScalar>;
+// A summary or a result line: one JSON object (nlohmann-json, record/json.hpp), nested values included.
+using FlatJson = record::Json;
 
 // The processes `locomanip run`'s summary reports restarted by the supervisor ("nmpc 3x, sim 1x", in name
 // order;
@@ -61,15 +58,17 @@ std::string NotAControllerResult(bool faulted, const std::string& fault_reason, 
 std::string RunSetupError(const FlatJson& run);
 std::string CutShortError(bool fell, bool faulted, double ran_s, double duration_s);
 
-// The top-level members of one JSON object. Nested objects and arrays are kept as raw text (kComposite). With
-// `lenient`, an object cut short at the end of the text yields the members read so far (the run summary of some
-// versions lacks its closing brace). Returns nullopt with *error set on malformed text.
+// One JSON object (summary.json, sim_summary.json, a .jsonl line). With `lenient`, an object cut short at the
+// end of the text after a member (or its comma) yields the members read so far (the run summary of some
+// versions lacks its closing brace). Returns nullopt with *error ("offset N: ...") set on malformed text or a
+// value that is not an object.
 std::optional<FlatJson> ParseFlatJson(const std::string& text, std::string* error, bool lenient = false);
 
 double Number(const FlatJson& j, const std::string& key, double fallback = NAN);  // NaN when absent/null/not a number
 bool Bool(const FlatJson& j, const std::string& key, bool fallback = false);
 std::string Text(const FlatJson& j, const std::string& key, const std::string& fallback = "");
-// The text of a number as the file wrote it ("9.67713194"), for comparisons to the last digit; "" if absent.
+// The exact text of a number ("9.67713194": the shortest that reads back to the same double), for comparisons
+// to the last digit; "" if absent or not a number.
 std::string NumberText(const FlatJson& j, const std::string& key);
 
 // ---- one episode --------------------------------------------------------------------------------------------------

@@ -29,6 +29,7 @@
 #include "daemon/supervisor/deployment_config.hpp"
 #include "ipc/mailbox.hpp"
 #include "ipc/messages/system.hpp"
+#include "record/json.hpp"
 #include "tools/cli/commands.hpp"
 #include "tools/common/child_process.hpp"
 #include "tools/common/json_writer.hpp"
@@ -67,32 +68,16 @@ std::string ReadFile(const std::string& path) {
   return ss.str();
 }
 
-// The value text of `key` in a flat JSON object (strings without their quotes); empty if absent or null.
-std::string FlatValue(const std::string& json, const std::string& key) {
-  const std::string quoted = "\"" + key + "\"";
-  auto at = json.find(quoted);
-  if (at == std::string::npos) return "";
-  at = json.find(':', at + quoted.size());
-  if (at == std::string::npos) return "";
-  at = json.find_first_not_of(" \t\n", at + 1);
-  if (at == std::string::npos) return "";
-  if (json[at] == '"') {
-    const auto end = json.find('"', at + 1);
-    return end == std::string::npos ? "" : json.substr(at + 1, end - at - 1);
-  }
-  const auto end = json.find_first_of(",}\n", at);
-  const std::string v = json.substr(at, end == std::string::npos ? std::string::npos : end - at);
-  return v == "null" ? "" : v;
+// The member `key` of the simulator's summary: a number (NaN if absent, null or not a number), or its text
+// (a string unquoted, a number or boolean as JSON; "" if absent or null).
+double SimNumber(const record::Json& sim, const std::string& key) {
+  const auto it = sim.find(key);
+  return it != sim.end() && it->is_number() ? it->get<double>() : NAN;
 }
-
-double FlatNumber(const std::string& json, const std::string& key) {
-  const std::string v = FlatValue(json, key);
-  if (v.empty()) return NAN;
-  try {
-    return std::stod(v);
-  } catch (const std::exception&) {
-    return NAN;
-  }
+std::string SimText(const record::Json& sim, const std::string& key) {
+  const auto it = sim.find(key);
+  if (it == sim.end() || it->is_null()) return "";
+  return it->is_string() ? it->get<std::string>() : record::DumpJson(*it);
 }
 
 // Runs `program args...`, its stdout and stderr captured into *output. Returns its exit status (127: no
@@ -169,13 +154,13 @@ std::vector<std::string> PlotRun(const std::string& out_abs) {
 }
 
 // The evaluation lines of the summary from the simulator's keys (tools/sim/evaluation.hpp).
-void PrintEvaluation(const std::string& sim) {
-  const std::string fell = FlatValue(sim, "fell");
-  std::printf("robot: distance %.3f m in %.2f s, fell %s%s\n", FlatNumber(sim, "distance_m"),
-              FlatNumber(sim, "sim_time_s"), fell == "true" ? "YES" : "no",
-              fell == "true" ? (" at t = " + FlatValue(sim, "fall_time_s") + " s").c_str() : "");
-  const double active = FlatNumber(sim, "command_active_s");
-  const std::string reference = FlatValue(sim, "reference");
+void PrintEvaluation(const record::Json& sim) {
+  const std::string fell = SimText(sim, "fell");
+  std::printf("robot: distance %.3f m in %.2f s, fell %s%s\n", SimNumber(sim, "distance_m"),
+              SimNumber(sim, "sim_time_s"), fell == "true" ? "YES" : "no",
+              fell == "true" ? (" at t = " + SimText(sim, "fall_time_s") + " s").c_str() : "");
+  const double active = SimNumber(sim, "command_active_s");
+  const std::string reference = SimText(sim, "reference");
   if (!(active > 0)) {
     std::printf("tracking: no velocity command (reference %s: zero command)\n",
                 reference.empty() ? "absent" : reference.c_str());
@@ -184,26 +169,26 @@ void PrintEvaluation(const std::string& sim) {
         "tracking over %.2f s of nonzero command (reference fresh %.2f s): mean/rms |error| vx %.3f/%.3f "
         "m/s, "
         "vy %.3f/%.3f m/s, yaw rate %.3f/%.3f rad/s, |v| %.3f m/s\n",
-        active, FlatNumber(sim, "reference_fresh_s"), FlatNumber(sim, "track_vx_err_mean_mps"),
-        FlatNumber(sim, "track_vx_err_rms_mps"), FlatNumber(sim, "track_vy_err_mean_mps"),
-        FlatNumber(sim, "track_vy_err_rms_mps"), FlatNumber(sim, "track_yaw_rate_err_mean_radps"),
-        FlatNumber(sim, "track_yaw_rate_err_rms_radps"), FlatNumber(sim, "track_v_err_mean_mps"));
+        active, SimNumber(sim, "reference_fresh_s"), SimNumber(sim, "track_vx_err_mean_mps"),
+        SimNumber(sim, "track_vx_err_rms_mps"), SimNumber(sim, "track_vy_err_mean_mps"),
+        SimNumber(sim, "track_vy_err_rms_mps"), SimNumber(sim, "track_yaw_rate_err_mean_radps"),
+        SimNumber(sim, "track_yaw_rate_err_rms_radps"), SimNumber(sim, "track_v_err_mean_mps"));
   }
-  const double plans = FlatNumber(sim, "nmpc_plans");
+  const double plans = SimNumber(sim, "nmpc_plans");
   if (!(plans > 0)) {
     std::printf("nmpc: no plans seen\n");
   } else {
     std::printf("nmpc: %.0f plans, %.1f %% valid, solve p50 %.2f ms, p99 %.2f ms, max %.2f ms\n", plans,
-                100.0 * FlatNumber(sim, "nmpc_valid_fraction"), FlatNumber(sim, "nmpc_solve_ms_p50"),
-                FlatNumber(sim, "nmpc_solve_ms_p99"), FlatNumber(sim, "nmpc_solve_ms_max"));
+                100.0 * SimNumber(sim, "nmpc_valid_fraction"), SimNumber(sim, "nmpc_solve_ms_p50"),
+                SimNumber(sim, "nmpc_solve_ms_p99"), SimNumber(sim, "nmpc_solve_ms_max"));
   }
-  const double est = FlatNumber(sim, "estimator_samples");
+  const double est = SimNumber(sim, "estimator_samples");
   if (est > 0) {
     std::printf(
         "estimator vs truth: horizontal drift %.3f m over %.2f m walked (%.1f %%), velocity RMS error %.3f "
         "m/s\n",
-        FlatNumber(sim, "estimator_drift_xy_m"), FlatNumber(sim, "estimator_path_m"),
-        100.0 * FlatNumber(sim, "estimator_drift_per_m"), FlatNumber(sim, "estimator_velocity_rms_mps"));
+        SimNumber(sim, "estimator_drift_xy_m"), SimNumber(sim, "estimator_path_m"),
+        100.0 * SimNumber(sim, "estimator_drift_per_m"), SimNumber(sim, "estimator_velocity_rms_mps"));
   }
 }
 
@@ -540,8 +525,8 @@ void StopSupervisor(pid_t sup) {
   }
 }
 
-// The run's own summary keys; the simulator's keys and the plots are spliced in before its closing brace.
-std::string RunSummaryJson(const RunOptions& o, const RunSetup& s, const RunOutcome& r, double wall_s) {
+// The run's own summary keys; the simulator's keys and the plots are added after them (ReportRun).
+record::Json RunSummaryJson(const RunOptions& o, const RunSetup& s, const RunOutcome& r, double wall_s) {
   const StackSnapshot& last = r.last;
   JsonWriter j;
   j.BeginObject();
@@ -587,18 +572,11 @@ std::string RunSummaryJson(const RunOptions& o, const RunSetup& s, const RunOutc
   }
   j.EndObject();  // processes
   j.EndObject();
-  return j.str();
-}
-
-// `json` with the members of the flat object `members_json` spliced in before its closing brace.
-std::string SpliceMembers(const std::string& json, const std::string& members_json) {
-  const auto open = members_json.find('{'), close = members_json.rfind('}');
-  if (open == std::string::npos || close == std::string::npos || close <= open + 1) return json;
-  return json.substr(0, json.size() - 1) + "," + members_json.substr(open + 1, close - open - 1) + "}";
+  return j.json();
 }
 
 // The console summary: the run, every process's rate and cycle times, the world, the evaluation, the plots.
-void PrintRunSummary(const RunSetup& s, const RunOutcome& r, double wall_s, const std::string& sim,
+void PrintRunSummary(const RunSetup& s, const RunOutcome& r, double wall_s, const record::Json& sim,
                      const std::vector<std::string>& plots) {
   const StackSnapshot& last = r.last;
   std::printf("\nsummary (%s clock): ran %.2f s in %.1f s wall, final mode %s%s\n",
@@ -622,7 +600,7 @@ void PrintRunSummary(const RunSetup& s, const RunOutcome& r, double wall_s, cons
   if (!preset.name.empty())
     std::printf("preset: %s (%s): %s\n", preset.name.c_str(), preset.source.c_str(),
                 preset.description.c_str());
-  if (!sim.empty()) PrintEvaluation(sim);
+  if (sim.is_object()) PrintEvaluation(sim);
   for (const auto& png : plots) std::printf("plot: %s\n", png.c_str());
   if (!r.setup_error.empty()) std::printf("error: %s\n", r.setup_error.c_str());
 }
@@ -630,21 +608,24 @@ void PrintRunSummary(const RunSetup& s, const RunOutcome& r, double wall_s, cons
 // The summary with the simulator's ground-truth keys (distance, falls, ...: its flat sim_summary.json) and
 // the plots of its series, on stdout, in OUT/summary.json and --summary-json. Returns the exit status.
 int ReportRun(const RunOptions& o, const RunSetup& s, const RunOutcome& r, double wall_s) {
-  std::string json = RunSummaryJson(o, s, r, wall_s);
+  record::Json summary = RunSummaryJson(o, s, r, wall_s);
   const std::string sim_summary = s.out_abs + "/sim_summary.json";
-  std::string sim;
+  std::string sim_text;
+  record::Json sim;  // null without a simulator
   if (std::filesystem::exists(sim_summary)) {
-    sim = ReadFile(sim_summary);
-    json = SpliceMembers(json, sim);
+    sim_text = ReadFile(sim_summary);
+    std::string error;
+    if (!record::ParseJson(sim_text, &sim, &error) || !sim.is_object()) {
+      std::fprintf(stderr,
+                   "locomanip run: warning: %s is not a JSON object (%s): its keys are not in the summary\n",
+                   sim_summary.c_str(), error.empty() ? "not an object" : error.c_str());
+      sim = nullptr;
+    }
+    for (auto m = sim.begin(); sim.is_object() && m != sim.end(); ++m) summary[m.key()] = *m;
   }
-  const std::vector<std::string> plots = sim.empty() ? std::vector<std::string>{} : PlotRun(s.out_abs);
-  JsonWriter p;
-  p.BeginObject();
-  p.Key("plots").BeginArray();
-  for (const auto& png : plots) p.Value(png);
-  p.EndArray();
-  p.EndObject();
-  json = json.substr(0, json.size() - 1) + "," + p.str().substr(1);
+  const std::vector<std::string> plots = sim_text.empty() ? std::vector<std::string>{} : PlotRun(s.out_abs);
+  summary["plots"] = plots;
+  const std::string json = record::DumpJson(summary);
   PrintRunSummary(s, r, wall_s, sim, plots);
   std::ofstream(s.out_abs + "/summary.json") << json << "\n";
   if (!o.summary_json.empty()) {

@@ -1,88 +1,83 @@
-// A minimal streaming JSON writer for the CLI's --json outputs and summaries (no JSON library is among the
-// project's dependencies). Produces compact, valid JSON; numbers that are not finite are written as null.
+// A streaming front end to nlohmann-json (record/json.hpp, the project's one JSON library) for the CLI's
+// --json outputs, summaries and campaign records: BeginObject().Field("a", 1).Key("b").BeginArray()... builds
+// an ordered_json (members in the order written), str() is its compact text (DumpJson). Doubles print with 12
+// significant digits (JsonNumber), non-finite ones as null, as these files always have.
 #pragma once
 
-#include <cmath>
 #include <cstdint>
-#include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
+
+#include "record/json.hpp"
 
 namespace locomanip::tools {
 
 class JsonWriter {
  public:
-  JsonWriter& BeginObject() { Separate(); out_ << '{'; first_.push_back(true); return *this; }
-  JsonWriter& EndObject() { out_ << '}'; first_.pop_back(); return *this; }
-  JsonWriter& BeginArray() { Separate(); out_ << '['; first_.push_back(true); return *this; }
-  JsonWriter& EndArray() { out_ << ']'; first_.pop_back(); return *this; }
-  JsonWriter& Key(const std::string& k) {
-    Separate();
-    String(k);
-    out_ << ':';
-    after_key_ = true;
-    return *this;
-  }
-  JsonWriter& Value(const std::string& s) { Separate(); String(s); return *this; }
-  JsonWriter& Value(const char* s) { return Value(std::string(s)); }
-  JsonWriter& Value(bool b) { Separate(); out_ << (b ? "true" : "false"); return *this; }
-  JsonWriter& Value(double d) {
-    Separate();
-    if (std::isfinite(d)) {
-      std::ostringstream os;
-      os.precision(12);
-      os << d;
-      out_ << os.str();
-    } else {
-      out_ << "null";
-    }
-    return *this;
-  }
-  JsonWriter& Value(int64_t i) { Separate(); out_ << i; return *this; }
-  JsonWriter& Value(uint64_t i) { Separate(); out_ << i; return *this; }
-  JsonWriter& Value(int i) { return Value(static_cast<int64_t>(i)); }
-  JsonWriter& Value(uint32_t i) { return Value(static_cast<uint64_t>(i)); }
-  JsonWriter& Null() { Separate(); out_ << "null"; return *this; }
-  template <class T>
-  JsonWriter& Field(const std::string& k, const T& v) { Key(k); return Value(v); }
+  using Json = record::Json;
 
-  std::string str() const { return out_.str(); }
+  JsonWriter& BeginObject() { return Open(Json::object()); }
+  JsonWriter& EndObject() { return Close(); }
+  JsonWriter& BeginArray() { return Open(Json::array()); }
+  JsonWriter& EndArray() { return Close(); }
+  JsonWriter& Key(const std::string& k) {
+    key_ = k;
+    return *this;
+  }
+  JsonWriter& Value(const std::string& s) { return Put(s); }
+  JsonWriter& Value(const char* s) { return Put(std::string(s)); }
+  JsonWriter& Value(bool b) { return Put(b); }
+  JsonWriter& Value(double d) { return Put(record::JsonNumber(d)); }
+  JsonWriter& Value(int64_t i) { return Put(i); }
+  JsonWriter& Value(uint64_t i) { return Put(i); }
+  JsonWriter& Value(int i) { return Put(static_cast<int64_t>(i)); }
+  JsonWriter& Value(uint32_t i) { return Put(static_cast<uint64_t>(i)); }
+  JsonWriter& Null() { return Put(nullptr); }
+  // A value built elsewhere (e.g. the members of another summary), written as it is.
+  JsonWriter& Value(const Json& j) { return Put(j); }
+  template <class T>
+  JsonWriter& Field(const std::string& k, const T& v) {
+    Key(k);
+    return Value(v);
+  }
+
+  // The document written so far (a whole value once every Begin has its End).
+  const Json& json() const { return open_.empty() ? root_ : open_.front(); }
+  std::string str() const { return record::DumpJson(json()); }
 
  private:
-  void Separate() {
-    if (after_key_) {
-      after_key_ = false;
-      return;
-    }
-    if (!first_.empty()) {
-      if (!first_.back()) out_ << ',';
-      first_.back() = false;
-    }
+  // Open containers are kept by value and moved into their parent when closed: a reference into an
+  // ordered_json would not survive the parent's next insertion.
+  JsonWriter& Open(Json container) {
+    open_.push_back(std::move(container));
+    keys_.push_back(std::move(key_));
+    key_.clear();
+    return *this;
   }
-  void String(const std::string& s) {
-    out_ << '"';
-    for (unsigned char c : s) {
-      switch (c) {
-        case '"': out_ << "\\\""; break;
-        case '\\': out_ << "\\\\"; break;
-        case '\n': out_ << "\\n"; break;
-        case '\t': out_ << "\\t"; break;
-        case '\r': out_ << "\\r"; break;
-        default:
-          if (c < 0x20) {
-            char buf[8];
-            std::snprintf(buf, sizeof(buf), "\\u%04x", c);
-            out_ << buf;
-          } else {
-            out_ << c;
-          }
-      }
-    }
-    out_ << '"';
+  JsonWriter& Close() {
+    Json done = std::move(open_.back());
+    open_.pop_back();
+    key_ = std::move(keys_.back());
+    keys_.pop_back();
+    return Put(std::move(done));
   }
-  std::ostringstream out_;
-  std::vector<bool> first_;
-  bool after_key_ = false;
+  JsonWriter& Put(Json v) {
+    if (open_.empty()) {
+      root_ = std::move(v);
+    } else if (open_.back().is_array()) {
+      open_.back().push_back(std::move(v));
+    } else {
+      open_.back()[key_] = std::move(v);
+    }
+    key_.clear();
+    return *this;
+  }
+
+  Json root_;
+  std::vector<Json> open_;
+  std::vector<std::string> keys_;  // the key each open container goes under in its parent
+  std::string key_;
 };
 
 }  // namespace locomanip::tools

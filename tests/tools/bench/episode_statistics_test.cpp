@@ -135,13 +135,14 @@ TEST(PairedComparison, TheSummaryCarriesThePairedObjectAndTheRepeats) {
   const auto top = ParseFlatJson(json, &error);
   ASSERT_TRUE(top) << error;
   ASSERT_TRUE(top->count("paired")) << json;
-  const std::string& paired = top->at("paired").text;
+  const std::string paired = record::DumpJson(top->at("paired"));
   for (const char* key : {"\"first\":\"decomposition\"", "\"second\":\"kinocentroidal\"", "\"pairs\":8",
                           "\"only_first\":6", "\"only_second\":0", "\"mcnemar_p\":0.03125"})
     EXPECT_NE(paired.find(key), std::string::npos) << key << " in " << paired;
-  EXPECT_NE(top->at("controllers").text.find("\"per_seed\":{\"seeds\":8,\"always\":8"), std::string::npos)
+  EXPECT_NE(record::DumpJson(top->at("controllers")).find("\"per_seed\":{\"seeds\":8,\"always\":8"),
+            std::string::npos)
       << json;
-  EXPECT_NE(top->at("failed").text.find("\"seed\":2,\"repeat\":0"), std::string::npos) << json;
+  EXPECT_NE(record::DumpJson(top->at("failed")).find("\"seed\":2,\"repeat\":0"), std::string::npos) << json;
   // One controller: no paired object.
   eps.resize(1);
   const auto one = ParseFlatJson(SummaryJson(spec, eps, {}), &error);

@@ -186,7 +186,7 @@ TEST(RobustnessSuite, ParameterPathsAndTheModifiedScenarioCopy) {
   EXPECT_THROW(ScenarioWithParameter(text, ParseParameterPath("pushes[0].point"), 1), std::invalid_argument);
 }
 
-JsonScalar Scalar(const std::string& json_value) {
+record::Json Scalar(const std::string& json_value) {
   const auto j = ParseFlatJson("{\"k\": " + json_value + "}", nullptr);
   return j->at("k");
 }
@@ -196,8 +196,7 @@ TEST(RobustnessSuite, CriteriaCompareByKindAndRangesAreInclusive) {
                       {"distance_m", Scalar("10.0")},
                       {"scenario", Scalar("\"x\"")},
                       {"fall_time_s", Scalar("null")}};
-  Criterion fell{"fell", Scalar("false"), {}, {}};
-  fell.equals->text = "false";
+  Criterion fell{"fell", Scalar("false"), "false", {}, {}};
   EXPECT_TRUE(CheckCriterion(fell, summary).pass);
   summary["fell"] = Scalar("true");
   const auto r = CheckCriterion(fell, summary);
@@ -205,20 +204,21 @@ TEST(RobustnessSuite, CriteriaCompareByKindAndRangesAreInclusive) {
   EXPECT_EQ(r.value, "true");
   EXPECT_EQ(r.reason, "fell = true, expected false");
 
-  Criterion dist{"distance_m", {}, 10.0, {}};
+  Criterion dist{"distance_m", {}, {}, 10.0, {}};
   EXPECT_TRUE(CheckCriterion(dist, summary).pass) << "min is inclusive";
   summary["distance_m"] = Scalar("9.5");
   EXPECT_EQ(CheckCriterion(dist, summary).reason, "distance_m = 9.5 < min 10");
-  Criterion upper{"distance_m", {}, {}, 5.0};
-  EXPECT_FALSE(CheckCriterion(Criterion{"distance_m", {}, {}, 5.0}, summary).pass);
+  Criterion upper{"distance_m", {}, {}, {}, 5.0};
+  EXPECT_FALSE(CheckCriterion(Criterion{"distance_m", {}, {}, {}, 5.0}, summary).pass);
   EXPECT_EQ(CheckCriterion(upper, summary).reason, "distance_m = 9.5 > max 5");
-  EXPECT_FALSE(CheckCriterion(Criterion{"fall_time_s", {}, 0.0, {}}, summary).pass) << "null is not a number";
-  const auto missing = CheckCriterion(Criterion{"box_on_table", {}, 1.0, {}}, summary);
+  EXPECT_FALSE(CheckCriterion(Criterion{"fall_time_s", {}, {}, 0.0, {}}, summary).pass)
+      << "null is not a number";
+  const auto missing = CheckCriterion(Criterion{"box_on_table", {}, {}, 1.0, {}}, summary);
   EXPECT_FALSE(missing.pass);
   EXPECT_EQ(missing.value, "missing");
-  Criterion name{"scenario", Scalar("\"x\""), {}, {}};
+  Criterion name{"scenario", Scalar("\"x\""), "x", {}, {}};
   EXPECT_TRUE(CheckCriterion(name, summary).pass);
-  Criterion number_vs_bool{"fell", Scalar("1"), {}, {}};
+  Criterion number_vs_bool{"fell", Scalar("1"), "1", {}, {}};
   EXPECT_FALSE(CheckCriterion(number_vs_bool, summary).pass) << "true is not the number 1";
 }
 

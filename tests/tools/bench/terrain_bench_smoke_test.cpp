@@ -174,7 +174,9 @@ TEST(TerrainBench, PerturbedRepeatsRunOneSeedFromNearbyStarts) {
     hashes.insert(e->final_state_hash);
     const auto sim = ParseFlatJson(ReadFile(out + "/" + e->run_dir + "/sim_summary.json"), &error);
     ASSERT_TRUE(sim) << error;
-    EXPECT_EQ(sim->at("initial_perturbation").text, "[" + p.InitialPoseArgument() + "]");
+    record::Json pose;
+    ASSERT_TRUE(record::ParseJson("[" + p.InitialPoseArgument() + "]", &pose, &error)) << error;
+    EXPECT_EQ(sim->at("initial_perturbation"), pose);
     EXPECT_NE(ReadFile(out + "/" + e->run_dir + "/command.txt")
                   .find("command_offset_s=" + p.CommandOffsetArgument()),
               std::string::npos);
@@ -184,7 +186,7 @@ TEST(TerrainBench, PerturbedRepeatsRunOneSeedFromNearbyStarts) {
   const auto top = ParseFlatJson(ReadFile(out + "/summary.json"), &error);
   ASSERT_TRUE(top) << error;
   EXPECT_EQ(Number(*top, "repeats"), 2);
-  EXPECT_NE(top->at("controllers").text.find("\"max_repeats\":2"), std::string::npos);
+  EXPECT_NE(record::DumpJson(top->at("controllers")).find("\"max_repeats\":2"), std::string::npos);
   // The same folder with another --repeats is another campaign: refused, nothing lost.
   const auto other = RunShell(Bench() + " --seeds 3 --duration 4 --no-plot --out " + out);
   EXPECT_EQ(other.exit_code, 2) << other.output;
@@ -236,7 +238,7 @@ TEST(TerrainBench, SmokeCampaignResumeShardsMergeAndDeterminism) {
   EXPECT_EQ(Number(*top, "episodes"), 2);
   EXPECT_EQ(Text(*top, "seeds"), "0:2");
   EXPECT_EQ(Text(*top, "missing_seeds"), "");
-  const std::string& controllers = top->at("controllers").text;
+  const std::string controllers = record::DumpJson(top->at("controllers"));
   for (const char* key :
        {"\"name\":\"decomposition\"", "\"episodes\":2", "\"success_rate\":0", "\"success_rate_ci95\":",
         "\"failures\":{\"tilt\":", "\"nmpc_solve_ms_p50\":", "\"success_vs_distance\":[[0,1]"})
@@ -282,7 +284,7 @@ TEST(TerrainBench, SmokeCampaignResumeShardsMergeAndDeterminism) {
   ASSERT_TRUE(mtop) << error;
   EXPECT_EQ(Text(*mtop, "seeds"), "0:2");
   EXPECT_EQ(Number(*mtop, "episodes"), 2);
-  EXPECT_NE(mtop->at("controllers").text.find("\"episodes\":2"), std::string::npos);
+  EXPECT_NE(record::DumpJson(mtop->at("controllers")).find("\"episodes\":2"), std::string::npos);
 
   // 4. Determinism: every seed of the shards equals the single run's, to the last digit.
   const auto a = BySeed(all), m = BySeed(merged);

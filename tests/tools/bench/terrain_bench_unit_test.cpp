@@ -70,11 +70,11 @@ TEST(TerrainBenchJson, FlatObjectsEscapesNestedAndLenient) {
                          &error);
   ASSERT_TRUE(j) << error;
   EXPECT_EQ(Number(*j, "a"), 1.5);
-  EXPECT_EQ(NumberText(*j, "a"), "1.5e0");
+  EXPECT_EQ(NumberText(*j, "a"), "1.5");  // the shortest text of the same double
   EXPECT_EQ(Text(*j, "s"), "x\"y\\z\xc3\xa9");
   EXPECT_TRUE(Bool(*j, "t"));
   EXPECT_TRUE(std::isnan(Number(*j, "n")));
-  EXPECT_EQ(j->at("o").text, R"({"k": [1, "}"]})");
+  EXPECT_EQ(record::DumpJson(j->at("o")), R"({"k":[1,"}"]})");
   EXPECT_EQ(Number(*j, "z"), -2);
   EXPECT_FALSE(ParseFlatJson(R"({"a": 1)", &error));
   const auto cut = ParseFlatJson(R"({"a": 1, "p": {"x": 2}
@@ -83,6 +83,10 @@ TEST(TerrainBenchJson, FlatObjectsEscapesNestedAndLenient) {
   EXPECT_EQ(Number(*cut, "a"), 1);
   EXPECT_FALSE(ParseFlatJson("[1]", &error));
   EXPECT_FALSE(ParseFlatJson(R"({"a": tru})", &error));
+  EXPECT_NE(error.find("offset 7:"), std::string::npos) << error;
+  EXPECT_FALSE(ParseFlatJson(R"({"a": 1, "b")", &error, /*lenient=*/true)) << "cut inside a member";
+  EXPECT_FALSE(ParseFlatJson("\"text\"", &error, /*lenient=*/true));
+  EXPECT_NE(error.find("expected a JSON object"), std::string::npos) << error;
 }
 
 FlatJson Sim(const std::string& extra) {
@@ -298,10 +302,12 @@ TEST(TerrainBenchSummary, RateIntervalCurveAndFailures) {
   EXPECT_EQ(Text(*top, "seeds"), "0:10");
   EXPECT_EQ(Number(*top, "episodes"), 10);
   EXPECT_EQ(Text(*top, "missing_seeds"), "");
-  EXPECT_NE(top->at("controllers").text.find(R"("name":"decomposition","episodes":10,"successes":8,"success_rate":0.8)"),
+  EXPECT_NE(record::DumpJson(top->at("controllers"))
+                .find(R"("name":"decomposition","episodes":10,"successes":8,"success_rate":0.8)"),
             std::string::npos)
       << json;
-  EXPECT_NE(top->at("failed").text.find(R"("seed":8,"repeat":0,"failure":"tilt")"), std::string::npos)
+  EXPECT_NE(record::DumpJson(top->at("failed")).find(R"("seed":8,"repeat":0,"failure":"tilt")"),
+            std::string::npos)
       << json;
 }
 
