@@ -59,14 +59,14 @@ int main(int argc, char** argv) {
   if (cmd == "check") return tools::CheckCommand(args);
 
   // `locomanip bench NAME ...` runs locomanip-bench-NAME (ipc, sim, nmpc, wbc, qp, terrain, robustness,
-  // faults).
+  // json-codec, faults).
   std::string name = cmd;
   int first_arg = 2;
   if (cmd == "bench") {
     if (argc < 3) {
-      std::fprintf(
-          stderr,
-          "usage: locomanip bench <ipc|sim|nmpc|wbc|qp|estimator|terrain|robustness|faults> [args]\n");
+      std::fprintf(stderr,
+                   "usage: locomanip bench "
+                   "<ipc|sim|nmpc|wbc|qp|estimator|terrain|robustness|faults|json-codec> [args]\n");
       return 2;
     }
     name = "bench-" + std::string(argv[2]);
