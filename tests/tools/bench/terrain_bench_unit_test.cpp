@@ -83,7 +83,7 @@ TEST(TerrainBenchJson, FlatObjectsEscapesNestedAndLenient) {
   EXPECT_EQ(Number(*cut, "a"), 1);
   EXPECT_FALSE(ParseFlatJson("[1]", &error));
   EXPECT_FALSE(ParseFlatJson(R"({"a": tru})", &error));
-  EXPECT_NE(error.find("offset 7:"), std::string::npos) << error;
+  EXPECT_NE(error.find("offset 9:"), std::string::npos) << error;
   EXPECT_FALSE(ParseFlatJson(R"({"a": 1, "b")", &error, /*lenient=*/true)) << "cut inside a member";
   EXPECT_FALSE(ParseFlatJson("\"text\"", &error, /*lenient=*/true));
   EXPECT_NE(error.find("expected a JSON object"), std::string::npos) << error;
