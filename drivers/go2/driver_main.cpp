@@ -19,10 +19,12 @@
 #include <string>
 #include <vector>
 
+#include "daemon/runtime/chain_wait.hpp"
 #include "daemon/runtime/log.hpp"
 #include "daemon/runtime/periodic_loop.hpp"
 #include "daemon/runtime/process_context.hpp"
 #include "drivers/common/output_gate.hpp"
+#include "drivers/go2/answer_latency.hpp"
 #include "drivers/go2/constants.hpp"
 #include "drivers/go2/dds_link.hpp"
 #include "drivers/go2/foreign_writer_watch.hpp"
@@ -69,6 +71,7 @@ struct DriverOptions {
   bool check_head = false;
   double lowstate_rate_hz = 1000.0;  // the simulator publishes every physics step; unitree_mujoco up to ~1 kHz (go2.md)
   double foreign_poll_ms = 100;
+  double chain_wait_us = 1000;
   go2::SettleConfig settle_config;
 };
 
@@ -98,6 +101,12 @@ void AddDriverOptions(CLI::App& app, DriverOptions& o) {
       ->check(CLI::Range(0.f, 300.f));
   app.add_option("--settle-kd", o.settle_config.kd, "SETTLING: joint damping, N·m/(rad/s)")
       ->check(CLI::Range(0.f, 20.f));
+  app.add_option(
+         "--chain-wait-us", o.chain_wait_us,
+         "wall clock: wait at most this long after publishing go2.state for the command that answers it, "
+         "then write rt/lowcmd with the newest (daemon/runtime/chain_wait.hpp; 0: no wait; the lockstep "
+         "clock never waits)")
+      ->check(CLI::Range(0.0, 1e4));
   app.add_flag("--check-head", o.check_head,
                "also reject rt/lowstate with a wrong head/level_flag (our simulator)");
 }
@@ -144,7 +153,9 @@ class Go2Driver {
         command_timeout_(static_cast<int64_t>(o.command_timeout_ms * 1e6)),
         state_timeout_(static_cast<int64_t>(o.state_timeout_ms * 1e6)),
         lockstep_(ctx.lockstep()),
-        output_(go2::LowCmdOutputConfig{static_cast<float>(o.damping_kd), o.settle_config}) {
+        chain_wait_ns_(lockstep_ ? 0 : static_cast<int64_t>(o.chain_wait_us * 1e3)),
+        output_(go2::LowCmdOutputConfig{static_cast<float>(o.damping_kd), o.settle_config}),
+        answer_(ctx.timing()) {
     health_.DeclareInput(0, "rt/lowstate");
     health_.DeclareInput(1, "go2.command");
     health_.DeclareInput(2, "supervisor.status");
@@ -183,7 +194,10 @@ class Go2Driver {
       last_reason_ = reason;
     }
     // 3. Command out: exactly one rt/lowcmd per cycle (the simulator's lockstep protocol counts on it).
-    if (cmd_out_.Write(cmd_)) ++sent_;
+    if (cmd_out_.Write(cmd_)) {
+      ++sent_;
+      if (reason == drivers::GateReason::kPass) answer_.OnCommandWritten(ctx_.clock().Now(), command_);
+    }
     ReportHealth(c.now_ns, cmd_fresh, sup_fresh, sup_age, foreign_writers, reason);
     return runtime::CycleAction::kContinue;
   }
@@ -195,7 +209,9 @@ class Go2Driver {
   }
 
  private:
-  // 1. State in: the newest rt/lowstate sample, published as go2.state.
+  // 1. State in: the newest rt/lowstate sample, published as go2.state; on the wall clock, then a bounded
+  // wait
+  //    for the command that answers it.
   void TakeState(const runtime::CycleInfo& c) {
     bool fresh = state_in_.TakeLatest(&image_);
     if (lockstep_) {
@@ -218,6 +234,21 @@ class Go2Driver {
       state_.tick_gaps = static_cast<uint32_t>(wc.tick_gaps);
       state_out_.Publish(state_, c.now_ns);
       last_state_ns_ = c.now_ns;
+      // The age at take is wall time against the writer's clock: unknown on the lockstep clock.
+      answer_.OnStateTaken(c.now_ns, lockstep_ || state_in_.newest_source_stamp_ns() == 0
+                                         ? -1
+                                         : go2::RealtimeNowNs() - state_in_.newest_source_stamp_ns());
+      // The command computed from this sample (through the estimator; the stand controller reads it
+      // directly).
+      const int64_t taken = c.now_ns;
+      if (chain_wait_ns_ > 0)
+        runtime::WaitForNewInput(
+            command_in_, &command_,
+            [&](const ipc::Go2Command& k) {
+              return k.estimate_sample_stamp_ns >= taken ||
+                     (k.estimate_sample_stamp_ns == 0 && k.state_stamp_ns >= taken);
+            },
+            runtime::MonotonicNowNs() + chain_wait_ns_);
     } else if (c.now_ns - last_state_ns_ > state_timeout_) {
       ++stale_state_;
     }
@@ -267,6 +298,7 @@ class Go2Driver {
   runtime::HealthPublisher& health_;
   const int64_t command_timeout_, state_timeout_;
   const bool lockstep_;
+  const int64_t chain_wait_ns_;  // the wall clock's wait for the answering command (0 on the lockstep clock)
   go2::LowStateImage image_{};
   go2::LowCmdImage cmd_ = go2::CanonicalLowCmd();
   ipc::Go2State state_{};
@@ -276,6 +308,7 @@ class Go2Driver {
   drivers::GateReason last_reason_ = drivers::GateReason::kPass;
   uint32_t last_foreign_writers_ = 0;
   go2::LowCmdOutput output_;
+  go2::AnswerLatency answer_;  // for `locomanip bench rt`; a no-op without a timing report
 };
 
 }  // namespace
