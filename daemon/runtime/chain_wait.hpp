@@ -8,7 +8,11 @@
 // bounded, for its input of this period: the estimator for a go2.state it has not fused, the controller for
 // an estimate from the newest go2.state, the driver for the command that answers the go2.state it just
 // published. A stage whose input does not come in time goes on with what it has (the behaviour before), so a
-// dead or late stage costs at most the bound, never a cycle. Measured after (same bench, 15 s, no load): the
+// dead or late stage costs at most the bound, never a cycle. The bounds are deadlines after the cycle's due
+// time (estimator +0.5 ms, controller +0.8 ms, driver +1.0 ms by default: --chain-wait-us), not after the
+// wake-up: a stage woken late by a loaded machine waits less or not at all, so waiting never pushes a cycle
+// past its period (seen before this rule, at load ≈ 4 without real-time priorities: the Go2 driver's body
+// grew to a period and its rate fell to 354 Hz). Measured after (same bench, 15 s, no load): the
 // go2.state → LowCmd path p50 225 µs, p99 350 µs. What remains of the LowState → LowCmd figure is the sample's
 // wait in the driver's DDS reader until its cycle takes it (p50 0.84 ms against the simulator's 1 kHz): the
 // driver's grid is not locked to the robot's publication phase.

@@ -101,7 +101,8 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.f, 20.f));
   app.add_option(
          "--chain-wait-us", chain_wait_us,
-         "wall clock: wait at most this long after publishing go2.state for the command that answers it, "
+         "wall clock: after publishing go2.state, wait until at most this long after the due time for the command "
+         "that answers it, "
          "then write rt/lowcmd with the newest (daemon/runtime/chain_wait.hpp; 0: no wait; the lockstep "
          "clock never waits)")
       ->check(CLI::Range(0.0, 1e4));
@@ -207,7 +208,7 @@ int main(int argc, char** argv) {
                 return k.estimate_sample_stamp_ns >= taken ||
                        (k.estimate_sample_stamp_ns == 0 && k.state_stamp_ns >= taken);
               },
-              runtime::MonotonicNowNs() + chain_wait_ns);
+              c.due_ns + chain_wait_ns);
       } else if (c.now_ns - last_state_ns > state_timeout) {
         ++stale_state;
       }

@@ -39,7 +39,7 @@ int main(int argc, char** argv) {
   app.add_option("--state-timeout-ms", state_timeout_ms, "go2.state older than this is not used");
   double chain_wait_us = 500;
   app.add_option("--chain-wait-us", chain_wait_us,
-                 "wall clock: wait at most this long each cycle for this period's go2.state (daemon/runtime/"
+                 "wall clock: wait until at most this long after the due time for this period's go2.state (daemon/runtime/"
                  "chain_wait.hpp; 0: no wait; the lockstep clock never waits)")
       ->check(CLI::Range(0.0, 1e4));
   double gait_start_s = std::numeric_limits<double>::quiet_NaN();
@@ -101,7 +101,7 @@ int main(int argc, char** argv) {
       if (chain_wait_ns > 0)  // the sample the Go2 driver publishes in this period
         runtime::WaitForNewInput(
             state_in, &state, [&](const ipc::Go2State& s) { return s.header.seq != last_seq; },
-            runtime::MonotonicNowNs() + chain_wait_ns);
+            c.due_ns + chain_wait_ns);
       const ipc::Freshness fs = state_in.Check(c.now_ns, state_timeout, &state);
       health.SetInput(0, fs, fs == ipc::Freshness::kNoData ? -1 : c.now_ns - state.header.stamp_ns);
       if (fs != ipc::Freshness::kFresh) {

@@ -62,7 +62,7 @@ void AddWbcOptions(CLI::App& app, WbcOptions& o) {
   app.add_option("--state-timeout-ms", o.state_timeout_ms, "go2.state / arm.state older than this: damping");
   app.add_option("--estimate-timeout-ms", o.estimate_timeout_ms, "estimate older than this: safe stance");
   app.add_option("--chain-wait-us", o.chain_wait_us,
-                 "wall clock: wait at most this long each cycle for the estimate of this period's go2.state "
+                 "wall clock: wait until at most this long after the due time for the estimate of this period's go2.state "
                  "(daemon/runtime/chain_wait.hpp; 0: no wait; the lockstep clock never waits)")
       ->check(CLI::Range(0.0, 1e4));
   app.add_option("--plan-timeout-ms", c.plan_timeout_ms, "newest valid plan older than this: plan-hold");
@@ -233,7 +233,7 @@ int main(int argc, char** argv) {
         runtime::WaitForNewInput(
             estimate_in, &in.estimate,
             [&](const ipc::BaseEstimate& e) { return e.sample_stamp_ns > last_estimate_sample; },
-            runtime::MonotonicNowNs() + chain_wait_ns);
+            c.due_ns + chain_wait_ns);
       in.state_freshness = state_in.Check(c.now_ns, Ns(o.state_timeout_ms), &in.state);
       in.arm_freshness = arm_in.Check(c.now_ns, Ns(o.state_timeout_ms), &in.arm);
       in.estimate_freshness = estimate_in.Check(c.now_ns, Ns(o.estimate_timeout_ms), &in.estimate);
