@@ -47,6 +47,11 @@ variables:
   rt_fifo_nmpc: "0"
   rt_fifo_teleop: "0"
   rt_lock_memory: "false"
+  # The supervisor's bound on the key channels (go2.state, arm.state, estimate, go2.command) and the arm driver's
+  # link-lost bound: 100 ms here, as this VM stalls processes for ms (platform.md); the robot's are 20 and 50 ms
+  # (config/robot.yaml; `locomanip bench faults --robot-bounds` runs with those).
+  key_channel_ms: "100"
+  link_lost_ms: "100"
 supervisor:
   rate_hz: 100
   rt: {fifo_priority: "${rt_fifo_supervisor}", lock_memory: "${rt_lock_memory}"}
@@ -80,17 +85,17 @@ processes:
     # under load (platform.md) and a simulated robot that damps for it falls; the robot deployment keeps 200 ms.
     args: ["--domain", "${dds_domain}", "--interface", "lo", "--check-head", "--supervisor-timeout-ms", "3000"]
     channels:
-      - {name: go2.state, max_age_ms: 100}   # generous: this VM has ms-long hiccups (platform.md)
+      - {name: go2.state, max_age_ms: "${key_channel_ms}"}   # generous: this VM has ms-long hiccups (platform.md)
   - name: kinova-driver
     rt: {cpus: "${stack_cpus}", fifo_priority: "${rt_fifo_drivers}", lock_memory: "${rt_lock_memory}"}
     executable: locomanip-kinova-driver
     rate_hz: 500
     rank: 0
-    # --link-lost-ms 100: as generous as the channels' 100 ms here (this VM has ms-long hiccups); the robot's 50.
-    args: ["--transport", "datagram", "--supervisor-timeout-ms", "3000", "--link-lost-ms", "100"]
+    # --link-lost-ms: as generous as the channels here (this VM has ms-long hiccups); the robot's 50.
+    args: ["--transport", "datagram", "--supervisor-timeout-ms", "3000", "--link-lost-ms", "${link_lost_ms}"]
     fault_response: settle   # the legs still work without the arm driver (the arm's own brakes hold it)
     channels:
-      - {name: arm.state, max_age_ms: 100}
+      - {name: arm.state, max_age_ms: "${key_channel_ms}"}
   # References (ipc::Reference on "reference") from a scripted trajectory; `--source joystick` or `remote` for a
   # DualShock 4 or the Go2's own remote (tools/teleop/README.md). Rank 1: it runs before the NMPC in each step.
   - name: teleop
@@ -112,7 +117,7 @@ processes:
     channels:
       # 100 ms as the others: at 20 ms a wall-clock run over blocks faulted on a 20.6 ms old estimate (a VM stall);
       # the WBC itself holds a safe stance after 20 ms without one (locomanip-wbc --estimate-timeout-ms).
-      - {name: estimate, max_age_ms: 100}
+      - {name: estimate, max_age_ms: "${key_channel_ms}"}
   # The NMPC: estimate + arm.state + reference → nmpc.plan (ipc/messages/plan.hpp). Not critical: when it dies or
   # its plans go stale the WBC tracks the last plan for a bounded time and then holds a safe stance (wbc/README.md)
   # while the supervisor restarts it. Rate: on the lockstep clock simulated time waits for its solve (Riccati ~2–4 ms of wall time, Ipopt ~20 ms),
@@ -141,4 +146,4 @@ processes:
            "--wbc-model", "${wbc_model}", "--arm-wrench", "${arm_wrench}"]
     fault_response: settle
     channels:
-      - {name: go2.command, max_age_ms: 100}
+      - {name: go2.command, max_age_ms: "${key_channel_ms}"}

@@ -88,6 +88,19 @@ int64_t IntWithVariables(const ConfigNode& n, const std::string& key, int64_t fa
   return x;
 }
 
+// A channel bound that may name a variable (max_age_ms: "${key_channel_ms}": `locomanip bench faults
+// --robot-bounds` runs the simulation with the robot's 20 ms): substituted, then a number in (lo, hi].
+double MaxAgeWithVariables(const ConfigNode& v, double lo, double hi, const Variables& vars) {
+  if (v.AsString().find("${") == std::string::npos) return v.AsDouble(lo, hi, true);  // its own message
+  const std::string text = Substitute(v, v.AsString(), vars);
+  char* end = nullptr;
+  const double x = std::strtod(text.c_str(), &end);
+  if (text.empty() || *end != '\0' || !(x > lo && x <= hi))
+    v.Fail("\"" + text + "\" is not a number in (" + std::to_string(static_cast<int64_t>(lo)) + ", " + std::to_string(static_cast<int64_t>(hi)) + "]",
+           "a number, or a variable that holds one");
+  return x;
+}
+
 bool BoolWithVariables(const ConfigNode& n, const std::string& key, bool fallback, const Variables& vars) {
   const auto v = n.Optional(key);
   if (!v) return fallback;
@@ -175,7 +188,7 @@ ProcessConfig ParseProcess(const ConfigNode& n, bool strict, const Variables& va
     for (const auto& c : chans->Items()) {
       KeyChannel k;
       k.name = c.Required("name").AsString();
-      k.max_age_ns = static_cast<int64_t>(c.Required("max_age_ms").AsDouble(0, 60'000, true) * 1e6);
+      k.max_age_ns = static_cast<int64_t>(MaxAgeWithVariables(c.Required("max_age_ms"), 0, 60'000, vars) * 1e6);
       c.CheckNoUnknownKeys();
       p.channels.push_back(k);
     }

@@ -122,6 +122,23 @@ TEST(DeploymentConfig, RealTimeSettingsMayComeFromVariables) {
   EXPECT_NE(b.find("processes[1].rt.lock_memory: \"maybe\" is not a boolean"), std::string::npos) << b;
 }
 
+TEST(DeploymentConfig, AKeyChannelBoundMayComeFromAVariable) {
+  const std::string text =
+      Replace(Replace(kGood, "max_age_ms: 10}", "max_age_ms: \"${bound}\"}"), "  scenario: flat.yaml\n",
+              "  scenario: flat.yaml\n  bound: \"100\"\n");
+  EXPECT_EQ(ParseDeploymentConfig(text, "cfg/test.yaml").processes[1].channels[0].max_age_ns, 100'000'000);
+  EXPECT_EQ(ParseDeploymentConfig(text, "cfg/test.yaml", {{"bound", "20"}}).processes[1].channels[0].max_age_ns,
+            20'000'000);
+  try {
+    ParseDeploymentConfig(text, "cfg/test.yaml", {{"bound", "0"}});
+    FAIL() << "a zero bound was accepted";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("channels[0].max_age_ms: \"0\" is not a number in (0, 60000]"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(DeploymentConfig, ClockSkewBoundDefaultsTo50MsAndIsChecked) {
   EXPECT_EQ(ParseDeploymentConfig(kGood, "cfg/test.yaml").max_clock_skew_ms, 50);
   EXPECT_EQ(

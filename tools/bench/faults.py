@@ -18,7 +18,7 @@ supervisor. From the recording it measures the time from the fault to that state
 and reason shown; whether the robot fell (a damped robot lies down by design: `fall_expected`); whether the
 black box was written.
 
-  locomanip bench faults [--only NAME ...] [--out DIR] [--json] [--dds-domain N] [--list]
+  locomanip bench faults [--only NAME ...] [--out DIR] [--json] [--dds-domain N] [--robot-bounds] [--list]
 
 Writes DIR/faults.json ({cases: [{name, defined_state, reached, ms_to_defined_state, fell, ...}]}), DIR/faults.md
 and DIR/faults.png; exit 0 when every case reached its defined state, 1 otherwise, 2 on bad usage. Needs a quiet
@@ -45,6 +45,14 @@ STOP_S = 1.0
 # A cut link: from simulated time FAULT_AFTER_RUNNING_S + 1.5 s (the simulator starts about that much before
 # RUNNING) to beyond the run, so the cable stays cut.
 CUT_FROM_S = FAULT_AFTER_RUNNING_S + 1.5
+# --robot-bounds: config/robot.yaml's key-channel bound (20 ms) and arm link-lost bound (50 ms) instead of
+# config/sim.yaml's 100 ms, with the robot's real-time settings (SCHED_FIFO priorities, mlockall), which the
+# tighter bounds need on a VM that stalls normal-priority processes for milliseconds.
+ROBOT_BOUNDS_VARS = ['--var', 'key_channel_ms=20', '--var', 'link_lost_ms=50', '--var', 'rt_lock_memory=true']
+for _name, _prio in [('rt_fifo_sim', 95), ('rt_fifo_drivers', 90), ('rt_fifo_estimator', 85),
+                     ('rt_fifo_controller', 80), ('rt_fifo_supervisor', 50), ('rt_fifo_nmpc', 45),
+                     ('rt_fifo_teleop', 40)]:
+    ROBOT_BOUNDS_VARS += ['--var', '%s=%d' % (_name, _prio)]
 SAFETY_MODES = {0: 'STARTING', 1: 'STANDBY', 2: 'ARMED', 3: 'RUNNING', 4: 'FAULT', 5: 'DAMPING', 6: 'STOPPED',
                 7: 'SETTLING'}
 
@@ -137,6 +145,8 @@ def run_case(name, kind, target, args, domain):
     rec = os.path.join(out, 'rec.mcap')
     cmd = [LOCOMANIP, 'run', '--clock', 'wall', '--world', 'realistic', '--duration', str(RUN_S), '--seed',
            str(args.seed), '--stack', stack, '--out', out, '--record', rec, '--var', 'dds_domain=%d' % domain]
+    if args.robot_bounds:
+        cmd += ROBOT_BOUNDS_VARS
     if kind == 'cut':
         cmd += ['--world-set', 'sensors.%s.outage_s=[%g, %g]' % (target, CUT_FROM_S, CUT_FROM_S + 60)]
     for old in glob.glob(os.path.join(BLACK_BOX_DIR, 'blackbox-%s-*.mcap' % stack)):
@@ -282,6 +292,8 @@ def main():
     ap.add_argument('--json', action='store_true', help='print the JSON instead of the table')
     ap.add_argument('--dds-domain', type=int, default=212, help='the stack\'s DDS domain (one case at a time)')
     ap.add_argument('--seed', type=int, default=0, help='the block terrain\'s seed')
+    ap.add_argument('--robot-bounds', action='store_true',
+                    help='the robot\'s 20 ms key-channel and 50 ms arm-link bounds, with its real-time settings')
     ap.add_argument('--list', action='store_true')
     args = ap.parse_args()
     if args.list:
@@ -304,6 +316,8 @@ def main():
         print('[%d/%d] %s%s' % (i + 1, len(names), n, eta), file=sys.stderr, flush=True)
         results.append(run_case(n, kind, target, args, args.dds_domain))
     doc = {'clock': 'wall', 'world': 'realistic', 'scenario': 'trot_blocks', 'seed': args.seed,
+           'bounds': 'robot (key channels 20 ms, arm link 50 ms, SCHED_FIFO)' if args.robot_bounds else
+           'simulation (key channels 100 ms, arm link 100 ms)',
            'fault_after_running_s': FAULT_AFTER_RUNNING_S, 'cases': results,
            'reached': sum(r['reached'] for r in results), 'total': len(results)}
     with open(os.path.join(args.out, 'faults.json'), 'w') as f:
