@@ -6,10 +6,11 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <cerrno>
 #include <chrono>
-#include <cstdlib>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <sstream>
@@ -130,8 +131,17 @@ uint64_t ProcessStartTime(int32_t pid) noexcept {
 }
 
 uint64_t SelfStartTime() noexcept {
-  static const uint64_t self = ProcessStartTime(static_cast<int32_t>(::getpid()));
-  return self;
+  // Cached per pid: a child forked without exec inherits the cache, and must not claim a channel with its
+  // parent's start time (a reader would then take the parent, alive, for the writer, and the child's own
+  // restart for a second writer).
+  static std::atomic<int32_t> cached_pid{0};
+  static std::atomic<uint64_t> cached{0};
+  const int32_t pid = static_cast<int32_t>(::getpid());
+  if (cached_pid.load(std::memory_order_acquire) == pid) return cached.load(std::memory_order_relaxed);
+  const uint64_t started = ProcessStartTime(pid);
+  cached.store(started, std::memory_order_relaxed);
+  cached_pid.store(pid, std::memory_order_release);
+  return started;
 }
 
 SharedSegment SharedSegment::OpenOrCreate(const std::string& stack, const SegmentSpec& spec) {

@@ -100,6 +100,25 @@ TEST(Segment, AReusedPidDoesNotMakeADeadWriterLookAlive) {
   waitpid(child, nullptr, 0);
 }
 
+// A child forked without exec (a test's writer, a helper thread's fork) must report its own start time, not
+// the parent's it inherited in the cache: else its channel claims name the parent.
+TEST(Segment, AForkedChildReportsItsOwnStartTimeNotItsParents) {
+  const uint64_t parent = ipc::SelfStartTime();  // fills the cache in the parent
+  ASSERT_NE(parent, 0u);
+  // Start times are in clock ticks (10 ms): a child forked in the parent's own tick would share its value.
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  pid_t child = fork();
+  if (child == 0) {
+    const uint64_t self = ipc::SelfStartTime();
+    _exit(self == ipc::ProcessStartTime(getpid()) && self != parent ? 0 : 1);
+  }
+  int status = 0;
+  ASSERT_EQ(waitpid(child, &status, 0), child);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 0) << "the child reported its parent's start time";
+  EXPECT_EQ(ipc::SelfStartTime(), parent) << "the parent's own value is unchanged";
+}
+
 TEST(Segment, AZombieIsNotRunning) {
   pid_t child = fork();
   if (child == 0) _exit(0);
