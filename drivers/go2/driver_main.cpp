@@ -103,7 +103,8 @@ void AddDriverOptions(CLI::App& app, DriverOptions& o) {
       ->check(CLI::Range(0.f, 20.f));
   app.add_option(
          "--chain-wait-us", o.chain_wait_us,
-         "wall clock: wait at most this long after publishing go2.state for the command that answers it, "
+         "wall clock: after publishing go2.state, wait until at most this long after the due time for the command "
+         "that answers it, "
          "then write rt/lowcmd with the newest (daemon/runtime/chain_wait.hpp; 0: no wait; the lockstep "
          "clock never waits)")
       ->check(CLI::Range(0.0, 1e4));
@@ -248,7 +249,7 @@ class Go2Driver {
               return k.estimate_sample_stamp_ns >= taken ||
                      (k.estimate_sample_stamp_ns == 0 && k.state_stamp_ns >= taken);
             },
-            runtime::MonotonicNowNs() + chain_wait_ns_);
+            c.due_ns + chain_wait_ns_);
     } else if (c.now_ns - last_state_ns_ > state_timeout_) {
       ++stale_state_;
     }
@@ -298,7 +299,7 @@ class Go2Driver {
   runtime::HealthPublisher& health_;
   const int64_t command_timeout_, state_timeout_;
   const bool lockstep_;
-  const int64_t chain_wait_ns_;  // the wall clock's wait for the answering command (0 on the lockstep clock)
+  const int64_t chain_wait_ns_;  // how long after the due time to wait for the answering command (0: lockstep)
   go2::LowStateImage image_{};
   go2::LowCmdImage cmd_ = go2::CanonicalLowCmd();
   ipc::Go2State state_{};
