@@ -13,9 +13,9 @@
 // wake-up: a stage woken late by a loaded machine waits less or not at all, so waiting never pushes a cycle
 // past its period (seen before this rule, at load ≈ 4 without real-time priorities: the Go2 driver's body
 // grew to a period and its rate fell to 354 Hz). Measured after (same bench, 15 s, no load): the
-// go2.state → LowCmd path p50 225 µs, p99 350 µs. What remains of the LowState → LowCmd figure is the sample's
-// wait in the driver's DDS reader until its cycle takes it (p50 0.84 ms against the simulator's 1 kHz): the
-// driver's grid is not locked to the robot's publication phase.
+// go2.state → LowCmd path p50 225 µs, p99 350 µs. What remains of the LowState → LowCmd figure is the
+// sample's wait in the driver's DDS reader until its cycle takes it (p50 0.84 ms against the simulator's 1
+// kHz): the driver's grid is not locked to the robot's publication phase.
 //
 // On the lockstep clock nothing waits: the clock already runs the stages of an instant in rank order, and
 // simulated time must not depend on wall-clock waits (the callers pass a zero bound there).

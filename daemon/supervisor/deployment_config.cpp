@@ -96,7 +96,8 @@ double MaxAgeWithVariables(const ConfigNode& v, double lo, double hi, const Vari
   char* end = nullptr;
   const double x = std::strtod(text.c_str(), &end);
   if (text.empty() || *end != '\0' || !(x > lo && x <= hi))
-    v.Fail("\"" + text + "\" is not a number in (" + std::to_string(static_cast<int64_t>(lo)) + ", " + std::to_string(static_cast<int64_t>(hi)) + "]",
+    v.Fail("\"" + text + "\" is not a number in (" + std::to_string(static_cast<int64_t>(lo)) + ", " +
+               std::to_string(static_cast<int64_t>(hi)) + "]",
            "a number, or a variable that holds one");
   return x;
 }
@@ -188,7 +189,8 @@ ProcessConfig ParseProcess(const ConfigNode& n, bool strict, const Variables& va
     for (const auto& c : chans->Items()) {
       KeyChannel k;
       k.name = c.Required("name").AsString();
-      k.max_age_ns = static_cast<int64_t>(MaxAgeWithVariables(c.Required("max_age_ms"), 0, 60'000, vars) * 1e6);
+      k.max_age_ns =
+          static_cast<int64_t>(MaxAgeWithVariables(c.Required("max_age_ms"), 0, 60'000, vars) * 1e6);
       c.CheckNoUnknownKeys();
       p.channels.push_back(k);
     }

@@ -101,7 +101,8 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.f, 20.f));
   app.add_option(
          "--chain-wait-us", chain_wait_us,
-         "wall clock: after publishing go2.state, wait until at most this long after the due time for the command "
+         "wall clock: after publishing go2.state, wait until at most this long after the due time for the "
+         "command "
          "that answers it, "
          "then write rt/lowcmd with the newest (daemon/runtime/chain_wait.hpp; 0: no wait; the lockstep "
          "clock never waits)")

@@ -123,12 +123,12 @@ TEST(DeploymentConfig, RealTimeSettingsMayComeFromVariables) {
 }
 
 TEST(DeploymentConfig, AKeyChannelBoundMayComeFromAVariable) {
-  const std::string text =
-      Replace(Replace(kGood, "max_age_ms: 10}", "max_age_ms: \"${bound}\"}"), "  scenario: flat.yaml\n",
-              "  scenario: flat.yaml\n  bound: \"100\"\n");
+  const std::string text = Replace(Replace(kGood, "max_age_ms: 10}", "max_age_ms: \"${bound}\"}"),
+                                   "  scenario: flat.yaml\n", "  scenario: flat.yaml\n  bound: \"100\"\n");
   EXPECT_EQ(ParseDeploymentConfig(text, "cfg/test.yaml").processes[1].channels[0].max_age_ns, 100'000'000);
-  EXPECT_EQ(ParseDeploymentConfig(text, "cfg/test.yaml", {{"bound", "20"}}).processes[1].channels[0].max_age_ns,
-            20'000'000);
+  EXPECT_EQ(
+      ParseDeploymentConfig(text, "cfg/test.yaml", {{"bound", "20"}}).processes[1].channels[0].max_age_ns,
+      20'000'000);
   try {
     ParseDeploymentConfig(text, "cfg/test.yaml", {{"bound", "0"}});
     FAIL() << "a zero bound was accepted";

@@ -30,7 +30,8 @@ int main(int argc, char** argv) {
   app.add_option("--state-timeout-ms", state_timeout_ms, "go2.state older than this: command damping");
   double chain_wait_us = 800;
   app.add_option("--chain-wait-us", chain_wait_us,
-                 "wall clock: wait until at most this long after the due time for this period's go2.state (daemon/runtime/"
+                 "wall clock: wait until at most this long after the due time for this period's go2.state "
+                 "(daemon/runtime/"
                  "chain_wait.hpp; 0: no wait; the lockstep clock never waits)")
       ->check(CLI::Range(0.0, 1e4));
   // Accepted and ignored, so that a deployment switches between this and locomanip-wbc with one variable

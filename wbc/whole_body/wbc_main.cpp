@@ -62,7 +62,8 @@ void AddWbcOptions(CLI::App& app, WbcOptions& o) {
   app.add_option("--state-timeout-ms", o.state_timeout_ms, "go2.state / arm.state older than this: damping");
   app.add_option("--estimate-timeout-ms", o.estimate_timeout_ms, "estimate older than this: safe stance");
   app.add_option("--chain-wait-us", o.chain_wait_us,
-                 "wall clock: wait until at most this long after the due time for the estimate of this period's go2.state "
+                 "wall clock: wait until at most this long after the due time for the estimate of this "
+                 "period's go2.state "
                  "(daemon/runtime/chain_wait.hpp; 0: no wait; the lockstep clock never waits)")
       ->check(CLI::Range(0.0, 1e4));
   app.add_option("--plan-timeout-ms", c.plan_timeout_ms, "newest valid plan older than this: plan-hold");

@@ -69,10 +69,12 @@ TEST(RunPlots, RunPrintsTheEvaluationAndWritesThePlots) {
   EXPECT_NE(r.output.find("plot: " + out + "/arm_tracking.png"), std::string::npos) << r.output;
   EXPECT_TRUE(std::filesystem::exists(out + "/series.csv"));
   const std::string json = ReadFile(out + "/s.json");
-  for (const std::string& key : std::vector<std::string>
-       {"\"distance_m\":", "\"fell\":", "\"command_active_s\":0,", "\"track_vx_err_mean_mps\":null,",
-        "\"nmpc_plans\":0,", "\"nmpc_solve_ms_p50\":null,", "\"nmpc_solve_ms_p99\":null,", "\"series_rows\":26,",
-        "\"plots\":[\"" + out + "/velocity.png\",\"" + out + "/trajectory.png\",\"" + out + "/arm_tracking.png\"]"})
+  for (const std::string& key : std::vector<std::string>{
+           "\"distance_m\":", "\"fell\":", "\"command_active_s\":0,", "\"track_vx_err_mean_mps\":null,",
+           "\"nmpc_plans\":0,", "\"nmpc_solve_ms_p50\":null,", "\"nmpc_solve_ms_p99\":null,",
+           "\"series_rows\":26,",
+           "\"plots\":[\"" + out + "/velocity.png\",\"" + out + "/trajectory.png\",\"" + out +
+               "/arm_tracking.png\"]"})
     EXPECT_NE(json.find(key), std::string::npos) << key << " missing in " << json;
   EXPECT_EQ(ReadFile(out + "/summary.json"), ReadFile(out + "/s.json"));
 
