@@ -103,7 +103,8 @@ void AddDriverOptions(CLI::App& app, DriverOptions& o) {
       ->check(CLI::Range(0.f, 20.f));
   app.add_option(
          "--chain-wait-us", o.chain_wait_us,
-         "wall clock: after publishing go2.state, wait until at most this long after the due time for the command "
+         "wall clock: after publishing go2.state, wait until at most this long after the due time for the "
+         "command "
          "that answers it, "
          "then write rt/lowcmd with the newest (daemon/runtime/chain_wait.hpp; 0: no wait; the lockstep "
          "clock never waits)")
