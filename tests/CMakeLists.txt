@@ -31,6 +31,16 @@ foreach(child ${children})
   endif()
 endforeach()
 
+# ARCHITECTURE.md, "Conventions": no hand-written function over about 150 lines (generated/ code aside), with the
+# check's own proof that it catches one.
+add_test(NAME Style.FunctionLengthCheckCatchesALongFunction
+         COMMAND python3 tests/style/function_length.py --self-test
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+add_test(NAME Style.NoHandWrittenFunctionOver150Lines
+         COMMAND python3 tests/style/function_length.py --max 150 ipc record config daemon model
+                 drivers mpc wbc tools tests
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+
 # ARCHITECTURE.md, "Conventions": dependencies point from tools to the stack, never back.
 add_test(NAME Architecture.CoreFoldersIncludeNothingUnderTools
          COMMAND sh -c "! grep -rnE '#[[:space:]]*include[[:space:]]+\"tools/' ipc record config daemon model drivers mpc wbc"
