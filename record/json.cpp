@@ -17,6 +17,22 @@ std::string ParseErrorText(const nlohmann::json::parse_error& e) {
   return "offset " + std::to_string(e.byte > 0 ? e.byte - 1 : 0) + ": " + what;
 }
 
+// "[json.exception.out_of_range.406] number overflow parsing '1e999'" carries no position: the offset is
+// where that literal first stands in the text (every error names its offset, as ParseJson promises).
+std::string OutOfRangeText(const nlohmann::json::out_of_range& e, std::string_view text) {
+  std::string what = e.what();
+  if (const auto at = what.find("] "); at != std::string::npos) what.erase(0, at + 2);
+  std::size_t offset = 0;
+  if (const auto open = what.find(" '"); open != std::string::npos) {
+    const auto close = what.rfind('\'');
+    if (close > open + 2) {
+      const auto found = text.find(std::string_view(what).substr(open + 2, close - open - 2));
+      if (found != std::string_view::npos) offset = found;
+    }
+  }
+  return "offset " + std::to_string(offset) + ": " + what;
+}
+
 }  // namespace
 
 bool ParseJson(std::string_view text, Json* out, std::string* error) {
@@ -34,8 +50,10 @@ bool ParseJson(std::string_view text, Json* out, std::string* error) {
     *error = ParseErrorText(e);
   } catch (const TooDeep&) {
     *error = "nesting deeper than " + std::to_string(kMaxJsonDepth) + " levels";
-  } catch (const std::exception& e) {  // out_of_range (a number too large for a double), bad_alloc
-    *error = e.what();
+  } catch (const nlohmann::json::out_of_range& e) {  // a number too large for a double
+    *error = OutOfRangeText(e, text);
+  } catch (const std::exception& e) {  // bad_alloc
+    *error = "offset 0: " + std::string(e.what());
   }
   *out = nullptr;
   return false;

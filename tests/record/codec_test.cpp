@@ -258,6 +258,7 @@ TEST(Codec, MalformedJsonIsAnErrorNeverACrash) {
   EXPECT_FALSE(ParseJson(R"(["\ud800\u0041"])", &v, &error));  // a high surrogate pairs only with a low one
   EXPECT_NE(error.find("surrogate"), std::string::npos) << error;
   EXPECT_FALSE(ParseJson("[1e999]", &v, &error));   // beyond a double
+  EXPECT_EQ(error.rfind("offset 1: ", 0), 0u) << "the literal's offset, as every error has: " << error;
   EXPECT_FALSE(ParseJson("\"\xff\"", &v, &error));  // not UTF-8
   EXPECT_FALSE(ParseJson("", &v, &error));
   EXPECT_TRUE(v.is_null());
