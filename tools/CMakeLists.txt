@@ -1,6 +1,6 @@
 # tools: the `locomanip` front command (cli/), shared CLI helpers (common/), benchmarks (bench/), simulator (sim/).
 add_library(locomanip_tools_common STATIC common/stack_snapshot.cpp common/child_process.cpp common/install_paths.cpp
-                                         common/scheduled_kill.cpp
+                                         common/scheduled_kill.cpp common/scheduled_stop.cpp
                                          common/world_option.cpp common/preset.cpp common/run_condition.cpp)
 # The source tree, for FindDefaultConfig's out-of-tree-build fallback (install_paths.hpp).
 set_source_files_properties(common/install_paths.cpp PROPERTIES COMPILE_DEFINITIONS

@@ -99,4 +99,12 @@ if(LOCOMANIP_BUILD_TESTS)
            COMMAND /bin/sh -c "$<TARGET_FILE_DIR:locomanip>/locomanip bench faults --only kill-estimator cut-can --dds-domain 230 --out ${CMAKE_BINARY_DIR}/tests/bench-faults-smoke --json > ${CMAKE_BINARY_DIR}/tests/bench-faults-smoke.json && ${LOCOMANIP_PLOT_PYTHON} -c \"import json,sys; d=json.load(open(sys.argv[1])); c=d['cases']; assert [x['name'] for x in c]==['kill-estimator','cut-can'], c; assert all(set(x)>={'name','defined_state','reached','ms_to_defined_state','fell'} and x['reached'] and x['defined_state']=='SETTLING' and x['ms_to_defined_state']>0 for x in c), c\" ${CMAKE_BINARY_DIR}/tests/bench-faults-smoke.json")
   set_tests_properties(BenchFaults.SmokeTwoCasesReachTheirDefinedStatesAndTheJsonHasItsSchema PROPERTIES
                        LABELS "bench;multiprocess" TIMEOUT 300 RUN_SERIAL TRUE)
+  # Smoke (issue #22 point 1): `bench rt --quick` (30 s of wall-clock trotting beside stress-ng's CPU stressors and
+  # cyclictest) writes its JSON with the keys the issue names, every process of the 500 Hz chain counted cycles, the
+  # chain's end-to-end latency was measured and cyclictest ran. The goals are not asserted: they are measurements of
+  # the machine (tools/bench/README.md), not behaviour. Alone (RUN_SERIAL), as the faults smoke.
+  add_test(NAME BenchRt.SmokeQuickRunMeasuresEveryProcessAndTheChain
+           COMMAND /bin/sh -c "$<TARGET_FILE_DIR:locomanip>/locomanip bench rt --quick --stressors cpu --dds-domain 231 --out ${CMAKE_BINARY_DIR}/tests/bench-rt-smoke --json > ${CMAKE_BINARY_DIR}/tests/bench-rt-smoke.json && ${LOCOMANIP_PLOT_PYTHON} -c \"import json,sys; d=json.load(open(sys.argv[1])); p=d['processes']; chain=['go2-driver','kinova-driver','estimator','controller']; assert all(n in p and p[n]['cycles']>0 and set(p[n])>={'p99_wake_us','misses','cycles'} for n in chain), p.keys(); assert d['end_to_end_samples'] and d['end_to_end_us_p99']>0, d; assert d['cyclictest_p99_us'] is not None and d['cyclictest_samples']>0, d; assert d['fell'] is not None and 'goals' in d, d\" ${CMAKE_BINARY_DIR}/tests/bench-rt-smoke.json")
+  set_tests_properties(BenchRt.SmokeQuickRunMeasuresEveryProcessAndTheChain PROPERTIES
+                       LABELS "bench;multiprocess" TIMEOUT 300 RUN_SERIAL TRUE)
 endif()

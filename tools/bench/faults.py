@@ -46,13 +46,10 @@ STOP_S = 1.0
 # RUNNING) to beyond the run, so the cable stays cut.
 CUT_FROM_S = FAULT_AFTER_RUNNING_S + 1.5
 # --robot-bounds: config/robot.yaml's key-channel bound (20 ms) and arm link-lost bound (50 ms) instead of
-# config/sim.yaml's 100 ms, with the robot's real-time settings (SCHED_FIFO priorities, mlockall), which the
-# tighter bounds need on a VM that stalls normal-priority processes for milliseconds.
-ROBOT_BOUNDS_VARS = ['--var', 'key_channel_ms=20', '--var', 'link_lost_ms=50', '--var', 'rt_lock_memory=true']
-for _name, _prio in [('rt_fifo_sim', 95), ('rt_fifo_drivers', 90), ('rt_fifo_estimator', 85),
-                     ('rt_fifo_controller', 80), ('rt_fifo_supervisor', 50), ('rt_fifo_nmpc', 45),
-                     ('rt_fifo_teleop', 40)]:
-    ROBOT_BOUNDS_VARS += ['--var', '%s=%d' % (_name, _prio)]
+# config/sim.yaml's 100 ms, with the robot's real-time settings (SCHED_FIFO priorities, mlockall: the preset
+# config/presets/robot_rt.yaml, held to robot.yaml by a test), which the tighter bounds need on a VM that stalls
+# normal-priority processes for milliseconds.
+ROBOT_BOUNDS_VARS = ['--var', 'key_channel_ms=20', '--var', 'link_lost_ms=50', '--preset', 'robot_rt']
 SAFETY_MODES = {0: 'STARTING', 1: 'STANDBY', 2: 'ARMED', 3: 'RUNNING', 4: 'FAULT', 5: 'DAMPING', 6: 'STOPPED',
                 7: 'SETTLING'}
 

@@ -16,6 +16,10 @@ Go2 driver adds the LowState → LowCmd latency through the chain driver → est
 (drivers/go2/answer_latency.hpp), the WBC the NMPC plan's age at use.
 
   locomanip bench rt [--duration S | --quick] [--out DIR] [--json] [--dds-domain N] [--no-stress] [--no-rt]
+                     [--stressors cpu,vm,hdd]
+
+--stressors picks the load's classes (default all three): a run with `cpu` alone against one with `vm,hdd` tells
+which kind of load causes a class of misses (memory and I/O stall a VM in ways a busy CPU does not).
 
 Writes DIR/rt.json (per process p99_wake_us, misses, cycles, ...; end_to_end_us_p99; cyclictest_p99_us; fell;
 goals), DIR/rt.md and DIR/rt.png (wake-up and end-to-end histograms, misses over time). Exit 0 when the run
@@ -33,9 +37,9 @@ import time
 
 BIN = os.path.dirname(os.path.realpath(__file__))
 LOCOMANIP = os.path.join(BIN, 'locomanip')
-# config/robot.yaml's priorities; the simulator (the robot's stand-in) above everything of ours.
-RT_VARS = {'rt_fifo_sim': 95, 'rt_fifo_drivers': 90, 'rt_fifo_estimator': 85, 'rt_fifo_controller': 80,
-           'rt_fifo_supervisor': 50, 'rt_fifo_nmpc': 45, 'rt_fifo_teleop': 40}
+# config/robot.yaml's priorities and mlockall (config/presets/robot_rt.yaml, held to robot.yaml by a test); the
+# simulator (the robot's stand-in) above everything of ours.
+RT_PRESET = 'robot_rt'
 CYCLICTEST_PRIORITY = 80  # the controller's: the latency a thread of that class gets on this machine
 REALTIME_PROCESSES = ['go2-driver', 'kinova-driver', 'estimator', 'controller']  # the 500 Hz chain
 GOALS = {'wake_p99_vs_cyclictest': 1.5, 'wbc_miss_fraction': 1e-5, 'end_to_end_us_p99': 1000.0}
@@ -58,14 +62,30 @@ def rt_permitted():
     return {'sched_fifo': fifo, 'mlockall': memlock}
 
 
+STRESSORS = {'cpu': lambda args: ['--cpu', str(args.cpus)],
+             'vm': lambda args: ['--vm', '1', '--vm-bytes', '256M'],
+             'hdd': lambda args: ['--hdd', '1', '--hdd-bytes', '64M']}
+
+
+def parse_stressors(text):
+    """'cpu,vm,hdd' -> ['cpu', 'vm', 'hdd'] in that order; usage error on an unknown or empty list."""
+    names = [n.strip() for n in text.split(',') if n.strip()]
+    unknown = [n for n in names if n not in STRESSORS]
+    if not names or unknown:
+        fail_usage('--stressors %r: expected a comma-separated subset of %s' % (text, ','.join(STRESSORS)))
+    return [n for n in STRESSORS if n in names]
+
+
 def start_stress(args, out):
-    """CPU, memory and I/O stressors at normal priority for the whole run (None with --no-stress)."""
+    """The chosen stressors at normal priority for the whole run (None with --no-stress)."""
     if args.no_stress:
         return None, []
     tmp = os.path.join(out, 'stress-tmp')
     os.makedirs(tmp, exist_ok=True)
-    cmd = ['stress-ng', '--cpu', str(args.cpus), '--vm', '1', '--vm-bytes', '256M', '--hdd', '1', '--hdd-bytes',
-           '64M', '--temp-path', tmp, '--timeout', '%ds' % int(args.duration + 60), '--metrics-brief']
+    cmd = ['stress-ng']
+    for name in args.stressors:
+        cmd += STRESSORS[name](args)
+    cmd += ['--temp-path', tmp, '--timeout', '%ds' % int(args.duration + 60), '--metrics-brief']
     log = open(os.path.join(out, 'stress-ng.log'), 'w')
     return subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, start_new_session=True), cmd
 
@@ -100,9 +120,7 @@ def run_stack(args, out, timing_dir, use_rt):
            '--scenario', args.scenario, '--stack', 'benchrt', '--out', os.path.join(out, 'run'),
            '--var', 'teleop=' + args.teleop, '--var', 'dds_domain=%d' % args.dds_domain]
     if use_rt:
-        for name, prio in RT_VARS.items():
-            cmd += ['--var', '%s=%d' % (name, prio)]
-        cmd += ['--var', 'rt_lock_memory=true']
+        cmd += ['--preset', RT_PRESET]
     env = dict(os.environ, LOCOMANIP_TIMING_DIR=timing_dir)
     log = open(os.path.join(out, 'run.log'), 'w')
     started = time.monotonic()
@@ -323,9 +341,12 @@ def main():
     ap.add_argument('--cpus', type=int, default=os.cpu_count() or 1, help='stress-ng CPU stressors')
     ap.add_argument('--no-stress', action='store_true', help='no stress-ng (the idle reference)')
     ap.add_argument('--no-rt', action='store_true', help='the stack without its real-time settings')
+    ap.add_argument('--stressors', default='cpu,vm,hdd',
+                    help='stress-ng classes, a subset of cpu,vm,hdd (default all): which load causes which misses')
     ap.add_argument('--scenario', default=None, help='scenario YAML (default config/scenarios/flat.yaml)')
     ap.add_argument('--teleop', default=None, help='teleop script (default config/teleop/trot_circle.yaml)')
     args = ap.parse_args()
+    args.stressors = parse_stressors(args.stressors)
     if args.quick:
         args.duration = 30.0
     if args.duration < 10:

@@ -141,7 +141,7 @@ struct TerrainOptions {
               shard_text = "0/1";
   std::string config_path, scenario_path, teleop_path, stack_prefix, locomanip_path,
       lock_dir = DefaultLockDir(), world = "realistic", clock = "lockstep", pin = "auto", preset_name,
-      kill_text;
+      kill_text, stop_text;
   int jobs = 1, domain_base = 100, repeats = 1;
   double duration = 30, success_distance = 10, episode_timeout = 0;
   bool json = false, no_plot = false, dry_run = false;
@@ -192,6 +192,10 @@ void AddRunOptions(CLI::App& app, TerrainOptions& o) {
       "--kill", o.kill_text,
       "PROCESS@T or PROCESS@T0:T1: each episode SIGKILLs PROCESS at T, or at a per-seed time spread "
       "over [T0, T1) (the fault campaign of an NMPC loss: --kill nmpc@6:20)");
+  app.add_option(
+      "--stop", o.stop_text,
+      "PROCESS@T0:T1/D0:D1: each episode SIGSTOPs PROCESS at a per-seed time as --kill's and SIGCONTs it "
+      "after a per-seed duration, log-uniform over [D0, D1) (the NMPC's stalls: --stop nmpc@6:20/0.1:5)");
   app.add_option("--scenario", o.scenario_path,
                  "scenario (default: <config dir>/scenarios/trot_blocks.yaml)");
   app.add_option("--teleop", o.teleop_path,
@@ -268,6 +272,7 @@ bool CheckDeployment(const TerrainOptions& o, TerrainCampaign* c, tools::RunCond
     c->lock_domains = probe.variables.count("dds_domain") != 0;
     *has_pin_vars = probe.variables.count("nmpc_cpus") != 0 && probe.variables.count("stack_cpus") != 0;
     if (!o.kill_text.empty()) c->kill = tools::ParseKillSpec(o.kill_text);
+    if (!o.stop_text.empty()) c->stop = tools::ParseStopSpec(o.stop_text);
     if (o.repeats > 1 && (probe.variables.count("initial_perturbation") == 0 ||
                           probe.variables.count("command_offset_s") == 0))
       return Refuse(
@@ -432,6 +437,8 @@ int RunMain(int argc, char** argv) {
   c.spec.success_distance_m = o.success_distance;
   c.spec.clock = o.clock;
   if (c.kill) c.spec.killed_process = c.kill->process;
+  // A stopped process may be killed and restarted by the supervisor's wall-clock hang check: expected too.
+  if (c.stop) c.spec.killed_process = c.stop->when.process;
   // The world: a preset name, or a file whose `name` the episodes carry (campaigns default to the realistic
   // one), or its variation derived into OUT/world.yaml: a folder of one variation refuses another's episodes.
   c.spec.world = condition.world.name;

@@ -76,10 +76,12 @@ std::optional<std::vector<EpisodeKey>> EpisodesToRun(const TerrainCampaign& camp
     }
     done.insert({e.controller, e.seed, e.repeat});
   }
+  // Seed by seed, every controller of a seed before the next seed: a campaign stopped anywhere (a time box, a
+  // machine that goes away) leaves episodes paired on identical seeds, the comparison McNemar's test needs.
   std::vector<EpisodeKey> todo;
   for (int r = 0; r < campaign.repeats; ++r)
-    for (const auto& c : campaign.controllers)
-      for (int64_t s : campaign.seeds)
+    for (int64_t s : campaign.seeds)
+      for (const auto& c : campaign.controllers)
         if (!done.count({c, s, r})) todo.push_back({c, s, r});
   return todo;
 }
@@ -138,6 +140,10 @@ std::vector<std::string> EpisodeRunArgs(const TerrainCampaign& c, const EpisodeK
   }
   if (c.kill)
     args.insert(args.end(), {"--kill", c.kill->process + "@" + Exact(tools::KillTime(*c.kill, seed))});
+  if (c.stop)
+    args.insert(args.end(),
+                {"--stop", c.stop->when.process + "@" + Exact(tools::KillTime(c.stop->when, seed)) + "/" +
+                               Exact(tools::StopDuration(*c.stop, seed))});
   return args;
 }
 

@@ -14,6 +14,7 @@
 #include "tools/bench/campaign_jobs.hpp"
 #include "tools/bench/terrain_bench.hpp"
 #include "tools/common/scheduled_kill.hpp"
+#include "tools/common/scheduled_stop.hpp"
 
 namespace locomanip::tools::bench {
 
@@ -29,6 +30,7 @@ struct TerrainCampaign {
   std::vector<std::string> variables;   // NAME=VALUE for every episode (the preset's included)
   std::vector<std::string> pin_args;    // --var nmpc_cpus=… --var stack_cpus=… on the wall clock
   std::optional<tools::KillSpec> kill;  // --kill
+  std::optional<tools::StopSpec> stop;  // --stop
   std::string stack_prefix;             // stack names <prefix><seed>[c][rR]
   bool lock_domains = true;             // the deployment has a dds_domain variable
   int domain_base = 100;                // the first DDS domain an episode may take

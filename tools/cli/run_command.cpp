@@ -36,6 +36,7 @@
 #include "tools/common/preset.hpp"
 #include "tools/common/run_condition.hpp"
 #include "tools/common/scheduled_kill.hpp"
+#include "tools/common/scheduled_stop.hpp"
 #include "tools/common/stack_snapshot.hpp"
 #include "tools/common/world_option.hpp"
 
@@ -196,7 +197,7 @@ void PrintEvaluation(const record::Json& sim) {
 struct RunOptions {
   std::string config_path, scenario, controller, clock, summary_json, out_dir = "out/run", stack_override;
   std::string record_video, record, world, preset_name;
-  std::vector<std::string> world_set, vars, kill_texts;
+  std::vector<std::string> world_set, vars, kill_texts, stop_texts;
   double duration = 10;
   int64_t seed = -1;
   bool verbose = false, no_arm = false;
@@ -238,6 +239,9 @@ void AddRunOptions(CLI::App& app, RunOptions& o) {
   app.add_option("--kill", o.kill_texts,
                  "PROCESS@SECONDS: SIGKILL that process at that run time (simulated on the lockstep clock); "
                  "repeatable");
+  app.add_option("--stop", o.stop_texts,
+                 "PROCESS@SECONDS/DURATION: SIGSTOP that process at that run time and SIGCONT it DURATION "
+                 "seconds later (nmpc@9.5/2); repeatable");
 }
 
 // What the run is set up with before anything starts.
@@ -246,6 +250,7 @@ struct RunSetup {
   daemon::VariableOverrides overrides;  // every variable the run sets
   std::vector<std::string> vars;        // the same as --var arguments of the supervisor, in order
   std::vector<ScheduledKill> kills;
+  std::vector<ScheduledStop> stops;
   std::string out_abs;
   daemon::DeploymentConfig config;
   config::WorldSpec world_spec;  // the world the run is in (the deployment's default one included)
@@ -478,6 +483,15 @@ RunOutcome WatchRun(const RunOptions& o, RunSetup& s, pid_t sup, int64_t t_start
       if (run_start_clock >= 0 && KillIfDue(k, r.elapsed, r.last))
         std::fprintf(stderr, "\nlocomanip run: --kill: SIGKILL to %s (pid %d) at t = %.2f s\n",
                      k.process.c_str(), k.pid, k.done_at_s);
+    for (auto& p : s.stops) {
+      if (run_start_clock < 0) break;
+      if (StopIfDue(p, r.elapsed, r.last))
+        std::fprintf(stderr, "\nlocomanip run: --stop: SIGSTOP to %s (pid %d) at t = %.2f s for %.3g s\n",
+                     p.process.c_str(), p.pid, p.sent_at_s, p.for_s);
+      if (ResumeIfDue(p, r.elapsed, r.last))
+        std::fprintf(stderr, "\nlocomanip run: --stop: SIGCONT to %s (pid %d) at t = %.2f s\n",
+                     p.process.c_str(), p.pid, p.resumed_at_s);
+    }
     if (tty || wall - last_progress_wall >= 5.0) {
       int up = 0;
       for (const auto& p : r.last.processes)
@@ -507,6 +521,9 @@ RunOutcome WatchRun(const RunOptions& o, RunSetup& s, pid_t sup, int64_t t_start
     // many times real time).
     bool kill_near = false;
     for (const auto& k : s.kills) kill_near |= !k.done && k.at_s - r.elapsed < 1.0;
+    for (const auto& p : s.stops)
+      kill_near |= (!p.sent && p.at_s - r.elapsed < 1.0) ||
+                   (p.sent && !p.resumed && p.sent_at_s + p.for_s - r.elapsed < 1.0);
     std::this_thread::sleep_for(std::chrono::milliseconds(kill_near ? 1 : 100));
   }
 }
@@ -552,6 +569,19 @@ record::Json RunSummaryJson(const RunOptions& o, const RunSetup& s, const RunOut
     j.Field("sent", k.done);
     j.Field("sent_at_s", k.done_at_s);
     j.Field("pid", k.pid);
+    j.EndObject();
+  }
+  j.EndArray();
+  j.Key("stops").BeginArray();
+  for (const auto& p : s.stops) {
+    j.BeginObject();
+    j.Field("process", p.process);
+    j.Field("at_s", p.at_s);
+    j.Field("for_s", p.for_s);
+    j.Field("sent", p.sent);
+    j.Field("sent_at_s", p.sent_at_s);
+    j.Field("resumed_at_s", p.resumed_at_s);
+    j.Field("pid", p.pid);
     j.EndObject();
   }
   j.EndArray();
@@ -656,6 +686,7 @@ int RunCommand(std::vector<std::string> args) {
   RunSetup s;
   try {
     for (const auto& k : o.kill_texts) s.kills.push_back(ParseScheduledKill(k));
+    for (const auto& p : o.stop_texts) s.stops.push_back(ParseScheduledStop(p));
   } catch (const std::invalid_argument& e) {
     Refuse(e.what());
     return 2;
@@ -665,6 +696,8 @@ int RunCommand(std::vector<std::string> args) {
   const int64_t t_start = runtime::MonotonicNowNs();
   const RunOutcome r = WatchRun(o, s, sup, t_start);
   std::fprintf(stderr, "\n");
+  // Nothing is left stopped: a stopped child would hold the supervisor's shutdown until its SIGKILL.
+  for (auto& p : s.stops) ResumeIfDue(p, r.elapsed, r.last, /*force=*/true);
   StopSupervisor(sup);
   const double wall_s = static_cast<double>(runtime::MonotonicNowNs() - t_start) / 1e9;
   return ReportRun(o, s, r, wall_s);

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <vector>
 
 #include "config/loader/config_node.hpp"
 
@@ -28,11 +29,14 @@ Preset LoadPreset(const std::string& name_or_path, const std::string& config_pat
   if (name_or_path.find('/') == std::string::npos && path.extension() != ".yaml")
     path = fs::absolute(config_path).parent_path() / "presets" / (name_or_path + ".yaml");
   if (!fs::exists(path)) {
-    std::string known;
     const fs::path dir = fs::absolute(config_path).parent_path() / "presets";
+    std::vector<std::string> names;  // sorted: the directory's order is the file system's
     std::error_code ec;
     for (const auto& e : fs::directory_iterator(dir, ec))
-      if (e.path().extension() == ".yaml") known += (known.empty() ? "" : ", ") + e.path().stem().string();
+      if (e.path().extension() == ".yaml") names.push_back(e.path().stem().string());
+    std::sort(names.begin(), names.end());
+    std::string known;
+    for (const auto& n : names) known += (known.empty() ? "" : ", ") + n;
     throw config::ConfigError("--preset " + name_or_path + ": " + path.string() +
                               " does not exist; expected a preset name (" +
                               (known.empty() ? "none found" : known) + ") or a file");

@@ -60,6 +60,15 @@ TEST(TerrainCampaign, AResumedFolderRunsOnlyWhatIsMissingRepeatMajor) {
                                             {"decomposition", 1, 1},
                                             {"kinocentroidal", 1, 1}}));
   EXPECT_EQ(MissingSeeds(c, {Done(c, "decomposition", 1, 0)}).size(), 7u);
+  // A fresh campaign runs every controller of a seed before the next seed: stopped anywhere, it is paired.
+  const auto fresh = EpisodesToRun(c, {}, &error);
+  ASSERT_TRUE(fresh) << error;
+  ASSERT_GE(fresh->size(), 4u);
+  EXPECT_EQ(std::vector<EpisodeKey>(fresh->begin(), fresh->begin() + 4),
+            (std::vector<EpisodeKey>{{"decomposition", 0, 0},
+                                     {"kinocentroidal", 0, 0},
+                                     {"decomposition", 1, 0},
+                                     {"kinocentroidal", 1, 0}}));
 }
 
 TEST(TerrainCampaign, AFolderOfAnotherCampaignIsRefusedSayingHow) {
