@@ -237,6 +237,10 @@ WbcCycleOutput& WbcCycle::Step(int64_t now_ns) noexcept {
     result_.legs.mode = ipc::LegCommandMode::kDamping;
     result_.arm.mode = ipc::ArmCommandMode::kHold;
     result_.status_text = "damping: go2.state stale";
+    // Logged like every other mode: a damping of a few cycles mid-trot is otherwise seen only as the
+    // stand-up that follows it.
+    result_.mode_changed = logged_mode_ != WbcMode::kDamping;
+    logged_mode_ = WbcMode::kDamping;
     return result_;
   }
   if (QpInCharge(machine_.mode())) ComputeQp(now_ns);

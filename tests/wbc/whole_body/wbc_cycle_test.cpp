@@ -58,6 +58,22 @@ TEST_F(WbcCycleTest, AStaleGo2StateDampsTheLegsAndHoldsTheArm) {
   EXPECT_EQ(cycle_->counters().qp_solves, 0u);
 }
 
+TEST_F(WbcCycleTest, ADampingOfOneCycleIsLoggedAsAModeChangeAndSoIsTheStandUpAfterIt) {
+  // Seen on the wall clock (2026-12-24): the stack log showed tracking → standing-up mid-trot, and the one
+  // damping cycle between them, the cause, was not logged.
+  FreshAndArmed();
+  EXPECT_TRUE(cycle_->Step(now_).mode_changed);  // standing-up
+  cycle_->inputs().state_freshness = ipc::Freshness::kStale;
+  const WbcCycleOutput& damping = cycle_->Step(now_ + kPeriod);
+  EXPECT_EQ(damping.mode, WbcMode::kDamping);
+  EXPECT_TRUE(damping.mode_changed);
+  EXPECT_FALSE(cycle_->Step(now_ + 2 * kPeriod).mode_changed) << "still damping: logged once";
+  cycle_->inputs().state_freshness = ipc::Freshness::kFresh;
+  const WbcCycleOutput& back = cycle_->Step(now_ + 3 * kPeriod);
+  EXPECT_EQ(back.mode, WbcMode::kStandingUp);
+  EXPECT_TRUE(back.mode_changed);
+}
+
 TEST_F(WbcCycleTest, ArmedWithAFreshStateTheStandControllerStandsTheRobotUpAndTheQpStaysOff) {
   FreshAndArmed();
   const WbcCycleOutput& first = cycle_->Step(now_);
