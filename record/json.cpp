@@ -1,5 +1,6 @@
 #include "record/json.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -63,13 +64,15 @@ std::string DumpJson(const Json& json) {
   return json.dump(-1, ' ', false, Json::error_handler_t::replace);
 }
 
-Json JsonNumber(double v) {
+Json JsonNumber(double v, int significant_digits) {
   if (!std::isfinite(v)) return nullptr;
-  char buf[32];
-  std::snprintf(buf, sizeof(buf), "%.12g", v);
+  const int digits = std::clamp(significant_digits, 1, 17);
+  char buf[40];
+  std::snprintf(buf, sizeof(buf), "%.*g", digits, v);
   const double rounded = std::strtod(buf, nullptr);
-  // %.12g prints an integral value below 1e12 without a fraction: keep it an integer so it prints the same.
-  if (std::fabs(rounded) < 1e12 && rounded == std::trunc(rounded) && !(rounded == 0 && std::signbit(rounded)))
+  // %.Ng prints an integral value below 10^N without a fraction: keep it an integer so it prints the same.
+  if (std::fabs(rounded) < std::pow(10.0, digits) && rounded == std::trunc(rounded) &&
+      !(rounded == 0 && std::signbit(rounded)))
     return static_cast<int64_t>(rounded);
   return rounded;
 }

@@ -28,6 +28,7 @@ std::string DumpJson(const Json& json);
 
 // A double as the --json outputs and summaries print it: 12 significant digits, integral values without a
 // fraction (so 0.1 + 0.2 prints as 0.3 and 2.0 as 2, as they always have), NaN and ±Inf as null.
-Json JsonNumber(double v);
+// `significant_digits` (1–17) other than 12: the simulator's summary keeps its 9 (6 for the objects).
+Json JsonNumber(double v, int significant_digits = 12);
 
 }  // namespace locomanip::record

@@ -5,7 +5,7 @@ if(NOT TARGET locomanip_record)
 endif()
 
 locomanip_add_gtest(record_unit_test
-  SOURCES mcap_test.cpp codec_test.cpp
+  SOURCES mcap_test.cpp codec_test.cpp json_number_test.cpp
   LIBS locomanip_record)
 
 # Our files read by the MCAP project's own reader (mcap_reference/README.md): a recording and a black-box dump of

@@ -31,6 +31,7 @@ target_include_directories(locomanip_sim PUBLIC $<BUILD_INTERFACE:${PROJECT_SOUR
 target_include_directories(locomanip_sim PRIVATE ${SIM_GL_INCLUDE_DIRS})
 target_link_libraries(locomanip_sim PUBLIC
   locomanip_model locomanip_go2_wire locomanip_kinova_can locomanip_runtime locomanip_config locomanip_ipc
+  locomanip_record  # record/json.hpp: the summary is written with the one JSON library
   mujoco::mujoco
   PRIVATE ZLIB::ZLIB ${SIM_GLFW_LINK_LIBRARIES} ${CMAKE_DL_LIBS})
 locomanip_target_defaults(locomanip_sim)

@@ -11,11 +11,9 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-std::string Num(double v) {
-  if (!std::isfinite(v)) return "null";
-  char buf[40];
-  std::snprintf(buf, sizeof(buf), "%.9g", v);
-  return buf;
+// The summary's numbers: 9 significant digits, as sim_summary.json has always had them.
+record::Json Num(double v) {
+  return record::JsonNumber(v, 9);
 }
 
 std::size_t Capacity(double seconds, double per_second) {
@@ -270,7 +268,8 @@ bool RunEvaluation::WriteSeriesCsv(const std::string& path, std::string* error) 
   return true;
 }
 
-std::vector<std::pair<std::string, std::string>> RunEvaluation::SummaryFields() {
+std::vector<SummaryField> RunEvaluation::SummaryFields() {
+  const record::Json null = nullptr;
   const std::array<double, 4> mean = mean_abs_error(), rms = rms_error();
   std::string status;
   for (std::size_t s = 0; s < status_counts_.size(); ++s) {
@@ -279,8 +278,8 @@ std::vector<std::pair<std::string, std::string>> RunEvaluation::SummaryFields() 
   }
   const char* reference = reference_messages_ == 0 ? "absent" : fresh_s_ > 0 ? "received" : "stale";
   return {
-      {"reference", "\"" + std::string(reference) + "\""},
-      {"reference_messages", std::to_string(reference_messages_)},
+      {"reference", reference},
+      {"reference_messages", record::Json(reference_messages_)},
       {"reference_fresh_s", Num(fresh_s_)},
       {"reference_absent_or_stale_s", Num(std::max(0.0, last_t_ - fresh_s_))},
       {"command_active_s", Num(active_s_)},
@@ -292,33 +291,33 @@ std::vector<std::pair<std::string, std::string>> RunEvaluation::SummaryFields() 
       {"track_yaw_rate_err_rms_radps", Num(rms[2])},
       {"track_v_err_mean_mps", Num(mean[3])},
       {"track_v_err_rms_mps", Num(rms[3])},
-      {"nmpc_plans", std::to_string(plans_)},
-      {"nmpc_plans_missed", std::to_string(missed_)},
-      {"nmpc_valid_fraction", plans_ ? Num(static_cast<double>(valid_) / static_cast<double>(plans_)) : "null"},
-      {"nmpc_invalid_plans", std::to_string(plans_ - valid_)},
-      {"nmpc_status_counts", "\"" + status + "\""},
+      {"nmpc_plans", record::Json(plans_)},
+      {"nmpc_plans_missed", record::Json(missed_)},
+      {"nmpc_valid_fraction", plans_ ? Num(static_cast<double>(valid_) / static_cast<double>(plans_)) : null},
+      {"nmpc_invalid_plans", record::Json(plans_ - valid_)},
+      {"nmpc_status_counts", status},
       {"nmpc_solve_ms_p50", Num(SolvePercentileMs(0.50))},
       {"nmpc_solve_ms_p99", Num(SolvePercentileMs(0.99))},
-      {"nmpc_solve_ms_max", plans_ ? Num(solve_max_ms_) : "null"},
-      {"nmpc_solve_ms_mean", plans_ ? Num(solve_sum_ms_ / static_cast<double>(plans_)) : "null"},
-      {"nmpc_solve_samples_dropped", std::to_string(samples_dropped_)},
-      {"estimator_samples", std::to_string(estimates_matched_)},
-      {"estimator_samples_unmatched", std::to_string(estimates_unmatched_)},
+      {"nmpc_solve_ms_max", plans_ ? Num(solve_max_ms_) : null},
+      {"nmpc_solve_ms_mean", plans_ ? Num(solve_sum_ms_ / static_cast<double>(plans_)) : null},
+      {"nmpc_solve_samples_dropped", record::Json(samples_dropped_)},
+      {"estimator_samples", record::Json(estimates_matched_)},
+      {"estimator_samples_unmatched", record::Json(estimates_unmatched_)},
       {"estimator_path_m", Num(path_m_)},
-      {"estimator_drift_xy_m", estimates_matched_ ? Num(std::hypot(drift_x_, drift_y_)) : "null"},
-      {"estimator_drift_xy_max_m", estimates_matched_ ? Num(drift_max_) : "null"},
-      {"estimator_drift_per_m", path_m_ > 0.5 ? Num(std::hypot(drift_x_, drift_y_) / path_m_) : "null"},
+      {"estimator_drift_xy_m", estimates_matched_ ? Num(std::hypot(drift_x_, drift_y_)) : null},
+      {"estimator_drift_xy_max_m", estimates_matched_ ? Num(drift_max_) : null},
+      {"estimator_drift_per_m", path_m_ > 0.5 ? Num(std::hypot(drift_x_, drift_y_) / path_m_) : null},
       {"estimator_velocity_rms_mps",
-       estimates_matched_ ? Num(std::sqrt(v_err_sq_sum_ / static_cast<double>(estimates_matched_))) : "null"},
-      {"cart_present", cart_seen_ ? "true" : "false"},
-      {"cart_initial_x_m", cart_seen_ ? Num(cart_x0_) : "null"},
-      {"cart_final_x_m", cart_seen_ ? Num(cart_x_) : "null"},
-      {"cart_displacement_x_m", cart_seen_ ? Num(cart_x_ - cart_x0_) : "null"},
-      {"cart_displacement_y_m", cart_seen_ ? Num(cart_y_ - cart_y0_) : "null"},
-      {"cart_max_forward_m", cart_seen_ ? Num(cart_max_fwd_) : "null"},
-      {"cart_max_backward_m", cart_seen_ ? Num(cart_max_back_) : "null"},
-      {"series_rows", std::to_string(rows_.size())},
-      {"series_rows_dropped", std::to_string(rows_dropped_)},
+       estimates_matched_ ? Num(std::sqrt(v_err_sq_sum_ / static_cast<double>(estimates_matched_))) : null},
+      {"cart_present", cart_seen_},
+      {"cart_initial_x_m", cart_seen_ ? Num(cart_x0_) : null},
+      {"cart_final_x_m", cart_seen_ ? Num(cart_x_) : null},
+      {"cart_displacement_x_m", cart_seen_ ? Num(cart_x_ - cart_x0_) : null},
+      {"cart_displacement_y_m", cart_seen_ ? Num(cart_y_ - cart_y0_) : null},
+      {"cart_max_forward_m", cart_seen_ ? Num(cart_max_fwd_) : null},
+      {"cart_max_backward_m", cart_seen_ ? Num(cart_max_back_) : null},
+      {"series_rows", record::Json(rows_.size())},
+      {"series_rows_dropped", record::Json(rows_dropped_)},
   };
 }
 

@@ -33,6 +33,7 @@
 #include "ipc/messages/estimate.hpp"
 #include "ipc/messages/plan.hpp"
 #include "ipc/messages/robot.hpp"
+#include "tools/sim/summary_field.hpp"
 
 namespace locomanip::sim {
 
@@ -108,7 +109,7 @@ class RunEvaluation {
   // Exit time: writes the series (header line + rows). False with *error set if the file cannot be written.
   bool WriteSeriesCsv(const std::string& path, std::string* error) const;
   // Exit time: the summary's keys (name, JSON value text), in order. Sorts the stored solve times.
-  std::vector<std::pair<std::string, std::string>> SummaryFields();
+  std::vector<SummaryField> SummaryFields();
 
   std::size_t rows() const noexcept { return rows_.size(); }
   uint64_t rows_dropped() const noexcept { return rows_dropped_; }

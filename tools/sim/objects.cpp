@@ -335,31 +335,25 @@ bool Objects::latched(const std::string& door) const {
   return false;
 }
 
-std::vector<std::pair<std::string, std::string>> Objects::SummaryFields(const mjData* d) const {
-  std::vector<std::pair<std::string, std::string>> f;
+std::vector<SummaryField> Objects::SummaryFields(const mjData* d) const {
+  std::vector<SummaryField> f;
   if (items_.empty()) return f;
-  auto num = [](double v) {
-    if (!std::isfinite(v)) return std::string("null");
-    char buf[40];
-    std::snprintf(buf, sizeof(buf), "%.6g", v);
-    return std::string(buf);
-  };
-  auto boolean = [](bool b) { return std::string(b ? "true" : "false"); };
-  f.emplace_back("grasps", std::to_string(grasps_));
-  f.emplace_back("releases", std::to_string(releases_));
-  f.emplace_back("grasp_misses", std::to_string(misses_));
+  auto num = [](double v) { return record::JsonNumber(v, 6); };  // 6 significant digits, as always
+  auto boolean = [](bool b) { return record::Json(b); };
+  f.emplace_back("grasps", record::Json(grasps_));
+  f.emplace_back("releases", record::Json(releases_));
+  f.emplace_back("grasp_misses", record::Json(misses_));
   f.emplace_back("grasp_last_distance_m", num(last_attempt_distance_));
-  f.emplace_back("held_at_end",
-                 held_ >= 0 ? "\"" + items_[static_cast<std::size_t>(held_)].name + "\"" : "null");
+  f.emplace_back("held_at_end", held_ >= 0 ? record::Json(items_[static_cast<std::size_t>(held_)].name)
+                                           : record::Json(nullptr));
   for (std::size_t i = 0; i < items_.size(); ++i) {
     const Item& it = items_[i];
     const bool held = static_cast<int>(i) == held_;
     if (it.kind == Kind::kBox || it.kind == Kind::kCup) {
       const mjtNum* p = d->xpos + 3 * it.body;
-      f.emplace_back(it.name + "_final_position_m",
-                     "[" + num(p[0]) + ", " + num(p[1]) + ", " + num(p[2]) + "]");
+      f.emplace_back(it.name + "_final_position_m", record::Json::array({num(p[0]), num(p[1]), num(p[2])}));
       f.emplace_back(it.name + "_final_height_m", num(p[2]));
-      f.emplace_back(it.name + "_grasps", std::to_string(it.grasps));
+      f.emplace_back(it.name + "_grasps", record::Json(it.grasps));
       f.emplace_back(it.name + "_held_at_end", boolean(held));
       // On a table: released, its centre over a table top and its centre at resting height above that top
       // (within 2 cm; an object lying on its side fails this).
@@ -375,14 +369,14 @@ std::vector<std::pair<std::string, std::string>> Objects::SummaryFields(const mj
       }
       f.emplace_back(it.name + "_on_table", boolean(!table_name.empty()));
     } else if (it.kind == Kind::kDoor) {
-      f.emplace_back(it.name + "_grasps", std::to_string(it.grasps));
+      f.emplace_back(it.name + "_grasps", record::Json(it.grasps));
       f.emplace_back(it.name + "_angle_max_rad", num(it.value_max));
       f.emplace_back(it.name + "_angle_final_rad", num(d->qpos[it.qpos]));
       f.emplace_back(it.name + "_latch_released", boolean(it.released));
       f.emplace_back(it.name + "_base_past_frame_m",
-                     it.past_frame_max > -1e8 ? num(it.past_frame_max) : "null");
+                     it.past_frame_max > -1e8 ? num(it.past_frame_max) : record::Json(nullptr));
     } else if (it.kind == Kind::kDrawer) {
-      f.emplace_back(it.name + "_grasps", std::to_string(it.grasps));
+      f.emplace_back(it.name + "_grasps", record::Json(it.grasps));
       f.emplace_back(it.name + "_opening_max_m", num(it.value_max));
       f.emplace_back(it.name + "_opening_final_m", num(d->qpos[it.qpos]));
     }

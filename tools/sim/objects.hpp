@@ -44,6 +44,7 @@
 #include <vector>
 
 #include "tools/sim/scenario.hpp"
+#include "tools/sim/summary_field.hpp"
 
 namespace locomanip::sim {
 
@@ -80,7 +81,7 @@ class Objects {
   bool latched(const std::string& door) const;
 
   // Summary keys (tools/sim/README.md "Scenario objects"): (name, JSON value text).
-  std::vector<std::pair<std::string, std::string>> SummaryFields(const mjData* d) const;
+  std::vector<SummaryField> SummaryFields(const mjData* d) const;
 
  private:
   enum class Kind : uint8_t { kBox, kCup, kTable, kDoor, kDrawer };

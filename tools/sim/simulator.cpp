@@ -35,25 +35,6 @@ enum HealthCounter : int {
   kEvictions,
 };
 
-std::string Quote(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    if (static_cast<unsigned char>(c) >= 0x20) out += c;
-  }
-  return out + "\"";
-}
-std::string U(uint64_t v) { return std::to_string(v); }
-std::string JsonArray(const std::array<double, 5>& v) {
-  std::string out = "[";
-  char buf[32];
-  for (std::size_t i = 0; i < v.size(); ++i) {
-    std::snprintf(buf, sizeof(buf), "%s%.17g", i ? "," : "", v[i]);
-    out += buf;
-  }
-  return out + "]";
-}
-
 // Sum of the pushes active at time t (start ≤ t < start + duration), per application point.
 void ActivePushes(const Scenario& s, int64_t t_ns, std::array<double, 3>* trunk, std::array<double, 3>* ee) {
   *trunk = {0, 0, 0};
@@ -403,7 +384,7 @@ class Simulation {
   }
 
   // The summary's keys beside RunSummary's own: the run, the wire counters, the world, the evaluation.
-  std::vector<std::pair<std::string, std::string>> SummaryFields(const std::string& series_path);
+  std::vector<SummaryField> SummaryFields(const std::string& series_path);
 
   const SimOptions& opt_;
   const SimInputs& in_;
@@ -432,48 +413,49 @@ class Simulation {
   std::array<double, 4> foot_force_n_{};
 };
 
-std::vector<std::pair<std::string, std::string>> Simulation::SummaryFields(const std::string& series_path) {
+std::vector<SummaryField> Simulation::SummaryFields(const std::string& series_path) {
+  using record::Json;
   const go2::WireCounters& wc = dds_.lowcmd_counters();
   const auto& em = can_.emulator().counters();
   char hash[24];
   std::snprintf(hash, sizeof(hash), "%016" PRIx64, physics_.StateHash());
-  std::vector<std::pair<std::string, std::string>> extra = {
-      {"scenario", Quote(in_.scenario.name)},
-      {"terrain", Quote(ToString(in_.scenario.terrain))},
-      {"seed", U(in_.seed)},
-      {"clock", Quote(lockstep_ ? "lockstep" : "wall")},
-      {"dt_s", std::to_string(static_cast<double>(dt_ns_) * 1e-9)},
-      {"steps", U(static_cast<uint64_t>(physics_.steps()))},
-      {"blocks", U(physics_.scene().blocks.size())},
-      {"lowcmd_received", U(wc.taken)},
-      {"lowcmd_accepted", U(wc.accepted)},
-      {"lowcmd_bad_crc", U(wc.bad_crc)},
-      {"lowcmd_bad_head", U(wc.bad_head)},
-      {"lowcmd_bad_level_flag", U(wc.bad_level_flag)},
-      {"lowcmd_non_finite", U(wc.non_finite)},
-      {"lowcmd_writers_seen", U(wc.writers_seen)},
-      {"lowcmd_samples_from_other_writers", U(wc.from_other_writers)},
-      {"lowstate_published", U(dds_.lowstate_written())},
-      {"lowstate_write_errors", U(dds_.lowstate_write_errors())},
-      {"command_timeouts_to_damping", U(motors_.counters().timeout_events)},
-      {"damping_steps", U(motors_.counters().damping_steps)},
-      {"lockstep_cmd_timeouts", U(lockstep_timeouts_)},
-      {"lockstep_evictions", U(master_ ? master_->evictions() : 0)},
-      {"wall_overruns", U(wall_overruns_)},
-      {"wall_resyncs", U(wall_resyncs_)},
-      {"can_frames_received", U(can_.counters().frames_received)},
-      {"can_frames_sent", U(can_.counters().frames_sent)},
-      {"can_send_failures", U(can_.counters().send_failures)},
-      {"can_frames_rejected", U(em.frames_rejected)},
-      {"arm_commands_received", U(em.commands_received)},
-      {"arm_mode_switches", U(em.mode_switch_accepted)},
-      {"arm_watchdog_trips", U(em.watchdog_trips)},
-      {"arm_faults", U(em.faults_raised)},
-      {"render_backend", Quote(render_backend_)},
-      {"video_frames", U(recorder_ ? recorder_->frames_written() : 0)},
-      {"video_frames_dropped", U(recorder_ ? recorder_->frames_dropped() : 0)},
-      {"final_state_hash", Quote(hash)},
-      {"initial_perturbation", JsonArray(opt_.initial_perturbation)},  // dx, dy (m), roll, pitch, yaw (rad)
+  std::vector<SummaryField> extra = {
+      {"scenario", Json(in_.scenario.name)},
+      {"terrain", Json(ToString(in_.scenario.terrain))},
+      {"seed", Json(in_.seed)},
+      {"clock", Json(lockstep_ ? "lockstep" : "wall")},
+      {"dt_s", Json(static_cast<double>(dt_ns_) * 1e-9)},
+      {"steps", Json(static_cast<uint64_t>(physics_.steps()))},
+      {"blocks", Json(physics_.scene().blocks.size())},
+      {"lowcmd_received", Json(wc.taken)},
+      {"lowcmd_accepted", Json(wc.accepted)},
+      {"lowcmd_bad_crc", Json(wc.bad_crc)},
+      {"lowcmd_bad_head", Json(wc.bad_head)},
+      {"lowcmd_bad_level_flag", Json(wc.bad_level_flag)},
+      {"lowcmd_non_finite", Json(wc.non_finite)},
+      {"lowcmd_writers_seen", Json(wc.writers_seen)},
+      {"lowcmd_samples_from_other_writers", Json(wc.from_other_writers)},
+      {"lowstate_published", Json(dds_.lowstate_written())},
+      {"lowstate_write_errors", Json(dds_.lowstate_write_errors())},
+      {"command_timeouts_to_damping", Json(motors_.counters().timeout_events)},
+      {"damping_steps", Json(motors_.counters().damping_steps)},
+      {"lockstep_cmd_timeouts", Json(lockstep_timeouts_)},
+      {"lockstep_evictions", Json(master_ ? master_->evictions() : 0)},
+      {"wall_overruns", Json(wall_overruns_)},
+      {"wall_resyncs", Json(wall_resyncs_)},
+      {"can_frames_received", Json(can_.counters().frames_received)},
+      {"can_frames_sent", Json(can_.counters().frames_sent)},
+      {"can_send_failures", Json(can_.counters().send_failures)},
+      {"can_frames_rejected", Json(em.frames_rejected)},
+      {"arm_commands_received", Json(em.commands_received)},
+      {"arm_mode_switches", Json(em.mode_switch_accepted)},
+      {"arm_watchdog_trips", Json(em.watchdog_trips)},
+      {"arm_faults", Json(em.faults_raised)},
+      {"render_backend", Json(render_backend_)},
+      {"video_frames", Json(recorder_ ? recorder_->frames_written() : 0)},
+      {"video_frames_dropped", Json(recorder_ ? recorder_->frames_dropped() : 0)},
+      {"final_state_hash", Json(hash)},
+      {"initial_perturbation", Json(opt_.initial_perturbation)},  // dx, dy (m), roll, pitch, yaw (rad)
   };
   world::WorldOutcome outcome;
   outcome.frictions = world_.frictions ? &*world_.frictions : nullptr;
@@ -486,7 +468,7 @@ std::vector<std::pair<std::string, std::string>> Simulation::SummaryFields(const
   for (auto& field : evaluation_.SummaryFields()) extra.push_back(std::move(field));
   if (physics_.objects())
     for (auto& field : physics_.objects()->SummaryFields(physics_.data())) extra.push_back(std::move(field));
-  extra.emplace_back("series_csv", series_path.empty() ? "null" : Quote(series_path));
+  extra.emplace_back("series_csv", series_path.empty() ? Json(nullptr) : Json(series_path));
   return extra;
 }
 

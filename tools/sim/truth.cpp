@@ -70,22 +70,17 @@ void RunSummary::Add(const ipc::SimTruth& t) noexcept {
   }
 }
 
-std::string RunSummary::ToJson(const std::vector<std::pair<std::string, std::string>>& extra) const {
-  auto num = [](double v) {
-    if (!std::isfinite(v)) return std::string("null");
-    char buf[40];
-    std::snprintf(buf, sizeof(buf), "%.9g", v);
-    return std::string(buf);
-  };
+std::string RunSummary::ToJson(const std::vector<SummaryField>& extra) const {
+  auto num = [](double v) { return record::JsonNumber(v, 9); };
   const double time = sim_time_s();
-  std::vector<std::pair<std::string, std::string>> f = {
+  std::vector<SummaryField> f = {
       {"sim_time_s", num(last_t_)},
       {"distance_m", num(distance_m())},
-      {"fell", fell_ ? "true" : "false"},
-      {"fall_time_s", fell_ ? num(fall_time_s_) : "null"},
-      {"fell_body_contact", body_contact_ ? "true" : "false"},
-      {"fell_tilt", tilt_ ? "true" : "false"},
-      {"fell_low_base", low_ ? "true" : "false"},
+      {"fell", fell_},
+      {"fall_time_s", fell_ ? num(fall_time_s_) : record::Json(nullptr)},
+      {"fell_body_contact", body_contact_},
+      {"fell_tilt", tilt_},
+      {"fell_low_base", low_},
       {"base_height_min_m", num(h_min_)},
       {"base_height_max_m", num(h_max_)},
       {"max_abs_roll_rad", num(max_roll_)},
@@ -96,8 +91,16 @@ std::string RunSummary::ToJson(const std::vector<std::pair<std::string, std::str
       {"fall_height_armed_above_m", num(criteria_.arm_height_m)},
   };
   f.insert(f.end(), extra.begin(), extra.end());
+  // One member a line, each value compact, as the file has always looked (and a later key of the same
+  // name replaces an earlier one, as a JSON reader would have read the old text).
+  record::Json object = record::Json::object();
+  for (const auto& [key, value] : f) object[key] = value;
   std::string out = "{";
-  for (std::size_t i = 0; i < f.size(); ++i) out += (i ? ",\n  \"" : "\n  \"") + f[i].first + "\": " + f[i].second;
+  bool first = true;
+  for (const auto& [key, value] : object.items()) {
+    out += (first ? "\n  " : ",\n  ") + record::DumpJson(key) + ": " + record::DumpJson(value);
+    first = false;
+  }
   return out + "\n}\n";
 }
 

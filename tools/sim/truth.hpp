@@ -24,6 +24,7 @@
 #include "ipc/latest_channel.hpp"
 #include "ipc/messages/robot.hpp"
 #include "tools/sim/physics.hpp"
+#include "tools/sim/summary_field.hpp"
 
 namespace locomanip::sim {
 
@@ -59,8 +60,9 @@ class RunSummary {
   double distance_m() const noexcept { return has_ ? last_x_ - first_x_ : 0.0; }
   double sim_time_s() const noexcept { return has_ ? last_t_ - first_t_ : 0.0; }
 
-  // A flat JSON object: the statistics, the fall bounds, and `extra` (name, JSON value text) pairs, in order.
-  std::string ToJson(const std::vector<std::pair<std::string, std::string>>& extra) const;
+  // A flat JSON object (one member a line): the statistics, the fall bounds, and `extra` (name, value)
+  // pairs, in order.
+  std::string ToJson(const std::vector<SummaryField>& extra) const;
 
  private:
   FallCriteria criteria_;

@@ -39,7 +39,7 @@ ipc::SimTruth Truth(double t, double yaw = 0, double roll = 0) {
 
 std::map<std::string, std::string> Fields(RunEvaluation& e) {
   std::map<std::string, std::string> m;
-  for (const auto& [k, v] : e.SummaryFields()) m[k] = v;
+  for (const auto& [k, v] : e.SummaryFields()) m[k] = record::DumpJson(v);  // the text the file holds
   return m;
 }
 

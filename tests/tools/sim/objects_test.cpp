@@ -112,7 +112,7 @@ TEST(SimObjects, CompiledSceneHoldsEveryObjectWithInactiveGrips) {
   const auto fields = p.objects()->SummaryFields(p.data());
   auto value = [&](const std::string& key) {
     for (const auto& [k, v] : fields)
-      if (k == key) return v;
+      if (k == key) return record::DumpJson(v);  // the text the file holds
     return std::string("missing");
   };
   EXPECT_EQ(value("box_on_table"), "true");

@@ -11,6 +11,7 @@
 #include <string>
 
 #include "config/world/world_spec.hpp"
+#include "record/json.hpp"
 #include "tools/sim/world/friction_draw.hpp"
 #include "tools/sim/world/link_model.hpp"
 
@@ -25,7 +26,7 @@ struct WorldOutcome {
   uint64_t leg_command_delay_overflows = 0;
 };
 
-// A JSON object (text) for the summary's "world" key.
-std::string WorldJson(const config::WorldSpec& spec, const WorldOutcome& outcome);
+// The JSON object of the summary's "world" key.
+record::Json WorldJson(const config::WorldSpec& spec, const WorldOutcome& outcome);
 
 }  // namespace locomanip::sim::world
