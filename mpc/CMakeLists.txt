@@ -32,7 +32,7 @@ target_compile_definitions(locomanip_mpc PRIVATE
 
 if(LOCOMANIP_BUILD_BENCH)
   add_executable(locomanip-bench-nmpc bench/bench_nmpc.cpp)
-  target_link_libraries(locomanip-bench-nmpc PRIVATE locomanip_mpc)
+  target_link_libraries(locomanip-bench-nmpc PRIVATE locomanip_mpc locomanip_record)  # record/json.hpp: --json
   locomanip_target_defaults(locomanip-bench-nmpc)
   install(TARGETS locomanip-bench-nmpc)
 endif()

@@ -45,6 +45,7 @@
 
 #include "locomanip/model/description.hpp"
 #include "locomanip/mpc/closed_loop.hpp"
+#include "record/json.hpp"
 
 using namespace locomanip;
 using namespace locomanip::mpc;
@@ -103,24 +104,36 @@ struct Series {
   double viol_max() const { return viol.empty() ? 0.0 : *std::max_element(viol.begin(), viol.end()); }
 };
 
-void PrintJsonSeries(const Series& s, int dv, int nc, int max_iter) {
-  std::printf("{\"name\": \"%s\", \"decision_variables\": %d, \"constraints\": %d, \"solves\": %d, \"p50_ms\": %.4f, "
-              "\"p90_ms\": %.4f, \"p99_ms\": %.4f, \"max_ms\": %.4f, \"iterations_p50\": %.1f, "
-              "\"iterations_mean\": %.2f, \"ms_per_iteration_p50\": %.4f, \"eval_share\": %.4f, "
-              "\"constraint_violation_p50\": %.3e, \"constraint_violation_max\": %.3e, \"invalid\": %d, \"late\": %d, "
-              "\"max_iterations\": %d, \"statuses\": {",
-              s.name.c_str(), dv, nc, static_cast<int>(s.n()), s.p(0.5), s.p(0.9), s.p(0.99), s.max(),
-              Percentile(s.iters, 0.5), s.it_mean(), Percentile(s.per_iter, 0.5),
-              s.solve_sum > 0 ? s.eval_sum / s.solve_sum : 0.0, Percentile(s.viol, 0.5), s.viol_max(), s.invalid,
-              s.late, max_iter);
-  bool first = true;
-  for (const auto& [k, v] : s.statuses) {
-    std::printf("%s\"%s\": %d", first ? "" : ", ", k.c_str(), v);
-    first = false;
-  }
-  std::printf("}, \"bins_percent\": {\"<12\": %.1f, \"12-13\": %.1f, \"13-14\": %.1f, \"14-15\": %.1f, "
-              "\"15-16\": %.1f, \">=16\": %.1f}}",
-              s.share(0, 12), s.share(12, 13), s.share(13, 14), s.share(14, 15), s.share(15, 16), s.share(16, 1e300));
+// One solver's series as JSON (record/json.hpp, the project's one JSON library).
+record::Json SeriesJson(const Series& s, int dv, int nc, int max_iter) {
+  using record::JsonNumber;
+  record::Json statuses = record::Json::object();
+  for (const auto& [k, v] : s.statuses) statuses[k] = v;
+  return {{"name", s.name},
+          {"decision_variables", dv},
+          {"constraints", nc},
+          {"solves", static_cast<int>(s.n())},
+          {"p50_ms", JsonNumber(s.p(0.5))},
+          {"p90_ms", JsonNumber(s.p(0.9))},
+          {"p99_ms", JsonNumber(s.p(0.99))},
+          {"max_ms", JsonNumber(s.max())},
+          {"iterations_p50", JsonNumber(Percentile(s.iters, 0.5))},
+          {"iterations_mean", JsonNumber(s.it_mean())},
+          {"ms_per_iteration_p50", JsonNumber(Percentile(s.per_iter, 0.5))},
+          {"eval_share", JsonNumber(s.solve_sum > 0 ? s.eval_sum / s.solve_sum : 0.0)},
+          {"constraint_violation_p50", JsonNumber(Percentile(s.viol, 0.5))},
+          {"constraint_violation_max", JsonNumber(s.viol_max())},
+          {"invalid", s.invalid},
+          {"late", s.late},
+          {"max_iterations", max_iter},
+          {"statuses", statuses},
+          {"bins_percent",
+           {{"<12", JsonNumber(s.share(0, 12))},
+            {"12-13", JsonNumber(s.share(12, 13))},
+            {"13-14", JsonNumber(s.share(13, 14))},
+            {"14-15", JsonNumber(s.share(14, 15))},
+            {"15-16", JsonNumber(s.share(15, 16))},
+            {">=16", JsonNumber(s.share(16, 1e300))}}}};
 }
 
 void PrintTextSeries(const Series& s) {
@@ -416,40 +429,48 @@ struct Report {
 };
 
 void PrintJson(const Report& r) {
+  using record::Json;
+  using record::JsonNumber;
   const int dv = r.seq.d.num_variables(), nc = r.seq.d.num_constraints();
   const RiccatiTotals& t = r.seq.totals;
-  std::printf("{\"solvers\": [");
-  if (r.o.run_ipopt) {
-    PrintJsonSeries(r.seq.si, dv, nc, r.cfg.ipopt.max_iterations);
-    std::printf(", ");
-  }
-  PrintJsonSeries(r.seq.sr, dv, nc, r.cfg.riccati.max_iterations);
-  std::printf(
-      "], \"ratio_p50\": %.2f, \"closed_loop_ok\": %s, \"drive\": \"%s\", \"max_tilt_rad\": %.4f, "
-      "\"max_height_error_m\": %.4f, \"seed\": %u, \"riccati_factorizations_mean\": %.2f, "
-      "\"riccati_simplified_steps_mean\": %.2f, \"riccati_backtracks_mean\": %.2f, "
-      "\"riccati_householder_stages\": %.0f, \"riccati_simplified_newton_below\": %g, "
-      "\"riccati_probes_skipped_mean\": %.2f, ",
-      r.ratio(), r.seq.ok ? "true" : "false", ToString(r.cfg.solver), r.seq.max_tilt, r.seq.max_height_error,
-      r.o.seed, t.factorizations, t.simplified, t.backtracks, t.householder,
-      r.cfg.riccati.simplified_newton_below, t.probes_skipped);
-  std::printf("\"riccati_phase_ms_mean\": {");
-  for (int i = 0; i < Phase::kNumPhases; ++i)
-    std::printf("%s\"%s\": %.4f", i > 0 ? ", " : "", kPhaseNames[i], t.phase_ms[i]);
-  std::printf("}, \"horizons\": [");
-  for (std::size_t i = 0; i < r.hr.size(); ++i) {
-    const HorizonResult& h = r.hr[i];
-    std::printf(
-        "%s{\"N\": %d, \"decision_variables\": %d, \"solves\": %d, \"p50_ms\": %.4f, \"p99_ms\": %.4f, "
-        "\"max_ms\": %.4f, \"iterations_mean\": %.2f, \"invalid\": %d, \"closed_loop_ok\": %s}",
-        i ? ", " : "", h.N, h.dv, static_cast<int>(h.s.n()), h.s.p(0.5), h.s.p(0.99), h.s.max(),
-        h.s.it_mean(), h.s.invalid + h.s.late, h.ok ? "true" : "false");
-  }
-  std::printf(
-      "], \"recursion\": {\"repeats\": %d, \"factorize_us_p50\": %.3f, \"factorize_us_p99\": %.3f, "
-      "\"solve_us_p50\": %.3f, \"solve_us_p99\": %.3f}}\n",
-      static_cast<int>(r.rt.factorize_us.size()), Percentile(r.rt.factorize_us, 0.5),
-      Percentile(r.rt.factorize_us, 0.99), Percentile(r.rt.solve_us, 0.5), Percentile(r.rt.solve_us, 0.99));
+  Json solvers = Json::array();
+  if (r.o.run_ipopt) solvers.push_back(SeriesJson(r.seq.si, dv, nc, r.cfg.ipopt.max_iterations));
+  solvers.push_back(SeriesJson(r.seq.sr, dv, nc, r.cfg.riccati.max_iterations));
+  Json phases = Json::object();
+  for (int i = 0; i < Phase::kNumPhases; ++i) phases[kPhaseNames[i]] = JsonNumber(t.phase_ms[i]);
+  Json horizons = Json::array();
+  for (const HorizonResult& h : r.hr)
+    horizons.push_back({{"N", h.N},
+                        {"decision_variables", h.dv},
+                        {"solves", static_cast<int>(h.s.n())},
+                        {"p50_ms", JsonNumber(h.s.p(0.5))},
+                        {"p99_ms", JsonNumber(h.s.p(0.99))},
+                        {"max_ms", JsonNumber(h.s.max())},
+                        {"iterations_mean", JsonNumber(h.s.it_mean())},
+                        {"invalid", h.s.invalid + h.s.late},
+                        {"closed_loop_ok", h.ok}});
+  const Json j = {{"solvers", solvers},
+                  {"ratio_p50", JsonNumber(r.ratio())},
+                  {"closed_loop_ok", r.seq.ok},
+                  {"drive", ToString(r.cfg.solver)},
+                  {"max_tilt_rad", JsonNumber(r.seq.max_tilt)},
+                  {"max_height_error_m", JsonNumber(r.seq.max_height_error)},
+                  {"seed", r.o.seed},
+                  {"riccati_factorizations_mean", JsonNumber(t.factorizations)},
+                  {"riccati_simplified_steps_mean", JsonNumber(t.simplified)},
+                  {"riccati_backtracks_mean", JsonNumber(t.backtracks)},
+                  {"riccati_householder_stages", JsonNumber(t.householder)},
+                  {"riccati_simplified_newton_below", JsonNumber(r.cfg.riccati.simplified_newton_below)},
+                  {"riccati_probes_skipped_mean", JsonNumber(t.probes_skipped)},
+                  {"riccati_phase_ms_mean", phases},
+                  {"horizons", horizons},
+                  {"recursion",
+                   {{"repeats", static_cast<int>(r.rt.factorize_us.size())},
+                    {"factorize_us_p50", JsonNumber(Percentile(r.rt.factorize_us, 0.5))},
+                    {"factorize_us_p99", JsonNumber(Percentile(r.rt.factorize_us, 0.99))},
+                    {"solve_us_p50", JsonNumber(Percentile(r.rt.solve_us, 0.5))},
+                    {"solve_us_p99", JsonNumber(Percentile(r.rt.solve_us, 0.99))}}}};
+  std::printf("%s\n", record::DumpJson(j).c_str());
 }
 
 // The Riccati solver's counters and phase times (text report).

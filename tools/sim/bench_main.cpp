@@ -23,6 +23,7 @@
 #include "daemon/runtime/clock.hpp"
 #include "drivers/go2/dds_link.hpp"
 #include "locomanip/model/description.hpp"
+#include "record/json.hpp"
 #include "tools/sim/leg_motors.hpp"
 #include "tools/sim/physics.hpp"
 #include "tools/sim/scenario.hpp"
@@ -162,14 +163,26 @@ int main(int argc, char** argv) {
     }
 
     if (json) {
-      std::printf("{\"physics\": {\"scenario\": \"%s\", \"steps\": %d, \"dt_s\": %g, \"steps_per_s\": %.1f, "
-                  "\"real_time_factor\": %.3f, \"step_us\": {\"p50\": %.2f, \"p99\": %.2f, \"max\": %.2f}}",
-                  scenario.name.c_str(), steps, physics.dt(), steps_per_s, rtf, ps.p50, ps.p99, ps.max);
+      using record::JsonNumber;
+      record::Json j = {
+          {"physics",
+           {{"scenario", scenario.name},
+            {"steps", steps},
+            {"dt_s", physics.dt()},
+            {"steps_per_s", JsonNumber(steps_per_s)},
+            {"real_time_factor", JsonNumber(rtf)},
+            {"step_us",
+             {{"p50", JsonNumber(ps.p50)}, {"p99", JsonNumber(ps.p99)}, {"max", JsonNumber(ps.max)}}}}}};
       if (!skip_rtt)
-        std::printf(", \"rtt\": {\"rate_hz\": 500, \"samples\": %zu, \"lost\": %llu, \"us\": {\"p50\": %.1f, "
-                    "\"p99\": %.1f, \"max\": %.1f, \"mean\": %.1f}}",
-                    rs.n, static_cast<unsigned long long>(lost), rs.p50, rs.p99, rs.max, rs.mean);
-      std::printf("}\n");
+        j["rtt"] = {{"rate_hz", 500},
+                    {"samples", rs.n},
+                    {"lost", lost},
+                    {"us",
+                     {{"p50", JsonNumber(rs.p50)},
+                      {"p99", JsonNumber(rs.p99)},
+                      {"max", JsonNumber(rs.max)},
+                      {"mean", JsonNumber(rs.mean)}}}};
+      std::printf("%s\n", record::DumpJson(j).c_str());
     } else {
       std::printf("physics (%s, %d steps, dt %.3f ms): %.0f steps/s, real-time factor %.2f; step p50 %.1f us, "
                   "p99 %.1f us, max %.1f us\n",

@@ -21,13 +21,13 @@ install(TARGETS locomanip-wbc RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 # locomanip-bench-wbc (`locomanip bench wbc`): cycle time on a recorded trot (bench/bench_wbc.cpp).
 add_executable(locomanip-bench-wbc bench/bench_wbc.cpp)
-target_link_libraries(locomanip-bench-wbc PRIVATE locomanip_wbc_whole_body CLI11::CLI11)
+target_link_libraries(locomanip-bench-wbc PRIVATE locomanip_wbc_whole_body locomanip_record CLI11::CLI11)
 target_compile_definitions(locomanip-bench-wbc PRIVATE LOCOMANIP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 locomanip_target_defaults(locomanip-bench-wbc)
 install(TARGETS locomanip-bench-wbc RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 if(LOCOMANIP_BUILD_TESTS)
   # Smoke: records 5 s of trot through the real stack and prints the JSON keys the issue names.
   add_test(NAME Bench.WbcRecordsATrotAndPrintsCycleTimes
-           COMMAND /bin/sh -c "$<TARGET_FILE:locomanip-bench-wbc> --record-s 5 --repeat 1 --json | grep -q '\"p50_ms\":[0-9.]*,\"p99_ms\":[0-9.]*,\"max_ms\":[0-9.]*,\"iterations_mean\"'")
+           COMMAND /bin/sh -c "$<TARGET_FILE:locomanip-bench-wbc> --record-s 5 --repeat 1 --json | ${LOCOMANIP_PLOT_PYTHON} -c \"import json,sys; d=json.load(sys.stdin); assert all(d[k] > 0 and d['cold'][k] > 0 for k in ('p50_ms','p99_ms','max_ms')) and all(d[k] >= 0 for k in ('iterations_mean','iterations_max','failures')) and d['cycles'] > 0, d\"")
   set_tests_properties(Bench.WbcRecordsATrotAndPrintsCycleTimes PROPERTIES LABELS "bench;multiprocess" TIMEOUT 600)
 endif()

@@ -19,6 +19,7 @@
 
 #include "locomanip/model/description.hpp"
 #include "locomanip/model/srb.hpp"
+#include "record/json.hpp"
 #include "wbc/whole_body/input_log.hpp"
 #include "wbc/whole_body/whole_body_controller.hpp"
 
@@ -108,14 +109,19 @@ int main(int argc, char** argv) {
     const Stats c = Measure(cold, log, repeat);
     const double ratio = w.p50 > 0 ? c.p50 / w.p50 : 0.0;
     if (json) {
-      std::printf(
-          "{\"p50_ms\":%.6f,\"p99_ms\":%.6f,\"max_ms\":%.6f,\"iterations_mean\":%.3f,\"iterations_max\":%d,"
-          "\"failures\":%d,\"cold\":{\"p50_ms\":%.6f,\"p99_ms\":%.6f,\"max_ms\":%.6f,\"iterations_mean\":%.3f,"
-          "\"iterations_max\":%d,\"failures\":%d},\"ratio_p50_cold_over_warm\":%.3f,\"cycles\":%zu,"
-          "\"inputs\":\"%s\"}\n",
-          w.p50, w.p99, w.max, w.iterations_mean, w.iterations_max, w.failures, c.p50, c.p99, c.max,
-          c.iterations_mean, c.iterations_max, c.failures, ratio, log.size() * static_cast<std::size_t>(repeat),
-          inputs.c_str());
+      using record::JsonNumber;
+      const auto stats = [](const Stats& s) {
+        return record::Json{
+            {"p50_ms", JsonNumber(s.p50)},        {"p99_ms", JsonNumber(s.p99)},
+            {"max_ms", JsonNumber(s.max)},        {"iterations_mean", JsonNumber(s.iterations_mean)},
+            {"iterations_max", s.iterations_max}, {"failures", s.failures}};
+      };
+      record::Json j = stats(w);  // the warm-started cycle, as the loop runs it
+      j["cold"] = stats(c);
+      j["ratio_p50_cold_over_warm"] = JsonNumber(ratio);
+      j["cycles"] = log.size() * static_cast<std::size_t>(repeat);
+      j["inputs"] = inputs;
+      std::printf("%s\n", record::DumpJson(j).c_str());
     } else {
       std::printf("WBC cycle (model + QP, n = 52), %zu recorded trot cycles × %d passes (%s)\n", log.size(), repeat,
                   inputs.c_str());
