@@ -26,8 +26,9 @@ target_compile_definitions(locomanip-bench-wbc PRIVATE LOCOMANIP_SOURCE_DIR="${P
 locomanip_target_defaults(locomanip-bench-wbc)
 install(TARGETS locomanip-bench-wbc RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 if(LOCOMANIP_BUILD_TESTS)
-  # Smoke: records 5 s of trot through the real stack and prints the JSON keys the issue names.
+  # Smoke: records 5 s of trot through the real stack and prints the JSON keys the issue names (Debian's python3
+  # parses it: LOCOMANIP_PLOT_PYTHON is defined later, by tools/bench, on a fresh configure).
   add_test(NAME Bench.WbcRecordsATrotAndPrintsCycleTimes
-           COMMAND /bin/sh -c "$<TARGET_FILE:locomanip-bench-wbc> --record-s 5 --repeat 1 --json | ${LOCOMANIP_PLOT_PYTHON} -c \"import json,sys; d=json.load(sys.stdin); assert all(d[k] > 0 and d['cold'][k] > 0 for k in ('p50_ms','p99_ms','max_ms')) and all(d[k] >= 0 for k in ('iterations_mean','iterations_max','failures')) and d['cycles'] > 0, d\"")
+           COMMAND /bin/sh -c "$<TARGET_FILE:locomanip-bench-wbc> --record-s 5 --repeat 1 --json | python3 -c \"import json,sys; d=json.load(sys.stdin); assert all(d[k] > 0 and d['cold'][k] > 0 for k in ('p50_ms','p99_ms','max_ms')) and all(d[k] >= 0 for k in ('iterations_mean','iterations_max','failures')) and d['cycles'] > 0, d\"")
   set_tests_properties(Bench.WbcRecordsATrotAndPrintsCycleTimes PROPERTIES LABELS "bench;multiprocess" TIMEOUT 600)
 endif()
