@@ -52,18 +52,23 @@ ScheduledKill ParseScheduledKill(const std::string& text) {
   return k;
 }
 
+int RunningPid(const StackSnapshot& snapshot, const std::string& name) noexcept {
+  for (const auto& p : snapshot.processes) {
+    if (name != p.supervised.name) continue;
+    return p.supervised.state == ipc::SupervisedState::kRunning && p.supervised.pid > 0 ? p.supervised.pid
+                                                                                        : -1;
+  }
+  return -1;
+}
+
 bool KillIfDue(ScheduledKill& kill, double elapsed_s, const StackSnapshot& snapshot) noexcept {
   if (kill.done || elapsed_s < kill.at_s) return false;
-  for (const auto& p : snapshot.processes) {
-    if (kill.process != p.supervised.name) continue;
-    if (p.supervised.state != ipc::SupervisedState::kRunning || p.supervised.pid <= 0) return false;
-    if (::kill(p.supervised.pid, SIGKILL) != 0) return false;
-    kill.done = true;
-    kill.done_at_s = elapsed_s;
-    kill.pid = p.supervised.pid;
-    return true;
-  }
-  return false;
+  const int pid = RunningPid(snapshot, kill.process);
+  if (pid <= 0 || ::kill(pid, SIGKILL) != 0) return false;
+  kill.done = true;
+  kill.done_at_s = elapsed_s;
+  kill.pid = pid;
+  return true;
 }
 
 }  // namespace locomanip::tools

@@ -34,6 +34,10 @@ double KillTime(const KillSpec& kill, int64_t seed) noexcept;
 // the text and what is expected.
 ScheduledKill ParseScheduledKill(const std::string& text);
 
+// The pid of the supervised process `name` if the supervisor shows it running, else -1 (what --kill and
+// --stop signal).
+int RunningPid(const StackSnapshot& snapshot, const std::string& name) noexcept;
+
 // Sends the kill when due and the process is running with a pid. Returns true on the cycle it is sent.
 bool KillIfDue(ScheduledKill& kill, double elapsed_s, const StackSnapshot& snapshot) noexcept;
 

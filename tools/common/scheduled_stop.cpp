@@ -68,16 +68,12 @@ ScheduledStop ParseScheduledStop(const std::string& text) {
 
 bool StopIfDue(ScheduledStop& stop, double elapsed_s, const StackSnapshot& snapshot) noexcept {
   if (stop.sent || elapsed_s < stop.at_s) return false;
-  for (const auto& p : snapshot.processes) {
-    if (stop.process != p.supervised.name) continue;
-    if (p.supervised.state != ipc::SupervisedState::kRunning || p.supervised.pid <= 0) return false;
-    if (::kill(p.supervised.pid, SIGSTOP) != 0) return false;
-    stop.sent = true;
-    stop.sent_at_s = elapsed_s;
-    stop.pid = p.supervised.pid;
-    return true;
-  }
-  return false;
+  const int pid = RunningPid(snapshot, stop.process);
+  if (pid <= 0 || ::kill(pid, SIGSTOP) != 0) return false;
+  stop.sent = true;
+  stop.sent_at_s = elapsed_s;
+  stop.pid = pid;
+  return true;
 }
 
 bool ResumeIfDue(ScheduledStop& stop, double elapsed_s, const StackSnapshot& snapshot, bool force) noexcept {
