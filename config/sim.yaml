@@ -27,6 +27,7 @@ variables:
   # the no-arm-wrench ablation). arm_wrench is not used by the full model.
   wbc_model: full
   arm_wrench: plan
+  wbc_inject_qp_failure: none   # fault injection: settling = every settling QP counts as failed (force fallback)
   gait: trot               # contact schedule of estimator, NMPC and WBC: trot | stand
   gait_start: "3.0"        # s of clock time: all feet stand before (stand-up takes 2 s after arming)
   # Perturbed repeats (`bench terrain --repeats K`, tools/bench/episode_statistics.hpp): added to the scenario's
@@ -143,7 +144,8 @@ processes:
     rank: 3
     args: ["--gait", "${gait}", "--gait-start-s", "${gait_start}", "--supervisor-timeout-ms", "3000",
            "--dump-inputs", "${wbc_dump}", "--arm-pd-config", "${arm_pd_config}", "--world", "${world}",
-           "--wbc-model", "${wbc_model}", "--arm-wrench", "${arm_wrench}"]
+           "--wbc-model", "${wbc_model}", "--arm-wrench", "${arm_wrench}",
+           "--inject-qp-failure", "${wbc_inject_qp_failure}"]
     fault_response: settle
     channels:
       - {name: go2.command, max_age_ms: "${key_channel_ms}"}

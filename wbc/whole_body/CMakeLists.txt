@@ -1,7 +1,7 @@
 # The whole-body controller (paper Section III-B): library for tests and the benchmark, process locomanip-wbc.
 add_library(locomanip_wbc_whole_body STATIC whole_body_controller.cpp plan_sampler.cpp input_log.cpp
                                             wbc_mode_machine.cpp settle_target.cpp
-                                            arm_gravity_wrench.cpp wbc_model.cpp)
+                                            arm_gravity_wrench.cpp wbc_model.cpp force_fallback.cpp)
 target_include_directories(locomanip_wbc_whole_body PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(locomanip_wbc_whole_body PUBLIC locomanip_model locomanip_ipc locomanip_wbc_qp locomanip_mpc)
 locomanip_target_defaults(locomanip_wbc_whole_body)

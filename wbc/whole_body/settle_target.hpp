@@ -58,6 +58,8 @@ class SettleTarget {
   // The feet down at t: those down at t0 and those whose scheduled swing has ended.
   mpc::ContactMask StanceAt(double t) const noexcept;
   bool AllStance(double t) const noexcept;
+  // Every foot down and three time constants since the start: the trunk has shed 95 % of its speed.
+  bool AtRest(double t) const noexcept { return AllStance(t) && t - t0_ >= 3.0 * config_.time_constant_s; }
   // The target at t ≥ t0 (contact bits in out->contact), its forces closing the loop on `now`.
   void Sample(double t, const SettleMeasurement& now, PlanSample* out) const noexcept;
 

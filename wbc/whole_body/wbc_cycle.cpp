@@ -75,6 +75,7 @@ WbcCycle::WbcCycle(const model::RobotDescription& description, const mpc::GaitSc
       stand_(robot_, config.stand),
       swing_(schedule_, config.swing_height),
       settle_(schedule_, robot_.TotalMass(), std::abs(robot_.gravity_W.z()), config.settle),
+      fallback_(robot_, config.fallback),
       com_data_(robot_) {
   for (int j = 0; j < 4; ++j) arm_effort_(j) = robot_.effort[12 + j];
   machine_.Configure(WbcModeConfig{config.max_qp_failures});
@@ -116,6 +117,7 @@ WbcModeInputs WbcCycle::ModeInputs(int64_t now_ns, ipc::Freshness arm_freshness)
   mi.plan_steady = mi.plan_fresh && valid_in_a_row_ >= config_.resume_after_plans;
   mi.stance_reached = stand_.phase() == StandPhase::kStanding;
   mi.settle_complete = machine_.mode() == WbcMode::kSettling && settle_.AllStance(t);
+  mi.settle_at_rest = machine_.mode() == WbcMode::kSettling && settle_.AtRest(t);
   return mi;
 }
 
@@ -184,7 +186,14 @@ void WbcCycle::ComputeQp(int64_t now_ns) noexcept {
   ++counters_.qp_solves;
   counters_.qp_iterations_max =
       std::max<uint64_t>(counters_.qp_iterations_max, static_cast<uint64_t>(out_.iterations));
-  CarryOut(machine_.ReportQp(st == QpStatus::kOptimal), now_ns);
+  const bool optimal = st == QpStatus::kOptimal && !(settling && config_.fail_settle_qp);
+  const WbcModeActions a = machine_.ReportQp(optimal);
+  if (a.qp_fallback) {  // the settle's own forces, without a solver (force_fallback.hpp)
+    fallback_.Compute(in_, &out_.torque);
+    out_.acceleration.segment<12>(6).setZero();  // the joint-velocity target stays at the measured one
+    ++counters_.fallback_cycles;
+  }
+  CarryOut(a, now_ns);
 }
 
 void WbcCycle::FillCommands(int64_t now_ns, ipc::Freshness arm_freshness) noexcept {
@@ -257,7 +266,9 @@ WbcCycleOutput& WbcCycle::Step(int64_t now_ns) noexcept {
     logged_mode_ = mode;
   }
   result_.trace = (mode == WbcMode::kTracking || mode == WbcMode::kPlanHold) && ++trace_counter_ % 250 == 0;
-  result_.status_text = mode == WbcMode::kSettling ? "settling: no usable NMPC plan" : ToString(mode);
+  result_.status_text = mode != WbcMode::kSettling          ? ToString(mode)
+                        : machine_.qp_failures_in_row() > 0 ? "settling: QP failed, force fallback"
+                                                            : "settling: no usable NMPC plan";
   return result_;
 }
 

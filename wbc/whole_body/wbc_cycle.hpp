@@ -27,6 +27,7 @@
 #include "locomanip/model/floating_arm.hpp"
 #include "locomanip/mpc/gait.hpp"
 #include "wbc/stand/stand_controller.hpp"
+#include "wbc/whole_body/force_fallback.hpp"
 #include "wbc/whole_body/input_log.hpp"
 #include "wbc/whole_body/plan_sampler.hpp"
 #include "wbc/whole_body/settle_target.hpp"
@@ -50,6 +51,9 @@ struct WbcCycleConfig {
   Eigen::Vector4d arm_kd = Eigen::Vector4d::Zero();
   double settle_arm_kp = 30.0, settle_arm_kd = 3.0;  // settling: least arm gains around the last plan's arm
   SettleConfig settle;
+  ForceFallbackConfig fallback;  // settling cycles whose QP failed (friction from the NMPC config)
+  bool fail_settle_qp = false;  // fault injection (--inject-qp-failure settling): every settling QP counts as
+                                // failed, so that tests and bench faults can drive the force fallback
   WbcConfig qp;  // gains and weights of eq. (12); friction and fz_max from the NMPC config
   StandConfig stand;
   WbcModel model = WbcModel::kFull;
@@ -90,6 +94,7 @@ struct WbcCycleCounters {
   uint64_t qp_solves = 0;
   uint64_t invalid_plans = 0;
   uint64_t qp_iterations_max = 0;
+  uint64_t fallback_cycles = 0;  // settling cycles commanded by the force fallback
 };
 
 class WbcCycle {
@@ -134,6 +139,7 @@ class WbcCycle {
   StandController stand_;
   SwingPlanner swing_;
   SettleTarget settle_;
+  ForceFallback fallback_;
   WbcModeMachine machine_;
   model::Data<double, 16> com_data_;
 

@@ -46,6 +46,7 @@ struct WbcOptions {
   double chain_wait_us = 800;  // wall clock: for the estimate of this period's go2.state (chain_wait.hpp)
   double arm_kp = 0.0, arm_kd = 0.0;
   std::string arm_pd_config, dump_path, world_path, wbc_model = "full", arm_wrench = "plan";
+  std::string inject_qp_failure = "none";
   int dump_capacity = 15000;
   wbc::WbcCycleConfig cfg;
 };
@@ -70,8 +71,15 @@ void AddWbcOptions(CLI::App& app, WbcOptions& o) {
   app.add_option(
       "--plan-hold-ms", c.plan_hold_ms,
       "track a stale plan at most this long after its stamp, and never beyond its horizon; then settle");
-  app.add_option("--max-qp-failures", c.max_qp_failures, "consecutive failed QPs before the safe stance")
+  app.add_option("--max-qp-failures", c.max_qp_failures,
+                 "consecutive failed QPs before tracking settles, and (settling, every foot down) before the "
+                 "safe stance")
       ->check(CLI::Range(1, 1000));
+  app.add_option("--inject-qp-failure", o.inject_qp_failure,
+                 "fault injection: none | settling (every QP of the settling mode counts as failed, so the "
+                 "force fallback commands the settle; tests and bench faults)")
+      ->check(CLI::IsMember({"none", "settling"}))
+      ->capture_default_str();
   app.add_option(
          "--settle-time-constant-s", c.settle.time_constant_s,
          "settling without a plan: the trunk's braking time constant (wbc/whole_body/settle_target.hpp)")
@@ -140,6 +148,8 @@ std::unique_ptr<wbc::WbcCycle> MakeCycle(WbcOptions& o, int64_t period_ns) {
   wbc::WbcCycleConfig& c = o.cfg;
   c.qp.friction = nmpc_config.friction_coefficient;
   c.qp.fz_max = nmpc_config.max_normal_force;
+  c.fallback.friction = nmpc_config.friction_coefficient;
+  c.fail_settle_qp = o.inject_qp_failure == "settling";
   // Arm joint PD around the plan's arm state (the kino-centroidal baseline plans no arm torques: Section
   // IV-D).
   c.arm_kp = Eigen::Vector4d::Constant(o.arm_kp);
@@ -276,6 +286,14 @@ int main(int argc, char** argv) {
       return runtime::CycleAction::kContinue;
     });
     cycle->Deactivate();
+    const wbc::WbcModeCounters& k = cycle->mode_counters();
+    std::fprintf(
+        stderr,
+        "locomanip-wbc: %llu QP failures, %llu settle entries, %llu force-fallback cycles, %llu safe-stance "
+        "entries\n",
+        static_cast<unsigned long long>(k.qp_failures), static_cast<unsigned long long>(k.settle_entries),
+        static_cast<unsigned long long>(k.fallback_cycles),
+        static_cast<unsigned long long>(k.safe_stance_entries));
     if (!o.dump_path.empty()) {
       wbc::WriteInputLog(o.dump_path, cycle->dump());
       std::fprintf(stderr, "locomanip-wbc: wrote %zu cycles of QP inputs to %s\n", cycle->dump().size(),

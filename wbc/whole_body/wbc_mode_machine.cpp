@@ -52,8 +52,15 @@ void WbcModeMachine::EnterSafeStance(WbcModeActions* a) noexcept {
   a->reset_swing = true;
 }
 
+void WbcModeMachine::EnterSettling(WbcModeActions* a) noexcept {
+  mode_ = WbcMode::kSettling;
+  a->start_settle = true;
+  ++counters_.settle_entries;
+}
+
 WbcModeActions WbcModeMachine::Update(const WbcModeInputs& in) noexcept {
   WbcModeActions a;
+  settle_at_rest_ = in.settle_at_rest;
   if (!active_) {
     mode_ = WbcMode::kWaiting;
     return a;
@@ -82,7 +89,7 @@ WbcModeActions WbcModeMachine::Update(const WbcModeInputs& in) noexcept {
   if (mode_ == WbcMode::kSettling) {
     if (!in.estimate_ok || !in.arm_fresh) {
       EnterSafeStance(&a);
-    } else if (in.settle_complete && in.plan_fresh && in.plan_steady) {
+    } else if (in.settle_complete && in.plan_fresh && in.plan_steady && qp_failures_in_row_ == 0) {
       mode_ = WbcMode::kTracking;  // the swing planner goes on from the feet where they are
     }
   }
@@ -90,9 +97,7 @@ WbcModeActions WbcModeMachine::Update(const WbcModeInputs& in) noexcept {
     if (!in.estimate_ok || !in.arm_fresh) {
       EnterSafeStance(&a);
     } else if (!in.plan_usable) {
-      mode_ = WbcMode::kSettling;
-      a.start_settle = true;
-      ++counters_.settle_entries;
+      EnterSettling(&a);
     } else {
       mode_ = in.plan_fresh ? WbcMode::kTracking : WbcMode::kPlanHold;
       if (mode_ == WbcMode::kPlanHold) ++counters_.plan_hold_cycles;
@@ -109,7 +114,16 @@ WbcModeActions WbcModeMachine::ReportQp(bool optimal) noexcept {
     return a;
   }
   ++counters_.qp_failures;
-  if (++qp_failures_in_row_ >= config_.max_qp_failures) EnterSafeStance(&a);
+  const bool too_many = ++qp_failures_in_row_ >= config_.max_qp_failures;
+  if (mode_ == WbcMode::kSettling) {
+    a.qp_fallback = true;
+    ++counters_.fallback_cycles;
+    // With a foot in the air or the trunk still moving the stand controller would take the robot
+    // mid-stride; settled, it is the safe stance it was made for.
+    if (too_many && settle_at_rest_) EnterSafeStance(&a);
+  } else if (too_many) {
+    EnterSettling(&a);
+  }
   return a;
 }
 

@@ -8,19 +8,24 @@
 //   plan plan-hold    the newest valid plan is older than the plan timeout: keep tracking it while it is
 //   usable
 //                (younger than the hold time and inside its own horizon)
-//   settling     the plan is no longer usable (the NMPC died, hangs, or keeps failing): the QP finishes the
-//   swings
-//                in progress, puts every foot down and brakes the trunk to a stand (settle_target.hpp), and
-//                holds that stand; tracking resumes when every foot is down and the plans are steady again
-//   safe-stance  the estimate is unusable, the arm is not measured, or the QP failed max_qp_failures times in
-//   a
-//                row: the stand controller brings every leg to the nominal stance; tracking resumes after the
-//                stance is reached and the plans are steady (at start-up: a fresh plan)
+//   settling     the plan is no longer usable (the NMPC died, hangs, or keeps failing), or the QP failed
+//                max_qp_failures times in a row while tracking: the QP finishes the swings in progress, puts
+//                every foot down and brakes the trunk to a stand (settle_target.hpp), and holds that stand.
+//                A cycle whose QP fails is commanded by the force fallback instead (force_fallback.hpp: the
+//                settle's forces through the legs' Jacobian transpose), so a failing QP never ends a settle
+//                mid-stride. Tracking resumes when every foot is down, the plans are steady again and the
+//                last QP succeeded
+//   safe-stance  the estimate is unusable or the arm is not measured; or, settling, the QP failed
+//                max_qp_failures times in a row with every foot down and the trunk braked: the stand
+//                controller brings every leg to the nominal stance; tracking resumes after the stance is
+//                reached and the plans are steady (at start-up: a fresh plan)
 //   damping      go2.state is stale: damping, never a stale command
 // Why settling before the stand controller: mid-trot two feet are in the air and the trunk moves at the
 // gait's speed; the stand controller's joint-space interpolation from there dropped the robot within ~150 ms
 // of taking over (issue #19 point 5). The QP still has the estimate and the full-order model, so it lands the
-// swing feet and stops the trunk itself.
+// swing feet and stops the trunk itself. QP failures escalate the same way, tracking → settling → (every foot
+// down) safe-stance: a 4.1 s NMPC stop once ended in five failed settle QPs in a row mid-stride and the stand
+// controller rolled the robot over.
 //
 // RT class: Update and ReportQp are noexcept and allocation-free; Configure throws std::invalid_argument.
 #pragma once
@@ -61,6 +66,7 @@ struct WbcModeInputs {
                                 // safe stance, so that the mode does not flap between the QP's two targets
   bool stance_reached = false;  // the stand controller stands (before this cycle's actions)
   bool settle_complete = false;  // settling: every foot is down (SettleTarget::AllStance)
+  bool settle_at_rest = false;   // ... and the trunk has braked (SettleTarget::AtRest)
 };
 
 // What the process must do this cycle, in this order, before computing the mode's commands.
@@ -69,6 +75,7 @@ struct WbcModeActions {
   bool start_stand_up = false;  // StandController::StartStandUp from the present joints
   bool reset_swing = false;     // SwingPlanner::Reset
   bool start_settle = false;    // SettleTarget::Start from the last tracked target
+  bool qp_fallback = false;  // (ReportQp) settling and the QP failed: command the force fallback this cycle
 };
 
 struct WbcModeCounters {
@@ -76,6 +83,7 @@ struct WbcModeCounters {
   uint64_t settle_entries = 0;
   uint64_t safe_stance_entries = 0;
   uint64_t qp_failures = 0;
+  uint64_t fallback_cycles = 0;  // settling cycles commanded by the force fallback
 };
 
 class WbcModeMachine {
@@ -87,8 +95,9 @@ class WbcModeMachine {
 
   // One cycle's decision; the mode afterwards is mode().
   WbcModeActions Update(const WbcModeInputs& in) noexcept;
-  // The QP's outcome in a QP mode; after max_qp_failures failures in a row it returns the safe stance's
-  // actions.
+  // The QP's outcome in a QP mode. Tracking or plan-hold: after max_qp_failures failures in a row, the
+  // settle's actions. Settling: every failure asks for the force fallback; max_qp_failures in a row once the
+  // settle is at rest (the last Update's settle_at_rest) give the safe stance's actions.
   WbcModeActions ReportQp(bool optimal) noexcept;
 
   WbcMode mode() const noexcept { return mode_; }
@@ -98,11 +107,13 @@ class WbcModeMachine {
 
  private:
   void EnterSafeStance(WbcModeActions* a) noexcept;
+  void EnterSettling(WbcModeActions* a) noexcept;
 
   WbcModeConfig config_;
   bool configured_ = false, active_ = false;
   WbcMode mode_ = WbcMode::kWaiting;
   int qp_failures_in_row_ = 0;
+  bool settle_at_rest_ = false;  // the last Update's in.settle_at_rest
   WbcModeCounters counters_;
 };
 

@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 
 #include "read_file.hpp"
@@ -168,6 +169,45 @@ TEST(ClosedLoop, WbcKeepsTheRobotUpWhenTheNmpcIsKilledMidTrot) {
   EXPECT_NE(log.find("controller: tracking", settling), std::string::npos) << "tracking did not resume\n"
                                                                            << log;
   EXPECT_EQ(log.find("controller: safe-stance", tracking_before), std::string::npos) << log;
+}
+
+TEST(ClosedLoop, WbcSettlesOnTheForceFallbackWhenEverySettleQpFails) {
+  // The same kill, with every QP of the settle reported failed (--inject-qp-failure settling). Until session
+  // 18 five failures in a row handed the moving robot to the stand controller mid-stride, which rolled it
+  // over after a 4.1 s NMPC stop (issue #19 point 5). Now the settle goes on under the force fallback (the
+  // settle's forces through the legs' Jacobian transpose: force_fallback.hpp) until every foot is down and
+  // the trunk has braked, and only then hands the standing robot to the stand controller. With the fallback's
+  // stance term of the wrong sign this run falls (checked when the test was written).
+  StackRun run;
+  const std::string cmd = RunArgs("fallback", "trot_blocks.yaml", "trot_forward.yaml", 18.0, 3, &run) +
+                          " --kill nmpc@9 --var wbc_inject_qp_failure=settling";
+  const auto r = RunShell(cmd);
+  run.output = r.output;
+  run.exit_code = r.exit_code;
+  const std::string json = ReadFile(run.summary);
+  ExpectStable(run, json);
+  const std::string log = ReadFile(run.out + "/stack.log");
+  const auto settling = log.find("controller: settling");
+  ASSERT_NE(settling, std::string::npos) << log;
+  const auto safe_stance = log.find("controller: safe-stance", settling);
+  ASSERT_NE(safe_stance, std::string::npos) << "the failing settle must end in the safe stance\n" << log;
+  EXPECT_NE(log.find("controller: tracking", safe_stance), std::string::npos) << "tracking did not resume\n"
+                                                                              << log;
+  // The WBC's exit line: at least the settle's 3 τ = 0.6 s on the fallback (500 Hz), every failure answered.
+  unsigned long long failures = 0, settles = 0, fallback = 0, safe = 0;
+  const auto line = log.find(" QP failures, ");
+  ASSERT_NE(line, std::string::npos) << log;
+  const auto start = log.rfind("locomanip-wbc: ", line);
+  ASSERT_EQ(
+      std::sscanf(log.c_str() + start,
+                  "locomanip-wbc: %llu QP failures, %llu settle entries, %llu force-fallback cycles, %llu",
+                  &failures, &settles, &fallback, &safe),
+      4)
+      << log.substr(start, 200);
+  EXPECT_EQ(settles, 1u);
+  EXPECT_EQ(safe, 1u);
+  EXPECT_GE(fallback, 300u);
+  EXPECT_EQ(fallback, failures);
 }
 
 }  // namespace

@@ -96,6 +96,10 @@ TEST(SettleTarget, FeetDownStayDownAndSwingingFeetLandAtTheirTouchdownAndStay) {
   settle.Sample(t0 + 0.1, OnPath(com0, 0.1, v0), &s);
   EXPECT_EQ(s.contact, 0b1001);
   EXPECT_FALSE(settle.AllStance(t0 + 0.1));
+  // At rest: every foot down and 3 τ = 0.6 s since the start, whichever comes later.
+  EXPECT_FALSE(settle.AtRest(touchdown + 0.01)) << "feet down, trunk still braking";
+  EXPECT_FALSE(settle.AtRest(t0 + 0.599));
+  EXPECT_TRUE(settle.AtRest(t0 + 0.601));
   const double weight = kMass * kG;
   // On the path the pair carries the weight and the braking (a = −v₀/τ e^{−s/τ}); nothing in swing.
   const Eigen::Vector3d sum = s.force[0] + s.force[3];

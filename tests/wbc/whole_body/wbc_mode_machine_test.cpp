@@ -1,6 +1,7 @@
 // Every transition of the WBC's mode machine (wbc_mode_machine.hpp), driven directly: stand-up → tracking,
-// plan-hold and back, settling without a plan and back, the safe stance on a lost estimate or arm and after
-// failed QPs, damping on a stale joint state, disarming, and the lifecycle.
+// plan-hold and back, settling without a plan and back, the safe stance on a lost estimate or arm, failed QPs
+// (tracking → settling → with every foot down the safe stance; the settle's failures on the fallback),
+// damping on a stale joint state, disarming, and the lifecycle.
 #include <gtest/gtest.h>
 
 #include <stdexcept>
@@ -143,31 +144,69 @@ TEST(WbcModeMachine, TheSafeStanceReturnsToTrackingAfterTheStanceIsReachedWithAF
   EXPECT_EQ(m.mode(), WbcMode::kTracking);
 }
 
-TEST(WbcModeMachine, FailedQpsInARowGoToTheSafeStanceAndASuccessResetsTheCount) {
-  for (const bool settling : {false, true}) {
-    WbcModeMachine m = Tracking();
-    if (settling) {
-      WbcModeInputs in = Healthy();
-      in.plan_fresh = in.plan_usable = false;
-      m.Update(in);
-    }
-    const WbcMode qp_mode = m.mode();
-    EXPECT_FALSE(m.ReportQp(false).start_stand_up);
-    EXPECT_FALSE(m.ReportQp(false).start_stand_up);
-    EXPECT_EQ(m.qp_failures_in_row(), 2);
-    EXPECT_FALSE(m.ReportQp(true).start_stand_up);
-    EXPECT_EQ(m.qp_failures_in_row(), 0);
-    EXPECT_EQ(m.mode(), qp_mode);
-    m.ReportQp(false);
-    m.ReportQp(false);
+TEST(WbcModeMachine, FailedQpsInARowWhileTrackingSettleAndASuccessResetsTheCount) {
+  WbcModeMachine m = Tracking();
+  EXPECT_FALSE(m.ReportQp(false).start_settle);
+  EXPECT_FALSE(m.ReportQp(false).start_settle);
+  EXPECT_EQ(m.qp_failures_in_row(), 2);
+  EXPECT_FALSE(m.ReportQp(true).start_settle);
+  EXPECT_EQ(m.qp_failures_in_row(), 0);
+  EXPECT_EQ(m.mode(), WbcMode::kTracking);
+  m.ReportQp(false);
+  m.ReportQp(false);
+  const WbcModeActions a = m.ReportQp(false);
+  EXPECT_EQ(m.mode(), WbcMode::kSettling) << "mid-stride the QP's own settle, never the stand controller";
+  EXPECT_TRUE(a.start_settle);
+  EXPECT_FALSE(a.start_stand_up);
+  EXPECT_FALSE(a.qp_fallback) << "the fallback answers the settle's failures, not tracking's";
+  EXPECT_EQ(m.counters().qp_failures, 5u);
+  EXPECT_EQ(m.counters().settle_entries, 1u);
+  EXPECT_EQ(m.counters().safe_stance_entries, 0u);
+}
+
+TEST(WbcModeMachine, FailedSettleQpsUseTheFallbackAndGoToTheSafeStanceOnlyOnceTheSettleIsAtRest) {
+  WbcModeMachine m = Tracking();
+  WbcModeInputs in = Healthy();
+  in.plan_fresh = in.plan_usable = false;
+  m.Update(in);
+  ASSERT_EQ(m.mode(), WbcMode::kSettling);
+  // Two feet still in swing, then every foot down but the trunk still braking: any number of failures keeps
+  // settling, each cycle on the fallback.
+  for (int i = 0; i < 50; ++i) {
+    in.settle_complete = i >= 25;
+    m.Update(in);
     const WbcModeActions a = m.ReportQp(false);
-    EXPECT_EQ(m.mode(), WbcMode::kSafeStance);
-    EXPECT_TRUE(a.start_stand_up);
-    EXPECT_EQ(m.counters().qp_failures, 5u);
-    // Outside a QP mode a report changes nothing.
-    EXPECT_FALSE(m.ReportQp(false).start_stand_up);
-    EXPECT_EQ(m.counters().qp_failures, 5u);
+    EXPECT_TRUE(a.qp_fallback);
+    EXPECT_FALSE(a.start_stand_up);
+    EXPECT_EQ(m.mode(), WbcMode::kSettling);
   }
+  EXPECT_EQ(m.counters().fallback_cycles, 50u);
+  // At rest: the next failure past the bound hands the standing robot to the stand controller.
+  in.settle_at_rest = true;
+  m.Update(in);
+  const WbcModeActions a = m.ReportQp(false);
+  EXPECT_TRUE(a.qp_fallback);
+  EXPECT_TRUE(a.start_stand_up);
+  EXPECT_EQ(m.mode(), WbcMode::kSafeStance);
+  EXPECT_EQ(m.counters().safe_stance_entries, 1u);
+  // Outside a QP mode a report changes nothing.
+  EXPECT_FALSE(m.ReportQp(false).start_stand_up);
+  EXPECT_EQ(m.counters().qp_failures, 51u);
+}
+
+TEST(WbcModeMachine, ASettleWhoseLastQpFailedDoesNotHandBackToTracking) {
+  WbcModeMachine m = Tracking();
+  WbcModeInputs in = Healthy();
+  in.plan_fresh = in.plan_usable = false;
+  m.Update(in);
+  m.ReportQp(false);  // one failure, every foot down, the plans steady again
+  in = Healthy();
+  in.settle_complete = true;
+  m.Update(in);
+  EXPECT_EQ(m.mode(), WbcMode::kSettling) << "tracking would meet the failing QP at once";
+  EXPECT_FALSE(m.ReportQp(true).qp_fallback);
+  m.Update(in);
+  EXPECT_EQ(m.mode(), WbcMode::kTracking);
 }
 
 TEST(WbcModeMachine, AStaleJointStateDampsAndTheStandUpStartsAgainWhenItReturns) {
