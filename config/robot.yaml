@@ -28,7 +28,7 @@ variables:
   # (config/worlds/README.md "armature"); its compute-latency model applies on the lockstep clock only.
   world: ${config_dir}/worlds/realistic.yaml
   # References: the Go2's own remote (its bytes in rt/lowstate) or a DualShock 4 on /dev/input/js0
-  # (tools/teleop/README.md): teleop_source remote | joystick, with its mapping file.
+  # (drivers/teleop/README.md): teleop_source remote | joystick, with its mapping file.
   teleop_source: remote
   teleop_mapping: ${config_dir}/teleop/go2_remote.yaml
   # CPU affinity ("2,3"; "" = none). On the Go2 EDU's Jetson give the NMPC a core of its own and the 500 Hz chain

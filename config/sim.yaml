@@ -98,7 +98,7 @@ processes:
     channels:
       - {name: arm.state, max_age_ms: "${key_channel_ms}"}
   # References (ipc::Reference on "reference") from a scripted trajectory; `--source joystick` or `remote` for a
-  # DualShock 4 or the Go2's own remote (tools/teleop/README.md). Rank 1: it runs before the NMPC in each step.
+  # DualShock 4 or the Go2's own remote (drivers/teleop/README.md). Rank 1: it runs before the NMPC in each step.
   - name: teleop
     rt: {cpus: "${stack_cpus}", fifo_priority: "${rt_fifo_teleop}", lock_memory: "${rt_lock_memory}"}
     executable: locomanip-teleop

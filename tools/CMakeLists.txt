@@ -16,7 +16,7 @@ target_link_libraries(locomanip PRIVATE locomanip_tools_common locomanip_supervi
 locomanip_target_defaults(locomanip)
 install(TARGETS locomanip RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
-foreach(sub check bench sim teleop plot record replay)
+foreach(sub check bench sim plot record replay)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
     add_subdirectory(${sub})
   endif()

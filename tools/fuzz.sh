@@ -25,7 +25,7 @@ clang_version="${CLANG_VERSION:-14}"
 jobs="${FUZZ_JOBS:-2}"
 (( jobs > 2 )) && jobs=2
 targets_all=(fuzz_go2_frame fuzz_kinova_codec fuzz_deployment_config fuzz_scenario fuzz_world_spec
-             fuzz_mcap_reader fuzz_message_codec fuzz_flat_json)
+             fuzz_mcap_reader fuzz_message_codec fuzz_campaign_json)
 
 usage() {
   sed -n '2,/^set -euo/p' "$0" | sed '$d; s/^# \{0,1\}//' >&2

@@ -1,4 +1,4 @@
-# Go2 wireless remote → reference for locomanip-teleop --source remote (tools/teleop/go2_remote.hpp has the byte
+# Go2 wireless remote → reference for locomanip-teleop --source remote (drivers/teleop/go2_remote.hpp has the byte
 # layout). Sticks read [-1, 1], x positive right, y positive up; output = scale × deadbanded deflection.
 deadband: 0.05
 axes:

@@ -4,7 +4,8 @@
 # dynamics and the interaction wrench) and the kino-centroidal baseline does not (arm joint positions only, tracked by
 # a joint PD). Poses alternate every 2 s between A = (0.5, 3.0, 5.2, 0) and B = (-0.5, 3.8, 5.6, 0): joint
 # speeds 0.5 / 0.4 / 0.2 rad/s (the wrist joint 4 stays: the NMPC weights it 270x less than joint 1, config/nmpc.yaml) under linear interpolation, inside the Kinova's 36 deg/s (0.63 rad/s) and
-# 48 deg/s (0.84 rad/s) actuator limits (/work/shared/facts/kinova.md). Format: config/teleop/README.md.
+# 48 deg/s (0.84 rad/s) actuator limits (the joint velocity limits of the Gen2 URDF in Kinovarobotics/kinova-ros,
+# noetic-devel, from the data sheet per its commit 8c305788). Format: config/teleop/README.md.
 keyframes:
   - {t: 0, velocity: [0.0, 0.0], height: 0.27, arm_q: [0.0, 3.8, 5.6, 0.0]}
   - {t: 3}

@@ -1,7 +1,8 @@
 // The DDS network interface of the Go2 link ("dds.interface"): present, administratively up, with carrier,
 // and, when the deployment declares robot_subnet, carrying an IPv4 address in it (the robot is
-// 192.168.123.161 and the onboard computer 192.168.123.99/24: /work/shared/facts/go2.md §1.10). Cyclone DDS
-// only talks on the interface it is given, so a wrong one is a silent link loss, not an error.
+// 192.168.123.161 and the onboard computer 192.168.123.99/24: the README of unitreerobotics/unitree_ros2 for
+// the host, a third-party thread, walk-these-ways-go2#12, for the robot; docs/robot.md). Cyclone DDS only
+// talks on the interface it is given, so a wrong one is a silent link loss, not an error.
 #pragma once
 
 #include <cstdint>

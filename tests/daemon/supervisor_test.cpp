@@ -159,24 +159,25 @@ TEST(Supervisor, HealthCliExitCodesAndJsonDescribeTheStack) {
         return true;
       },
       30));
-  auto healthy_in = [](const std::string& json) {
-    return json.find("\"healthy\":true") != std::string::npos;
+  // `health --json` read with the project's JSON library: its "healthy" flag, and whether every reason in
+  // "unhealthy_reasons" is a rate out of band.
+  auto health_json = [](const std::string& text) {
+    record::Json j;
+    std::string error;
+    return record::ParseJson(text, &j, &error) && j.is_object() ? j : record::Json::object();
   };
-  // Every reason in "unhealthy_reasons":[...] is a rate out of band.
-  auto only_rate_reasons = [](const std::string& json) {
-    const auto at = json.find("\"unhealthy_reasons\":[");
-    if (at == std::string::npos) return false;
-    const auto end = json.find(']', at);
-    for (auto q = json.find('"', at + 21); q != std::string::npos && q < end; q = json.find('"', q + 1)) {
-      const auto q_end = json.find('"', q + 1);
-      if (json.substr(q + 1, q_end - q - 1).find("rate out of band") == std::string::npos) return false;
-      q = q_end;
-    }
+  auto healthy_in = [&](const std::string& text) { return health_json(text).value("healthy", false); };
+  auto only_rate_reasons = [&](const std::string& text) {
+    const record::Json j = health_json(text);
+    if (!j.contains("unhealthy_reasons") || !j["unhealthy_reasons"].is_array()) return false;
+    for (const auto& reason : j["unhealthy_reasons"])
+      if (!reason.is_string() || reason.get<std::string>().find("rate out of band") == std::string::npos)
+        return false;
     return true;
   };
   CommandResult ok;
   for (const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(30);;) {
-    ok = RunShell(h.Cli("health --json"));
+    ok = RunShell(h.Cli("health --json"), /*separate_stderr=*/true);  // stdout: the JSON alone
     if (ok.exit_code == 0 || std::chrono::steady_clock::now() > give_up) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(200));
   }

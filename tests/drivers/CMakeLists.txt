@@ -1,4 +1,4 @@
-foreach(sub go2 kinova)
+foreach(sub go2 kinova teleop)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
     add_subdirectory(${sub})
   endif()

@@ -58,7 +58,7 @@ locomanip_add_fuzzer(fuzz_mcap_reader SOURCES mcap_reader_fuzz.cpp LIBS locomani
 #    campaign programs' summaries and .jsonl files.
 locomanip_add_fuzzer(fuzz_message_codec SOURCES message_codec_fuzz.cpp LIBS locomanip_record)
 if(TARGET locomanip_bench_robustness)  # LOCOMANIP_BUILD_BENCH
-  locomanip_add_fuzzer(fuzz_flat_json SOURCES flat_json_fuzz.cpp LIBS locomanip_bench_robustness)
+  locomanip_add_fuzzer(fuzz_campaign_json SOURCES campaign_json_fuzz.cpp LIBS locomanip_bench_robustness)
 endif()
 
 # The binary seeds of tests/fuzz/corpus (tools/fuzz.sh seeds): an ordinary program built with the same writers.

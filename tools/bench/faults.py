@@ -16,12 +16,20 @@ tracking again after the restart) for the NMPC, nothing for teleop, the drivers'
 supervisor. From the recording it measures the time from the fault to that state: the supervisor's mode (what
 `locomanip health` shows), and the Go2 driver's output gate (what the robot gets), whichever comes last; the mode
 and reason shown; whether the robot fell (a damped robot lies down by design: `fall_expected`); whether the
-black box was written.
+black box was written; and the trunk's largest sinking speed (the settle path lowers the robot where the leg chain
+still works, so "fell" there is a lie-down at about 0.3 m/s, not a collapse).
 
-  locomanip bench faults [--only NAME ...] [--out DIR] [--json] [--dds-domain N] [--robot-bounds] [--list]
+  locomanip bench faults [--only NAME ...] [--repeats N] [--out DIR] [--json] [--dds-domain N] [--robot-bounds]
+                         [--list]
 
-Writes DIR/faults.json ({cases: [{name, defined_state, reached, ms_to_defined_state, fell, ...}]}), DIR/faults.md
-and DIR/faults.png; exit 0 when every case reached its defined state, 1 otherwise, 2 on bad usage. Needs a quiet
+With --repeats N every case runs N times (DIR/<case>/r<k>/), so that the goal's p99 is a p99: the summary gives
+per case how many runs reached the state and the times' p50 / max, and over every run of the cases the supervisor
+detects (SIGKILL, SIGSTOP of a stack process, the DDS link cut: `detected_by: supervisor`) the pooled p50 / p99 /
+max. The other cases have their own documented bounds: the arm driver's link-lost bound for cut-can, the foreign
+commander watch's poll for foreign.
+
+Writes DIR/faults.json ({cases: [{name, repeat, defined_state, detected_by, reached, ms_to_defined_state, fell,
+...}], per_case: [...], supervisor_detected_ms: {n, p50, p99, max}}), DIR/faults.md and DIR/faults.png; exit 0 when every case reached its defined state, 1 otherwise, 2 on bad usage. Needs a quiet
 machine: a loaded one delays every process, and the times measure the load.
 """
 import argparse
@@ -66,6 +74,45 @@ def case_table():
     cases['foreign'] = ('foreign', None, 'DAMPING')
     cases['damp-stopped'] = ('damp-stopped', None, 'e-stop')
     return cases
+
+
+def detected_by(name):
+    """Who notices the fault first: the supervisor (heartbeats, key channels), a driver's own bound, the WBC (the
+    NMPC's plan ages), or nobody (teleop: no state change is due)."""
+    kind, target, _ = case_table()[name]
+    if kind in ('kill', 'stop'):
+        return {'nmpc': 'WBC (plan age)', 'teleop': 'none'}.get(target, 'supervisor')
+    return {'cut-dds': 'supervisor', 'cut-can': 'arm driver (link-lost bound)',
+            'foreign': 'foreign commander watch (100 ms poll)', 'damp-stopped': 'drivers (e-stop latch)'}[name]
+
+
+def percentile(values, q):
+    """Nearest-rank percentile (the value at rank ceil(q/100 * n)): for 45 runs the p99 is the largest."""
+    v = sorted(values)
+    return v[max(0, min(len(v) - 1, -(-int(q * len(v)) // 100) - 1))] if v else None
+
+
+def aggregate(results):
+    """Per case: runs, reached, ms p50 / max; pooled over the supervisor-detected runs: p50 / p99 / max."""
+    per_case, order = {}, []
+    for r in results:
+        if r['name'] not in per_case:
+            order.append(r['name'])
+            per_case[r['name']] = []
+        per_case[r['name']].append(r)
+    rows = []
+    for n in order:
+        runs = per_case[n]
+        ms = [r['ms_to_defined_state'] for r in runs if r['ms_to_defined_state'] is not None]
+        descent = [r['max_descent_mps'] for r in runs if r.get('max_descent_mps') is not None]
+        rows.append({'name': n, 'runs': len(runs), 'reached': sum(r['reached'] for r in runs),
+                     'fell': sum(bool(r['fell']) for r in runs), 'ms_p50': percentile(ms, 50),
+                     'ms_max': max(ms) if ms else None, 'detected_by': detected_by(n),
+                     'max_descent_mps': max(descent) if descent else None})
+    pooled = [r['ms_to_defined_state'] for r in results
+              if r['detected_by'] == 'supervisor' and r['ms_to_defined_state'] is not None]
+    return rows, {'n': len(pooled), 'p50': percentile(pooled, 50), 'p99': percentile(pooled, 99),
+                  'max': max(pooled) if pooled else None}
 
 
 def health(stack):
@@ -135,8 +182,8 @@ class Injector:
             c.wait()
 
 
-def run_case(name, kind, target, args, domain):
-    out = os.path.join(args.out, name)
+def run_case(name, kind, target, args, domain, repeat=0):
+    out = os.path.join(args.out, name) if args.repeats == 1 else os.path.join(args.out, name, 'r%d' % repeat)
     os.makedirs(out, exist_ok=True)
     stack = 'fb' + name.replace('-', '')[:12]
     rec = os.path.join(out, 'rec.mcap')
@@ -167,7 +214,29 @@ def run_case(name, kind, target, args, domain):
     finally:
         injector.close()
         log.close()
-    return analyse(name, kind, target, out, rec, stack, injector)
+    res = analyse(name, kind, target, out, rec, stack, injector)
+    res['repeat'] = repeat
+    return res
+
+
+def max_descent_mps(series_csv, after_s=4.0, window_s=0.1):
+    """The trunk's largest sinking speed (m/s) over any window_s of the simulator's series after after_s (the
+    stand-up is over): the settle path lowers the robot at about 0.3 m/s, a damped robot drops at 0.5-0.8."""
+    try:
+        with open(series_csv) as f:
+            rows = [(float(r['t']), float(r['z'])) for r in csv.DictReader(f)]
+    except (OSError, KeyError, ValueError):
+        return None
+    best, j = 0.0, 0
+    for i, (t, z) in enumerate(rows):
+        if t < after_s:
+            continue
+        j = max(j, i)
+        while j < len(rows) and rows[j][0] - t < window_s:
+            j += 1
+        if j < len(rows):
+            best = max(best, (z - rows[j][1]) / (rows[j][0] - t))
+    return round(best, 3)
 
 
 def first_after(rows, t_ns, pred):
@@ -179,7 +248,7 @@ def first_after(rows, t_ns, pred):
 
 def analyse(name, kind, target, out, rec, stack, injector):
     defined = case_table()[name][2]
-    res = {'name': name, 'defined_state': defined, 'reached': False, 'ms_to_defined_state': None, 'fell': None,
+    res = {'name': name, 'defined_state': defined, 'detected_by': detected_by(name), 'reached': False, 'ms_to_defined_state': None, 'fell': None,
            'mode_shown': None, 'reason_shown': None, 'black_box': False}
     res.update(injector.notes)
     summary_path = os.path.join(out, 'summary.json')
@@ -188,6 +257,7 @@ def analyse(name, kind, target, out, rec, stack, injector):
         robot = s.get('robot', s)
         res['fell'] = bool(robot.get('fell'))
     res['black_box'] = bool(glob.glob(os.path.join(BLACK_BOX_DIR, 'blackbox-%s-*.mcap' % stack)))
+    res['max_descent_mps'] = max_descent_mps(os.path.join(out, 'series.csv'))
     if not os.path.exists(rec):
         res['error'] = 'no recording'
         return res
@@ -249,9 +319,23 @@ def analyse(name, kind, target, out, rec, stack, injector):
     return res
 
 
-def report(results, out):
+def report(results, out, per_case=None, pooled=None):
     lines = ['| case | defined state | reached | ms to it | mode shown (0.5 s after) | reason | fell | black box |',
              '|---|---|---|---|---|---|---|---|']
+    if per_case and any(c['runs'] > 1 for c in per_case):
+        lines = ['| case | defined state | detected by | reached | ms p50 / max | fell | trunk sinking, max m/s |',
+                 '|---|---|---|---|---|---|---|']
+        for c in per_case:
+            ms = '-' if c['ms_p50'] is None else '%.0f / %.0f' % (c['ms_p50'], c['ms_max'])
+            defined = next(r['defined_state'] for r in results if r['name'] == c['name'])
+            sink = '-' if c['max_descent_mps'] is None else '%.2f' % c['max_descent_mps']
+            lines.append('| %s | %s | %s | %d / %d | %s | %d | %s |' % (
+                c['name'], defined, c['detected_by'], c['reached'], c['runs'], ms, c['fell'], sink))
+        if pooled and pooled['n']:
+            lines.append('')
+            lines.append('Supervisor-detected faults, every run pooled: n = %d, ms p50 %.0f, p99 %.0f, max %.0f.' % (
+                pooled['n'], pooled['p50'], pooled['p99'], pooled['max']))
+        results = []  # the per-run table is in faults.json
     for r in results:
         ms = '%.0f' % r['ms_to_defined_state'] if r['ms_to_defined_state'] is not None else '-'
         if 'ms_to_mode' in r:
@@ -291,8 +375,12 @@ def main():
     ap.add_argument('--seed', type=int, default=0, help='the block terrain\'s seed')
     ap.add_argument('--robot-bounds', action='store_true',
                     help='the robot\'s 20 ms key-channel and 50 ms arm-link bounds, with its real-time settings')
+    ap.add_argument('--repeats', type=int, default=1, metavar='N', help='run every case N times (default 1)')
     ap.add_argument('--list', action='store_true')
     args = ap.parse_args()
+    if args.repeats < 1:
+        print('locomanip bench faults: --repeats must be >= 1, got %d' % args.repeats, file=sys.stderr)
+        return 2
     if args.list:
         for n, (kind, target, defined) in cases.items():
             print('%-22s %-13s defined state: %s' % (n, kind, defined))
@@ -307,20 +395,24 @@ def main():
         return 2
     os.makedirs(args.out, exist_ok=True)
     results, started = [], time.monotonic()
-    for i, n in enumerate(names):
+    runs = [(n, k) for k in range(args.repeats) for n in names]  # repeat by repeat: a stop leaves every case seen
+    for i, (n, k) in enumerate(runs):
         kind, target, _ = cases[n]
-        eta = '' if i == 0 else ', ETA %.0f s' % ((time.monotonic() - started) / i * (len(names) - i))
-        print('[%d/%d] %s%s' % (i + 1, len(names), n, eta), file=sys.stderr, flush=True)
-        results.append(run_case(n, kind, target, args, args.dds_domain))
+        eta = '' if i == 0 else ', ETA %.0f s' % ((time.monotonic() - started) / i * (len(runs) - i))
+        rep = '' if args.repeats == 1 else ' (repeat %d)' % k
+        print('[%d/%d] %s%s%s' % (i + 1, len(runs), n, rep, eta), file=sys.stderr, flush=True)
+        results.append(run_case(n, kind, target, args, args.dds_domain, k))
+    per_case, pooled = aggregate(results)
     doc = {'clock': 'wall', 'world': 'realistic', 'scenario': 'trot_blocks', 'seed': args.seed,
            'bounds': 'robot (key channels 20 ms, arm link 50 ms, SCHED_FIFO)' if args.robot_bounds else
            'simulation (key channels 100 ms, arm link 100 ms)',
-           'fault_after_running_s': FAULT_AFTER_RUNNING_S, 'cases': results,
+           'fault_after_running_s': FAULT_AFTER_RUNNING_S, 'repeats': args.repeats, 'cases': results,
+           'per_case': per_case, 'supervisor_detected_ms': pooled,
            'reached': sum(r['reached'] for r in results), 'total': len(results)}
     with open(os.path.join(args.out, 'faults.json'), 'w') as f:
         json.dump(doc, f, indent=1)
-    table = report(results, args.out)
-    print(json.dumps(doc) if args.json else table + '\n%d / %d cases reached their defined state (%s)' % (
+    table = report(results, args.out, per_case, pooled)
+    print(json.dumps(doc) if args.json else table + '\n%d / %d runs reached their defined state (%s)' % (
         doc['reached'], doc['total'], os.path.join(args.out, 'faults.json')))
     return 0 if doc['reached'] == doc['total'] else 1
 

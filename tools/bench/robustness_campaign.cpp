@@ -116,9 +116,9 @@ JobVerdict RobustnessJobs::Finish(const FinishedJob& job) {
     // top-level keys (summary.json; read leniently and separately, because its merged copy of the
     // simulator's keys currently lands inside its unclosed "processes" object).
     std::string perr;
-    const auto run = ParseFlatJson(ReadFile(job.run_dir_abs + "/summary.json"), &perr, /*lenient=*/true);
-    const auto sim = ParseFlatJson(ReadFile(job.run_dir_abs + "/sim_summary.json"), &perr);
-    FlatJson merged = sim ? *sim : FlatJson{};
+    const auto run = ParseJsonObject(ReadFile(job.run_dir_abs + "/summary.json"), &perr, /*lenient=*/true);
+    const auto sim = ParseJsonObject(ReadFile(job.run_dir_abs + "/sim_summary.json"), &perr);
+    record::Json merged = sim ? *sim : record::Json{};
     if (run)
       for (auto m = run->begin(); m != run->end(); ++m) merged[m.key()] = *m;
     t = JudgeTrial(s, task.controller, p.trial_id, p.value, merged, &error);

@@ -24,7 +24,7 @@ void Maybe(JsonWriter& w, const std::string& key, double v) {
 }  // namespace
 
 std::optional<Trial> JudgeTrial(const Suite& suite, const std::string& controller,
-                                const std::string& trial_id, double value, const FlatJson& summary,
+                                const std::string& trial_id, double value, const record::Json& summary,
                                 std::string* error) {
   auto fail = [&](const std::string& what) -> std::optional<Trial> {
     if (error) *error = what;
@@ -112,7 +112,7 @@ std::string TrialToJson(const Trial& t) {
 }
 
 std::optional<Trial> TrialFromJson(const std::string& line, std::string* error) {
-  const auto j = ParseFlatJson(line, error);
+  const auto j = ParseJsonObject(line, error);
   if (!j) return std::nullopt;
   for (const char* key : {"suite", "controller", "trial", "fingerprint", "pass"})
     if (!j->count(key)) {
@@ -219,6 +219,18 @@ CellResult Summarize(const Suite& suite, const std::string& controller, const st
     }
   c.largest_pass_reported = c.largest_pass * b.report_scale;
   c.smallest_fail_reported = c.smallest_fail * b.report_scale;
+  std::vector<const Trial*> tried;
+  for (const auto& t : mine)
+    if (t.bisect) tried.push_back(&t);
+  std::sort(tried.begin(), tried.end(), [](const Trial* a, const Trial* b) { return a->value < b->value; });
+  for (const Trial* t : tried) {
+    if (!t->pass) break;
+    c.all_pass_up_to = t->value;
+  }
+  if (!b.check_low && !c.state.low_failed && !std::isfinite(c.all_pass_up_to) &&
+      std::isfinite(c.largest_pass))
+    c.all_pass_up_to = b.low;  // the assumed low, as largest_pass
+  c.all_pass_up_to_reported = c.all_pass_up_to * b.report_scale;
   return c;
 }
 
@@ -297,6 +309,9 @@ std::string RobustnessSummaryJson(const std::vector<Suite>& suites,
         w.Field("low_failed", c.state.low_failed);
         w.Field("upper_bound_reached", !c.state.failure_seen && c.complete);
         w.Key("bracket").BeginArray().Value(c.state.lo).Value(c.state.hi).EndArray();
+        w.Field("monotonic", c.state.monotonic);
+        Maybe(w, "all_pass_up_to_value", c.all_pass_up_to);
+        Maybe(w, "all_pass_up_to_" + s.bisect->report_name, c.all_pass_up_to_reported);
       }
       w.EndObject();
     }
@@ -344,6 +359,12 @@ std::string RobustnessReportMarkdown(const std::vector<Suite>& suites,
         if (std::isfinite(c.distance_m)) cell += " (distance " + G(c.distance_m, "%.2f") + " m)";
       } else if (c.state.low_failed) {
         cell = "**none**: fails at low = " + G(s.bisect->low) + " (" + c.smallest_fail_reason + ")";
+      } else if (!c.state.monotonic) {
+        cell = "**" + G(c.all_pass_up_to_reported, "%.4g") +
+               "** (every value tried up to it passes; not "
+               "monotonic: " +
+               G(c.largest_pass_reported, "%.4g") + " passes, " + G(c.smallest_fail_reported, "%.4g") +
+               " fails: " + c.smallest_fail_reason + ")";
       } else {
         cell = "**" + G(c.largest_pass_reported, "%.4g") + "**";
         if (std::isfinite(c.smallest_fail))
@@ -369,7 +390,8 @@ std::string RobustnessReportMarkdown(const std::vector<Suite>& suites,
     md += ". " + G(s.duration_s, "%.4g") + " s, gait " + s.gait + ".";
     if (s.bisect)
       md += " Bisection of `" + s.bisect->parameter + "` in [" + G(s.bisect->low) + ", " + G(s.bisect->high) +
-            "] to " + G(s.bisect->resolution) + "; " + s.bisect->report_name + " = value × " +
+            "] to " + G(s.bisect->resolution) + ", then " + std::to_string(s.bisect->verify_below) +
+            " values below the largest pass; " + s.bisect->report_name + " = value × " +
             G(s.bisect->report_scale) + ".";
     md += "\n";
   }

@@ -39,7 +39,7 @@ struct Trial {
 // infrastructure error, run again on
 // --resume, never a controller result.
 std::optional<Trial> JudgeTrial(const Suite& suite, const std::string& controller,
-                                const std::string& trial_id, double value, const FlatJson& summary,
+                                const std::string& trial_id, double value, const record::Json& summary,
                                 std::string* error);
 
 std::string TrialToJson(const Trial& t);  // one line, no newline
@@ -69,6 +69,9 @@ struct CellResult {
   BisectionState state;
   double largest_pass = NAN, smallest_fail = NAN;
   double largest_pass_reported = NAN, smallest_fail_reported = NAN;
+  // The largest value tried such that every value tried up to it passed: the figure to quote, equal to
+  // largest_pass unless a value below it failed (state.monotonic false).
+  double all_pass_up_to = NAN, all_pass_up_to_reported = NAN;
   std::string smallest_fail_reason;
 };
 CellResult Summarize(const Suite& suite, const std::string& controller, const std::vector<Trial>& all);

@@ -150,7 +150,7 @@ std::string Criterion::Describe() const {
   return key + " <= " + Num(*max);
 }
 
-CriterionResult CheckCriterion(const Criterion& c, const FlatJson& summary) {
+CriterionResult CheckCriterion(const Criterion& c, const record::Json& summary) {
   CriterionResult r;
   const auto it = summary.find(c.key);
   if (it == summary.end()) {
@@ -308,6 +308,7 @@ Suite LoadSuite(const std::string& path, const std::string& config_dir) {
     if (!(bi.high > bi.low)) b->Required("high").Fail("not above low " + Num(bi.low), "high > low");
     bi.resolution = b->Required("resolution").AsDouble(0, bi.high - bi.low, /*min_exclusive=*/true);
     bi.check_low = b->GetBool("check_low", true);
+    bi.verify_below = static_cast<int>(b->GetInt("verify_below", 3, 0, 20));
     b->CheckNoUnknownKeys();
     s.bisect = bi;
   }
@@ -348,12 +349,22 @@ BisectionState PlanBisection(const Bisection& b, const std::function<std::option
       st.failure_seen = true;
     }
   }
+  for (int k = 1; k <= b.verify_below && st.lo > b.low; ++k) {
+    const double v = b.low + (st.lo - b.low) * k / (b.verify_below + 1);
+    const auto r = known(v);
+    if (!r) {
+      st.next_value = v;
+      return st;
+    }
+    ++st.trials;
+    if (!*r) st.monotonic = false;
+  }
   st.done = true;
   return st;
 }
 
 int BisectionTrialCount(const Bisection& b) {
-  int n = b.check_low ? 1 : 0;
+  int n = (b.check_low ? 1 : 0) + b.verify_below;
   for (double width = b.high - b.low; width > b.resolution; width /= 2) ++n;
   return n;
 }

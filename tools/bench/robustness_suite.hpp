@@ -14,11 +14,12 @@
 #include <variant>
 #include <vector>
 
-#include "tools/bench/terrain_bench.hpp"  // FlatJson
+#include "tools/bench/terrain_bench.hpp"  // record::Json
 
 namespace locomanip::tools::bench {
 
-// One condition on the run's summary.json (flat JSON, tools/sim/README.md and `locomanip run`'s own keys).
+// One condition on the run's summary.json (a JSON object, tools/sim/README.md and `locomanip run`'s own
+// keys).
 struct Criterion {
   std::string key;
   // equals: a bool, a number or a string, compared by kind (equals_text: as the suite wrote it); else a range
@@ -34,7 +35,7 @@ struct CriterionResult {
   std::string value;   // the summary's value ("9.67", "true", a string unquoted, "missing")
   std::string reason;  // empty on pass, else "distance_m = 9.67 < min 10"
 };
-CriterionResult CheckCriterion(const Criterion& c, const FlatJson& summary);
+CriterionResult CheckCriterion(const Criterion& c, const record::Json& summary);
 
 // A step of a parameter path: a mapping key or a sequence index ("pushes[0].force_n[1]" = pushes, 0, force_n,
 // 1).
@@ -58,6 +59,10 @@ struct Bisection {
   double low = 0, high = 0;  // low: expected to pass (checked first when check_low); high: the upper bound
   double resolution = 1;     // stop when high − low ≤ resolution
   bool check_low = true;
+  // After the search, this many values evenly spaced strictly between low and the largest pass are run too: a
+  // bisection assumes that everything below a pass passes, and a push's outcome is not monotonic in its
+  // impulse (session 18: an end-effector push of 10 N·s survived, 5 and 7.5 fell).
+  int verify_below = 3;
 };
 
 struct Suite {
@@ -87,7 +92,8 @@ bool ValidSuiteName(const std::string& name);
 
 // Where a search stands given the results known so far. `known(value)` returns the pass/fail of a trial at
 // that parameter value if it has run. The sequence of values is a pure function of the results: low first
-// (when check_low), then midpoints lo + (hi − lo) / 2 until hi − lo ≤ resolution.
+// (when check_low), then midpoints lo + (hi − lo) / 2 until hi − lo ≤ resolution, then the verify_below
+// values low + (lo − low)·k / (verify_below + 1), k = 1 … verify_below (none when low failed or lo = low).
 struct BisectionState {
   bool done = false;
   double next_value = NAN;  // the trial to run next (when !done)
@@ -95,11 +101,12 @@ struct BisectionState {
          hi = NAN;  // the bracket: lo passed (or is the assumed low), hi failed (or is the bound high)
   bool low_failed = false;    // the low value itself failed: nothing passes in [low, high]
   bool failure_seen = false;  // some trial failed (else hi is only the search bound, never tried)
+  bool monotonic = true;      // no verification value below lo failed
   int trials = 0;             // trials consumed so far
 };
 BisectionState PlanBisection(const Bisection& b, const std::function<std::optional<bool>(double)>& known);
 // Trials a complete search takes (each step halves the bracket, so the count does not depend on the results;
-// one fewer steps only when low fails).
+// fewer only when low fails), verification values included.
 int BisectionTrialCount(const Bisection& b);
 
 // FNV-1a 64 of a text, as 16 hex digits.

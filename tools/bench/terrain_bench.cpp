@@ -102,10 +102,11 @@ std::vector<int64_t> ShardSeeds(const std::vector<int64_t>& seeds, Shard shard) 
   return out;
 }
 
-// ---- flat JSON ----------------------------------------------------------------------------------------------------
+// ---- JSON objects
+// -------------------------------------------------------------------------------------------------
 
-std::optional<FlatJson> ParseFlatJson(const std::string& text, std::string* error, bool lenient) {
-  FlatJson j;
+std::optional<record::Json> ParseJsonObject(const std::string& text, std::string* error, bool lenient) {
+  record::Json j;
   std::string why;
   bool ok = record::ParseJson(text, &j, &why);
   if (!ok && lenient) {
@@ -127,31 +128,31 @@ std::optional<FlatJson> ParseFlatJson(const std::string& text, std::string* erro
   return j;
 }
 
-double Number(const FlatJson& j, const std::string& key, double fallback) {
+double Number(const record::Json& j, const std::string& key, double fallback) {
   const auto it = j.find(key);
   if (it == j.end() || !it->is_number()) return fallback;
   return it->get<double>();
 }
 
-bool Bool(const FlatJson& j, const std::string& key, bool fallback) {
+bool Bool(const record::Json& j, const std::string& key, bool fallback) {
   const auto it = j.find(key);
   if (it == j.end() || !it->is_boolean()) return fallback;
   return it->get<bool>();
 }
 
-std::string Text(const FlatJson& j, const std::string& key, const std::string& fallback) {
+std::string Text(const record::Json& j, const std::string& key, const std::string& fallback) {
   const auto it = j.find(key);
   if (it == j.end() || !it->is_string()) return fallback;
   return it->get<std::string>();
 }
 
-std::string NumberText(const FlatJson& j, const std::string& key) {
+std::string NumberText(const record::Json& j, const std::string& key) {
   const auto it = j.find(key);
   if (it == j.end() || !it->is_number()) return "";
   return record::DumpJson(*it);
 }
 
-std::string NotAControllerResult(bool faulted, const std::string& fault_reason, const FlatJson& run,
+std::string NotAControllerResult(bool faulted, const std::string& fault_reason, const record::Json& run,
                                  const std::string& killed) {
   // Some of the supervisor's checks run on the wall clock even in a lockstep run (daemon/supervisor/supervisor.cpp:
   // heartbeat hang_timeout_s, a key channel with no data after rate_grace_s, the startup timeout): on an overloaded
@@ -171,7 +172,7 @@ std::string NotAControllerResult(bool faulted, const std::string& fault_reason, 
   return "";
 }
 
-std::string RunSetupError(const FlatJson& run) {
+std::string RunSetupError(const record::Json& run) {
   if (const std::string setup_error = Text(run, "setup_error"); !setup_error.empty())
     return "locomanip run: " + setup_error;
   if (Bool(run, "aborted")) return "interrupted";
@@ -184,7 +185,7 @@ std::string CutShortError(bool fell, bool faulted, double ran_s, double duration
          " s without a fault";
 }
 
-std::string RestartedProcesses(const FlatJson& run, const std::string& killed) {
+std::string RestartedProcesses(const record::Json& run, const std::string& killed) {
   // {"sim":{"restarts":0,…},"nmpc":{"restarts":3,"state":"failed",…},…}: one nested object per process.
   const auto processes = run.find("processes");
   if (processes == run.end() || !processes->is_object()) return "";
@@ -285,7 +286,7 @@ int64_t DeadlineHits(const std::string& counts) {
 }  // namespace
 
 std::optional<Episode> ClassifyEpisode(int64_t seed, const std::string& controller, const CampaignSpec& spec,
-                                       const FlatJson& sim, const FlatJson& run, const Series* series,
+                                       const record::Json& sim, const record::Json& run, const Series* series,
                                        std::string* error) {
   auto fail = [&](const std::string& what) -> std::optional<Episode> {
     if (error) *error = what;
@@ -452,9 +453,9 @@ std::string EpisodeToJson(const Episode& e) {
 }
 
 std::optional<Episode> EpisodeFromJson(const std::string& line, std::string* error) {
-  auto parsed = ParseFlatJson(line, error);
+  auto parsed = ParseJsonObject(line, error);
   if (!parsed) return std::nullopt;
-  const FlatJson& j = *parsed;
+  const record::Json& j = *parsed;
   for (const char* key : {"seed", "controller", "success", "distance_m", "duration_s", "success_distance_m"}) {
     if (j.count(key) == 0) {
       if (error) *error = std::string("no \"") + key + "\"";

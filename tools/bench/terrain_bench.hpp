@@ -1,8 +1,8 @@
-// `locomanip bench terrain`: the paper's rough-terrain campaign (Fig. 6). The pieces that need no process: seed sets
-// and shards, a small reader of flat JSON objects (the simulator's summary, our episode lines), the classification
-// of one episode from its run's outputs, and the campaign summary. The orchestration (one `locomanip run` per
-// episode, in parallel, resumable) is in terrain_campaign.hpp on the shared job loop (campaign_jobs.hpp).
-// README.md describes the method and the files.
+// `locomanip bench terrain`: the paper's rough-terrain campaign (Fig. 6). The pieces that need no process:
+// seed sets and shards, the reading of JSON objects (the simulator's summary, our episode lines), the
+// classification of one episode from its run's outputs, and the campaign summary. The orchestration (one
+// `locomanip run` per episode, in parallel, resumable) is in terrain_campaign.hpp on the shared job loop
+// (campaign_jobs.hpp). README.md describes the method and the files.
 #pragma once
 
 #include <cmath>
@@ -34,42 +34,42 @@ Shard ParseShard(const std::string& text);
 // union of the N shards is the whole set, each seed exactly once).
 std::vector<int64_t> ShardSeeds(const std::vector<int64_t>& seeds, Shard shard);
 
-// ---- flat JSON ----------------------------------------------------------------------------------------------------
-
-// A summary or a result line: one JSON object (nlohmann-json, record/json.hpp), nested values included.
-using FlatJson = record::Json;
+// ---- JSON objects: a summary or a result line (record::Json, the project's one JSON library)
+// -------------------
 
 // The processes `locomanip run`'s summary reports restarted by the supervisor ("nmpc 3x, sim 1x", in name
 // order;
 // "" if none), read from the "processes" object of run_summary.json (each process with its "restarts" count).
 // `killed`: a process the run killed on purpose (--kill): its first restart is expected and not listed.
-std::string RestartedProcesses(const FlatJson& run, const std::string& killed = "");
+std::string RestartedProcesses(const record::Json& run, const std::string& killed = "");
 
 // Why a finished run says nothing about the controller ("" when it does): a fault of one of the supervisor's
 // wall-clock checks, or a process the supervisor restarted (both fire on an overloaded machine even in a lockstep
 // run). Both benches report such a run as an error, to be run again on resume. `run`: run_summary.json.
-std::string NotAControllerResult(bool faulted, const std::string& fault_reason, const FlatJson& run,
+std::string NotAControllerResult(bool faulted, const std::string& fault_reason, const record::Json& run,
                                  const std::string& killed = "");
 
 // The two other reasons both benches give a run no result (checked before and after NotAControllerResult):
 // RunSetupError: `locomanip run` reported a set-up error ("locomanip run: …") or was interrupted
 // ("interrupted"); CutShortError: it stopped before `duration_s` with neither a fall nor a fault ("the run
 // stopped at t = 3.20 s of 30.00 s without a fault"). "" when neither applies.
-std::string RunSetupError(const FlatJson& run);
+std::string RunSetupError(const record::Json& run);
 std::string CutShortError(bool fell, bool faulted, double ran_s, double duration_s);
 
 // One JSON object (summary.json, sim_summary.json, a .jsonl line). With `lenient`, an object cut short at the
 // end of the text after a member (or its comma) yields the members read so far (the run summary of some
 // versions lacks its closing brace). Returns nullopt with *error ("offset N: ...") set on malformed text or a
 // value that is not an object.
-std::optional<FlatJson> ParseFlatJson(const std::string& text, std::string* error, bool lenient = false);
+std::optional<record::Json> ParseJsonObject(const std::string& text, std::string* error,
+                                            bool lenient = false);
 
-double Number(const FlatJson& j, const std::string& key, double fallback = NAN);  // NaN when absent/null/not a number
-bool Bool(const FlatJson& j, const std::string& key, bool fallback = false);
-std::string Text(const FlatJson& j, const std::string& key, const std::string& fallback = "");
+double Number(const record::Json& j, const std::string& key,
+              double fallback = NAN);  // NaN when absent/null/not a number
+bool Bool(const record::Json& j, const std::string& key, bool fallback = false);
+std::string Text(const record::Json& j, const std::string& key, const std::string& fallback = "");
 // The exact text of a number ("9.67713194": the shortest that reads back to the same double), for comparisons
 // to the last digit; "" if absent or not a number.
-std::string NumberText(const FlatJson& j, const std::string& key);
+std::string NumberText(const record::Json& j, const std::string& key);
 
 // ---- one episode --------------------------------------------------------------------------------------------------
 
@@ -127,7 +127,7 @@ struct Episode {
 // nullopt with *error when the run is not a valid trial (no simulator summary, set-up error, aborted, cut short
 // without a fault): such episodes are infrastructure errors, not controller failures, and are run again on resume.
 std::optional<Episode> ClassifyEpisode(int64_t seed, const std::string& controller, const CampaignSpec& spec,
-                                       const FlatJson& sim, const FlatJson& run, const Series* series,
+                                       const record::Json& sim, const record::Json& run, const Series* series,
                                        std::string* error);
 
 std::string EpisodeToJson(const Episode& e);  // one line, no newline

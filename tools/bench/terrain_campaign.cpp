@@ -176,14 +176,15 @@ JobVerdict TerrainJobs::Finish(const FinishedJob& job) {
   std::optional<Episode> e;
   if (error.empty()) {
     std::string perr, serr;
-    const auto sim = ParseFlatJson(ReadFile(job.run_dir_abs + "/sim_summary.json"), &perr);
-    const auto run = ParseFlatJson(ReadFile(job.run_dir_abs + "/run_summary.json"), &perr, /*lenient=*/true);
+    const auto sim = ParseJsonObject(ReadFile(job.run_dir_abs + "/sim_summary.json"), &perr);
+    const auto run =
+        ParseJsonObject(ReadFile(job.run_dir_abs + "/run_summary.json"), &perr, /*lenient=*/true);
     const auto series = ReadSeries(job.run_dir_abs + "/series.csv", &serr);
     if (!sim) {
       error = "no simulator summary (locomanip run exited " + std::to_string(job.exit_code) + "; see " +
               job.run_dir_abs + "/run.log and stack.log)";
     } else {
-      e = ClassifyEpisode(seed, controller, campaign_.spec, *sim, run ? *run : FlatJson{},
+      e = ClassifyEpisode(seed, controller, campaign_.spec, *sim, run ? *run : record::Json{},
                           series ? &*series : nullptr, &error);
       if (e && !std::isfinite(e->wall_time_s)) e->wall_time_s = job.wall_s;
     }

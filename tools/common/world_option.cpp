@@ -73,7 +73,10 @@ std::string DeriveWorld(const std::string& base_file, const std::vector<std::str
   out << root;
   const std::string path = std::filesystem::absolute(out_path).string();
   std::ofstream file(path);
-  file << "# Derived from " << base_file << " by --world-set (tools/common/world_option.hpp); do not edit.\n"
+  // The base file's name only: the text enters the campaigns' fingerprints, which must not depend on where
+  // the checkout or a snapshot of it lives (a folder run from one path resumes from another).
+  file << "# Derived from " << std::filesystem::path(base_file).filename().string()
+       << " by --world-set (tools/common/world_option.hpp); do not edit.\n"
        << out.c_str() << "\n";
   if (!file) throw config::ConfigError(path + ": cannot write the derived world");
   file.close();

@@ -10,7 +10,7 @@ locomanip_target_defaults(locomanip_wbc_whole_body)
 # process and its unit tests.
 add_library(locomanip_wbc_cycle STATIC wbc_cycle.cpp)
 target_include_directories(locomanip_wbc_cycle PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
-target_link_libraries(locomanip_wbc_cycle PUBLIC locomanip_wbc_whole_body locomanip_wbc_stand)
+target_link_libraries(locomanip_wbc_cycle PUBLIC locomanip_wbc_whole_body locomanip_wbc_stand locomanip_runtime)
 locomanip_target_defaults(locomanip_wbc_cycle)
 
 add_executable(locomanip-wbc wbc_main.cpp)

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <limits>
 
+#include "daemon/runtime/log.hpp"
+
 namespace locomanip::wbc {
 namespace {
 
@@ -148,6 +150,8 @@ void WbcCycle::CarryOut(const WbcModeActions& a, int64_t now_ns) noexcept {
 }
 
 void WbcCycle::ComputeQp(int64_t now_ns) noexcept {
+  // The machine hands the QP control only from tracking, which needs a plan; settling samples its footholds.
+  LOCOMANIP_DEMAND(have_plan_, "the WBC's QP is in charge without a plan ever tracked");
   const double t = now_ns * 1e-9;
   const bool settling = machine_.mode() == WbcMode::kSettling;
   const ipc::ArmState& arm = inputs_.arm;

@@ -132,7 +132,7 @@ TEST(PairedComparison, TheSummaryCarriesThePairedObjectAndTheRepeats) {
   spec.scenario = "trot_blocks";
   const std::string json = SummaryJson(spec, eps, {});
   std::string error;
-  const auto top = ParseFlatJson(json, &error);
+  const auto top = ParseJsonObject(json, &error);
   ASSERT_TRUE(top) << error;
   ASSERT_TRUE(top->count("paired")) << json;
   const std::string paired = record::DumpJson(top->at("paired"));
@@ -145,7 +145,7 @@ TEST(PairedComparison, TheSummaryCarriesThePairedObjectAndTheRepeats) {
   EXPECT_NE(record::DumpJson(top->at("failed")).find("\"seed\":2,\"repeat\":0"), std::string::npos) << json;
   // One controller: no paired object.
   eps.resize(1);
-  const auto one = ParseFlatJson(SummaryJson(spec, eps, {}), &error);
+  const auto one = ParseJsonObject(SummaryJson(spec, eps, {}), &error);
   ASSERT_TRUE(one) << error;
   EXPECT_EQ(one->count("paired"), 0u);
 }

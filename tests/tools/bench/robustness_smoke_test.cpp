@@ -103,14 +103,15 @@ TEST(RobustnessBench, SmokeSuitesSchemaResumeAndDeterminism) {
                 "teleop: ${config_dir}/teleop/stand.yaml\nduration_s: 1.5\n"
                 "controllers: [decomposition]\n"
                 "pass:\n  - {key: fell, equals: false}\n  - {key: distance_m, max: 0.5}\n");
-  const std::string push = dir.Write("smoke_push.yaml",
-                                     "name: smoke_push\ndescription: a push during the stand-up\n"
-                                     "scenario: ${suite_dir}/push_short.yaml\n"
-                                     "teleop: ${config_dir}/teleop/stand.yaml\nduration_s: 1.5\n"
-                                     "pass:\n  - {key: fell, equals: false}\n"
-                                     "bisect:\n  parameter: pushes[0].force_n[1]\n"
-                                     "  report_as: {name: impulse_Ns, scale: 0.1}\n"
-                                     "  low: 0\n  high: 4000\n  resolution: 1000\n  check_low: false\n");
+  const std::string push =
+      dir.Write("smoke_push.yaml",
+                "name: smoke_push\ndescription: a push during the stand-up\n"
+                "scenario: ${suite_dir}/push_short.yaml\n"
+                "teleop: ${config_dir}/teleop/stand.yaml\nduration_s: 1.5\n"
+                "pass:\n  - {key: fell, equals: false}\n"
+                "bisect:\n  parameter: pushes[0].force_n[1]\n"
+                "  report_as: {name: impulse_Ns, scale: 0.1}\n"
+                "  low: 0\n  high: 4000\n  resolution: 1000\n  check_low: false\n  verify_below: 0\n");
   const std::string a = dir.path() + "/a", b = dir.path() + "/b";
   const std::string suites = " " + plain + " " + push;
 

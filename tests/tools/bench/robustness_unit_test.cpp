@@ -21,6 +21,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <string>
 
@@ -187,15 +188,15 @@ TEST(RobustnessSuite, ParameterPathsAndTheModifiedScenarioCopy) {
 }
 
 record::Json Scalar(const std::string& json_value) {
-  const auto j = ParseFlatJson("{\"k\": " + json_value + "}", nullptr);
+  const auto j = ParseJsonObject("{\"k\": " + json_value + "}", nullptr);
   return j->at("k");
 }
 
 TEST(RobustnessSuite, CriteriaCompareByKindAndRangesAreInclusive) {
-  FlatJson summary = {{"fell", Scalar("false")},
-                      {"distance_m", Scalar("10.0")},
-                      {"scenario", Scalar("\"x\"")},
-                      {"fall_time_s", Scalar("null")}};
+  record::Json summary = {{"fell", Scalar("false")},
+                          {"distance_m", Scalar("10.0")},
+                          {"scenario", Scalar("\"x\"")},
+                          {"fall_time_s", Scalar("null")}};
   Criterion fell{"fell", Scalar("false"), "false", {}, {}};
   EXPECT_TRUE(CheckCriterion(fell, summary).pass);
   summary["fell"] = Scalar("true");
@@ -222,8 +223,9 @@ TEST(RobustnessSuite, CriteriaCompareByKindAndRangesAreInclusive) {
   EXPECT_FALSE(CheckCriterion(number_vs_bool, summary).pass) << "true is not the number 1";
 }
 
-// A search against a threshold: values up to `threshold` pass.
-std::vector<double> Search(const Bisection& b, double threshold, BisectionState* final_state) {
+// A search against a robot whose trial at value v passes when passes(v).
+std::vector<double> SearchWith(const Bisection& b, const std::function<bool(double)>& passes,
+                               BisectionState* final_state) {
   std::map<double, bool> results;
   std::vector<double> order;
   for (int guard = 0; guard < 100; ++guard) {
@@ -236,10 +238,16 @@ std::vector<double> Search(const Bisection& b, double threshold, BisectionState*
       return order;
     }
     order.push_back(st.next_value);
-    results[st.next_value] = st.next_value <= threshold;
+    results[st.next_value] = passes(st.next_value);
   }
   ADD_FAILURE() << "the search did not end";
   return order;
+}
+
+// A search against a threshold: values up to `threshold` pass.
+std::vector<double> Search(const Bisection& b, double threshold, BisectionState* final_state) {
+  return SearchWith(
+      b, [threshold](double v) { return v <= threshold; }, final_state);
 }
 
 TEST(RobustnessBisection, BracketsTheThresholdToTheResolutionDeterministically) {
@@ -250,7 +258,8 @@ TEST(RobustnessBisection, BracketsTheThresholdToTheResolutionDeterministically) 
   BisectionState st;
   const std::vector<double> order = Search(b, 123.4, &st);
   EXPECT_EQ(static_cast<int>(order.size()), BisectionTrialCount(b));
-  EXPECT_EQ(BisectionTrialCount(b), 1 + 8);  // 400 / 2^8 = 1.56 <= 2
+  EXPECT_EQ(BisectionTrialCount(b),
+            1 + 8 + 3);  // 400 / 2^8 = 1.56 <= 2, then 3 values below the largest pass
   EXPECT_EQ(order[0], 0.0) << "low is checked first";
   EXPECT_EQ(order[1], 200.0);
   EXPECT_EQ(order[2], 100.0);
@@ -274,8 +283,34 @@ TEST(RobustnessBisection, BracketsTheThresholdToTheResolutionDeterministically) 
   EXPECT_EQ(Search(b, 123.4, &nolow).front(), 200.0);
 }
 
-FlatJson Summary(const std::string& extra = "") {
-  return *ParseFlatJson(
+TEST(RobustnessBisection, ValuesBelowTheLargestPassAreTriedAndAFailureThereIsNotMonotonic) {
+  Bisection b;
+  b.low = 0;
+  b.high = 1600;
+  b.resolution = 12.5;  // push_end_effector.yaml's, in N of a 0.1 s push
+  // The end-effector push of session 18: 10 N·s (100 N) survived, 5 and 7.5 N·s fell, 2.5 survived.
+  const auto ee_push = [](double v) { return v <= 30 || (v >= 90 && v <= 100); };
+  BisectionState st;
+  const std::vector<double> order = SearchWith(b, ee_push, &st);
+  ASSERT_GE(order.size(), 3u);
+  EXPECT_EQ(static_cast<int>(order.size()), BisectionTrialCount(b));
+  const double lo = st.lo;
+  EXPECT_EQ(lo, 100.0) << "0, 800, 400, 200, 100 pass, 150, 125, 112.5: the session-17 search";
+  EXPECT_EQ(order[order.size() - 3], lo / 4) << "then low + (lo − low)·k / 4, k = 1, 2, 3";
+  EXPECT_EQ(order[order.size() - 2], lo / 2);
+  EXPECT_EQ(order[order.size() - 1], 3 * lo / 4);
+  EXPECT_FALSE(st.monotonic);
+  BisectionState plain;
+  Search(b, 100, &plain);
+  EXPECT_TRUE(plain.monotonic);
+  b.verify_below = 0;
+  BisectionState unchecked;
+  EXPECT_EQ(SearchWith(b, ee_push, &unchecked).size(), static_cast<std::size_t>(BisectionTrialCount(b)));
+  EXPECT_TRUE(unchecked.monotonic) << "nothing below was tried: the old, blind search";
+}
+
+record::Json Summary(const std::string& extra = "") {
+  return *ParseJsonObject(
       "{\"fell\": false, \"faulted\": false, \"fault_reason\": \"\", \"setup_error\": \"\", "
       "\"aborted\": false, \"distance_m\": 0.25, \"sim_time_s\": 10.001, \"ran_s\": 10, "
       "\"wall_time_s\": 20.5, \"final_state_hash\": \"abc\"" +
@@ -297,7 +332,7 @@ TEST(RobustnessResults, InvalidRunsAreErrorsAndTrialsJudgeEveryCriterion) {
   EXPECT_EQ(t->reported_value, 15.0);
   EXPECT_EQ(t->fingerprint, s.fingerprint);
 
-  FlatJson fell = Summary();
+  record::Json fell = Summary();
   fell["fell"] = Scalar("true");
   t = JudgeTrial(s, "decomposition", "b04", 300, fell, &error);
   ASSERT_TRUE(t) << error;
@@ -305,29 +340,63 @@ TEST(RobustnessResults, InvalidRunsAreErrorsAndTrialsJudgeEveryCriterion) {
   EXPECT_EQ(t->failed_key, "fell");
   EXPECT_EQ(t->failed_reason, "fell = true, expected false");
 
-  FlatJson setup = Summary();
+  record::Json setup = Summary();
   setup["setup_error"] = Scalar("\"the stack did not leave STARTING\"");
   EXPECT_FALSE(JudgeTrial(s, "decomposition", "b00", 0, setup, &error));
   EXPECT_NE(error.find("did not leave STARTING"), std::string::npos);
-  FlatJson wall = Summary();
+  record::Json wall = Summary();
   wall["faulted"] = Scalar("true");
   wall["fault_reason"] = Scalar("\"sim is hung: heartbeat stopped for 3911.7 ms\"");
   EXPECT_FALSE(JudgeTrial(s, "decomposition", "b00", 0, wall, &error));
   EXPECT_NE(error.find("wall-clock fault"), std::string::npos);
   std::string perr;
-  FlatJson restarted = Summary();
-  restarted["processes"] =
-      (*ParseFlatJson(R"({"p": {"sim": {"restarts": 0}, "nmpc": {"restarts": 2, "state": "running"}}})", &perr))["p"];
+  record::Json restarted = Summary();
+  restarted["processes"] = (*ParseJsonObject(
+      R"({"p": {"sim": {"restarts": 0}, "nmpc": {"restarts": 2, "state": "running"}}})", &perr))["p"];
   EXPECT_FALSE(JudgeTrial(s, "decomposition", "b00", 0, restarted, &error));
   EXPECT_NE(error.find("restarted by the supervisor, not a controller result"), std::string::npos) << error;
   EXPECT_NE(error.find("nmpc 2x"), std::string::npos) << error;
-  FlatJson cut = Summary();
+  record::Json cut = Summary();
   cut["ran_s"] = Scalar("4.5");
   EXPECT_FALSE(JudgeTrial(s, "decomposition", "b00", 0, cut, &error));
   EXPECT_NE(error.find("stopped at t = 4.50 s"), std::string::npos);
   EXPECT_FALSE(
-      JudgeTrial(s, "decomposition", "b00", 0, *ParseFlatJson("{\"setup_error\": \"\"}", nullptr), &error));
+      JudgeTrial(s, "decomposition", "b00", 0, *ParseJsonObject("{\"setup_error\": \"\"}", nullptr), &error));
   EXPECT_NE(error.find("no simulator keys"), std::string::npos);
+}
+
+TEST(RobustnessResults, ANonMonotonicCellQuotesTheLargestValueBelowWhichEveryTrialPassed) {
+  const Suite s = PushSuite();
+  std::vector<Trial> trials;
+  const auto passes = [](double v) { return v <= 40 || (v >= 100 && v <= 123); };
+  for (int k = 0; k < 30; ++k) {
+    const BisectionState st = PlanBisection(*s.bisect, [&](double v) -> std::optional<bool> {
+      const Trial* t = FindBisectTrial(trials, v);
+      return t ? std::optional<bool>(t->pass) : std::nullopt;
+    });
+    if (st.done) break;
+    record::Json sum = Summary();
+    if (!passes(st.next_value)) sum["fell"] = Scalar("true");
+    std::string error;
+    auto t = JudgeTrial(s, "decomposition", "b" + std::to_string(k), st.next_value, sum, &error);
+    ASSERT_TRUE(t) << error;
+    trials.push_back(*t);
+  }
+  const CellResult c = Summarize(s, "decomposition", trials);
+  ASSERT_TRUE(c.complete);
+  EXPECT_FALSE(c.state.monotonic);
+  EXPECT_GT(c.largest_pass, 100.0);
+  EXPECT_LT(c.smallest_fail, 100.0) << "a verification value below the largest pass fell";
+  EXPECT_LE(c.all_pass_up_to, 40.0);
+  EXPECT_GT(c.all_pass_up_to, 0.0);
+  EXPECT_NEAR(c.all_pass_up_to_reported, 0.1 * c.all_pass_up_to, 1e-12);
+  const std::string md = RobustnessReportMarkdown({s}, {"decomposition"}, trials, "note");
+  EXPECT_NE(md.find("not monotonic"), std::string::npos) << md;
+  const auto top = ParseJsonObject(RobustnessSummaryJson({s}, {"decomposition"}, trials, {}), nullptr);
+  ASSERT_TRUE(top);
+  const record::Json& cell = (*top)["suites"][0]["controllers"][0];
+  EXPECT_EQ(cell["monotonic"], false) << cell.dump();
+  EXPECT_NEAR(cell["all_pass_up_to_value"].get<double>(), c.all_pass_up_to, 1e-12);
 }
 
 TEST(RobustnessResults, TrialLinesRoundTripAndTheSummaryHasTheBracket) {
@@ -340,7 +409,7 @@ TEST(RobustnessResults, TrialLinesRoundTripAndTheSummaryHasTheBracket) {
       return t ? std::optional<bool>(t->pass) : std::nullopt;
     });
     if (st.done) break;
-    FlatJson sum = Summary();
+    record::Json sum = Summary();
     if (st.next_value > 123) sum["fell"] = Scalar("true");
     std::string error;
     auto t = JudgeTrial(s, "decomposition", "b0" + std::to_string(k), st.next_value, sum, &error);
@@ -368,7 +437,7 @@ TEST(RobustnessResults, TrialLinesRoundTripAndTheSummaryHasTheBracket) {
   EXPECT_EQ(Summarize(changed, "decomposition", trials).trials, 0);
 
   const std::string json = RobustnessSummaryJson({s}, {"decomposition"}, trials, {{"git_revision", "\"x\""}});
-  const auto top = ParseFlatJson(json, nullptr);
+  const auto top = ParseJsonObject(json, nullptr);
   ASSERT_TRUE(top) << json;
   EXPECT_EQ(Text(*top, "bench"), "robustness");
   EXPECT_TRUE(Bool(*top, "complete"));

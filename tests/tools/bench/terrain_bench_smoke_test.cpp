@@ -172,7 +172,7 @@ TEST(TerrainBench, PerturbedRepeatsRunOneSeedFromNearbyStarts) {
     EXPECT_EQ(e->perturbation, p.Describe());
     EXPECT_NE(e->run_dir.find("seed_000003_r" + std::to_string(e->repeat)), std::string::npos) << e->run_dir;
     hashes.insert(e->final_state_hash);
-    const auto sim = ParseFlatJson(ReadFile(out + "/" + e->run_dir + "/sim_summary.json"), &error);
+    const auto sim = ParseJsonObject(ReadFile(out + "/" + e->run_dir + "/sim_summary.json"), &error);
     ASSERT_TRUE(sim) << error;
     record::Json pose;
     ASSERT_TRUE(record::ParseJson("[" + p.InitialPoseArgument() + "]", &pose, &error)) << error;
@@ -183,7 +183,7 @@ TEST(TerrainBench, PerturbedRepeatsRunOneSeedFromNearbyStarts) {
   }
   EXPECT_EQ(hashes.size(), 2u) << "two perturbed starts ended in the same state";
   std::string error;
-  const auto top = ParseFlatJson(ReadFile(out + "/summary.json"), &error);
+  const auto top = ParseJsonObject(ReadFile(out + "/summary.json"), &error);
   ASSERT_TRUE(top) << error;
   EXPECT_EQ(Number(*top, "repeats"), 2);
   EXPECT_NE(record::DumpJson(top->at("controllers")).find("\"max_repeats\":2"), std::string::npos);
@@ -231,7 +231,7 @@ TEST(TerrainBench, SmokeCampaignResumeShardsMergeAndDeterminism) {
   }
   std::string error;
   const std::string summary = ReadFile(all + "/summary.json");
-  auto top = ParseFlatJson(summary, &error);
+  auto top = ParseJsonObject(summary, &error);
   ASSERT_TRUE(top) << error << summary;
   EXPECT_EQ(Text(*top, "bench"), "terrain");
   EXPECT_EQ(Text(*top, "scenario"), "trot_blocks");
@@ -280,7 +280,7 @@ TEST(TerrainBench, SmokeCampaignResumeShardsMergeAndDeterminism) {
   const auto merge = RunShell(BinDir() + "/locomanip bench terrain merge " + s0 + " " + s1 +
                               " --no-plot --json --out " + merged);
   ASSERT_EQ(merge.exit_code, 0) << merge.output;
-  auto mtop = ParseFlatJson(ReadFile(merged + "/summary.json"), &error);
+  auto mtop = ParseJsonObject(ReadFile(merged + "/summary.json"), &error);
   ASSERT_TRUE(mtop) << error;
   EXPECT_EQ(Text(*mtop, "seeds"), "0:2");
   EXPECT_EQ(Number(*mtop, "episodes"), 2);

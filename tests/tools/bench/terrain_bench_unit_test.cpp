@@ -66,8 +66,8 @@ TEST(TerrainBenchSeeds, ShardsPartitionTheSeeds) {
 
 TEST(TerrainBenchJson, FlatObjectsEscapesNestedAndLenient) {
   std::string error;
-  auto j = ParseFlatJson(R"({"a": 1.5e0, "s": "x\"y\\z\u00e9", "t": true, "n": null, "o": {"k": [1, "}"]}, "z": -2})",
-                         &error);
+  auto j = ParseJsonObject(
+      R"({"a": 1.5e0, "s": "x\"y\\z\u00e9", "t": true, "n": null, "o": {"k": [1, "}"]}, "z": -2})", &error);
   ASSERT_TRUE(j) << error;
   EXPECT_EQ(Number(*j, "a"), 1.5);
   EXPECT_EQ(NumberText(*j, "a"), "1.5");  // the shortest text of the same double
@@ -76,24 +76,25 @@ TEST(TerrainBenchJson, FlatObjectsEscapesNestedAndLenient) {
   EXPECT_TRUE(std::isnan(Number(*j, "n")));
   EXPECT_EQ(record::DumpJson(j->at("o")), R"({"k":[1,"}"]})");
   EXPECT_EQ(Number(*j, "z"), -2);
-  EXPECT_FALSE(ParseFlatJson(R"({"a": 1)", &error));
-  const auto cut = ParseFlatJson(R"({"a": 1, "p": {"x": 2}
-)", &error, /*lenient=*/true);
+  EXPECT_FALSE(ParseJsonObject(R"({"a": 1)", &error));
+  const auto cut = ParseJsonObject(R"({"a": 1, "p": {"x": 2}
+)",
+                                   &error, /*lenient=*/true);
   ASSERT_TRUE(cut) << error;
   EXPECT_EQ(Number(*cut, "a"), 1);
-  EXPECT_FALSE(ParseFlatJson("[1]", &error));
-  EXPECT_FALSE(ParseFlatJson(R"({"a": tru})", &error));
+  EXPECT_FALSE(ParseJsonObject("[1]", &error));
+  EXPECT_FALSE(ParseJsonObject(R"({"a": tru})", &error));
   EXPECT_NE(error.find("offset 9:"), std::string::npos) << error;
-  EXPECT_FALSE(ParseFlatJson(R"({"a": 1, "b")", &error, /*lenient=*/true)) << "cut inside a member";
-  EXPECT_FALSE(ParseFlatJson("\"text\"", &error, /*lenient=*/true));
+  EXPECT_FALSE(ParseJsonObject(R"({"a": 1, "b")", &error, /*lenient=*/true)) << "cut inside a member";
+  EXPECT_FALSE(ParseJsonObject("\"text\"", &error, /*lenient=*/true));
   EXPECT_NE(error.find("expected a JSON object"), std::string::npos) << error;
 }
 
-FlatJson Sim(const std::string& extra) {
+record::Json Sim(const std::string& extra) {
   std::string error;
-  auto j = ParseFlatJson(R"({"sim_time_s": 30.001, "distance_m": )" + extra, &error);
+  auto j = ParseJsonObject(R"({"sim_time_s": 30.001, "distance_m": )" + extra, &error);
   EXPECT_TRUE(j) << error;
-  return j ? *j : FlatJson{};
+  return j ? *j : record::Json{};
 }
 
 Series Path() {
@@ -114,7 +115,7 @@ const CampaignSpec kSpec{"trot_blocks", 30, 10};
 
 TEST(TerrainBenchEpisode, SuccessShortFallAndFault) {
   std::string error;
-  const FlatJson run_ok{};
+  const record::Json run_ok{};
   const Series path = Path();
   auto ok = ClassifyEpisode(3, "decomposition", kSpec,
                             Sim(R"(10.61234567, "fell": false, "scenario": "trot_blocks", "nmpc_status_counts": "1:100,3:2,8:1"})"),
@@ -156,26 +157,27 @@ TEST(TerrainBenchEpisode, SuccessShortFallAndFault) {
   EXPECT_NE(contact->failure_reason.find("body-ground contact"), std::string::npos);
 
   // A stack fault that cut the run short is a failure; a cut-short run without a fault is an error (no result).
-  auto run_fault = *ParseFlatJson(R"({"faulted": true, "fault_reason": "nmpc: hang", "ran_s": 14.2})", &error);
+  auto run_fault =
+      *ParseJsonObject(R"({"faulted": true, "fault_reason": "nmpc: hang", "ran_s": 14.2})", &error);
   auto fault = ClassifyEpisode(7, "decomposition", kSpec, Sim(R"(4.0, "fell": false})"), run_fault, &path, &error);
   ASSERT_TRUE(fault) << error;
   EXPECT_EQ(fault->failure, "fault");
   EXPECT_NE(fault->failure_reason.find("nmpc: hang"), std::string::npos);
   // A hang detected on the wall clock (an overloaded machine) is not a controller result: an error, run again.
-  auto run_hung =
-      *ParseFlatJson(R"({"faulted": true, "fault_reason": "sim is hung: heartbeat stopped for 3911.7 ms"})", &error);
+  auto run_hung = *ParseJsonObject(
+      R"({"faulted": true, "fault_reason": "sim is hung: heartbeat stopped for 3911.7 ms"})", &error);
   EXPECT_FALSE(ClassifyEpisode(7, "decomposition", kSpec,
                                Sim(R"(4.0, "fell": true, "fall_time_s": 8.0, "fell_body_contact": true})"), run_hung,
                                &path, &error));
   EXPECT_NE(error.find("wall-clock fault"), std::string::npos) << error;
-  auto run_nodata = *ParseFlatJson(
+  auto run_nodata = *ParseJsonObject(
       R"({"faulted": true, "fault_reason": "channel go2.state (written by go2-driver) has no data", "ran_s": 0.02})",
       &error);
   EXPECT_FALSE(ClassifyEpisode(7, "decomposition", kSpec, Sim(R"(0.0, "fell": false})"), run_nodata, &path, &error));
   EXPECT_NE(error.find("wall-clock fault"), std::string::npos) << error;
   // A process restarted by the supervisor without a fault (the NMPC's wall-clock hang timeout on a loaded
   // machine): an error, naming it; restarts of 0 are not.
-  auto run_restarted = *ParseFlatJson(
+  auto run_restarted = *ParseJsonObject(
       R"({"faulted": false, "ran_s": 30, "processes": {"sim": {"restarts": 0, "state": "running"}, )"
       R"("nmpc": {"restarts": 3, "state": "failed", "cycles": 127}, "controller": {"restarts": 0}}})",
       &error);
@@ -186,11 +188,12 @@ TEST(TerrainBenchEpisode, SuccessShortFallAndFault) {
                                &error));
   EXPECT_NE(error.find("restarted by the supervisor"), std::string::npos) << error;
   EXPECT_NE(error.find("nmpc 3x"), std::string::npos) << error;
-  auto run_no_restart = *ParseFlatJson(
-      R"({"faulted": false, "ran_s": 30, "processes": {"sim": {"restarts": 0}, "nmpc": {"restarts": 0}}})", &error);
+  auto run_no_restart = *ParseJsonObject(
+      R"({"faulted": false, "ran_s": 30, "processes": {"sim": {"restarts": 0}, "nmpc": {"restarts": 0}}})",
+      &error);
   EXPECT_EQ(RestartedProcesses(run_no_restart), "");
   // --kill nmpc: the one restart that follows is the experiment, a second one is not.
-  auto run_killed = *ParseFlatJson(
+  auto run_killed = *ParseJsonObject(
       R"({"faulted": false, "ran_s": 30, "processes": {"sim": {"restarts": 0}, "nmpc": {"restarts": 1}}})",
       &error);
   EXPECT_EQ(NotAControllerResult(false, "", run_killed, "nmpc"), "");
@@ -205,12 +208,12 @@ TEST(TerrainBenchEpisode, SuccessShortFallAndFault) {
   EXPECT_NE(NotAControllerResult(true, "sim is hung: heartbeat stopped for 3911.7 ms", run_hung).find("wall-clock"),
             std::string::npos);
   EXPECT_NE(NotAControllerResult(false, "", run_restarted).find("restarted by the supervisor"), std::string::npos);
-  auto run_cut = *ParseFlatJson(R"({"faulted": false, "ran_s": 14.2})", &error);
+  auto run_cut = *ParseJsonObject(R"({"faulted": false, "ran_s": 14.2})", &error);
   EXPECT_FALSE(ClassifyEpisode(8, "decomposition", kSpec, Sim(R"(4.0, "fell": false})"), run_cut, &path, &error));
   EXPECT_NE(error.find("stopped at t = 14.20 s"), std::string::npos) << error;
-  auto run_setup = *ParseFlatJson(R"({"setup_error": "the stack did not leave STARTING"})", &error);
+  auto run_setup = *ParseJsonObject(R"({"setup_error": "the stack did not leave STARTING"})", &error);
   EXPECT_FALSE(ClassifyEpisode(9, "decomposition", kSpec, Sim(R"(0, "fell": false})"), run_setup, &path, &error));
-  EXPECT_FALSE(ClassifyEpisode(9, "decomposition", kSpec, FlatJson{}, run_ok, &path, &error));
+  EXPECT_FALSE(ClassifyEpisode(9, "decomposition", kSpec, record::Json{}, run_ok, &path, &error));
 }
 
 TEST(TerrainBenchEpisode, LineRoundTripKeepsTheSimulatorsDigits) {
@@ -296,7 +299,7 @@ TEST(TerrainBenchSummary, RateIntervalCurveAndFailures) {
   EXPECT_EQ(s.success_vs_distance.back(), std::make_pair(10.0, 0.8));
   const std::string json = SummaryJson(kSpec, eps, {{"missing_seeds", "\"\""}});
   std::string error;
-  auto top = ParseFlatJson(json, &error);
+  auto top = ParseJsonObject(json, &error);
   ASSERT_TRUE(top) << error;
   EXPECT_EQ(Text(*top, "bench"), "terrain");
   EXPECT_EQ(Text(*top, "seeds"), "0:10");

@@ -1,5 +1,5 @@
-// Helpers of the simulator tests: a unique stack per test (removed afterwards), scenario files written on the fly,
-// the locomanip-sim executable as a child process, and a reader for its flat JSON summary.
+// Helpers of the simulator tests: a unique stack per test (removed afterwards), scenario files written on the
+// fly, the locomanip-sim executable as a child process, and a reader for its JSON summary.
 #pragma once
 
 #include <fcntl.h>
@@ -19,6 +19,7 @@
 
 #include "daemon/runtime/clock.hpp"
 #include "ipc/segment.hpp"
+#include "record/json.hpp"
 
 namespace locomanip::sim::test {
 
@@ -105,32 +106,22 @@ class SimProcess {
   std::string log_;
 };
 
-// The flat JSON object of --summary-json: key → value text (strings without their quotes).
+// The JSON object of --summary-json, one level: key → value text (strings without their quotes, every other
+// value as compact JSON: "true", "12.5", "null", "{...}"), read with the project's JSON library. A file that
+// is not one JSON object is a test failure, and an empty map.
 inline std::map<std::string, std::string> ReadSummary(const std::string& path) {
   std::ifstream in(path);
   std::stringstream ss;
   ss << in.rdbuf();
-  const std::string text = ss.str();
+  record::Json json;
+  std::string error;
   std::map<std::string, std::string> out;
-  std::size_t i = 0;
-  while ((i = text.find('"', i)) != std::string::npos) {
-    const std::size_t k_end = text.find('"', i + 1);
-    const std::string key = text.substr(i + 1, k_end - i - 1);
-    std::size_t v = text.find(':', k_end) + 1;
-    while (text[v] == ' ') ++v;
-    std::size_t v_end;
-    std::string value;
-    if (text[v] == '"') {
-      v_end = text.find('"', v + 1);
-      value = text.substr(v + 1, v_end - v - 1);
-      ++v_end;
-    } else {
-      v_end = text.find_first_of(",}\n", v);
-      value = text.substr(v, v_end - v);
-    }
-    out[key] = value;
-    i = v_end;
+  if (!record::ParseJson(ss.str(), &json, &error) || !json.is_object()) {
+    ADD_FAILURE() << path << " is not a JSON object: " << (error.empty() ? "not an object" : error);
+    return out;
   }
+  for (const auto& [key, value] : json.items())
+    out[key] = value.is_string() ? value.get<std::string>() : record::DumpJson(value);
   return out;
 }
 
