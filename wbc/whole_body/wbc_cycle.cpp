@@ -195,7 +195,6 @@ void WbcCycle::ComputeQp(int64_t now_ns) noexcept {
   if (a.qp_fallback) {  // the settle's own forces, without a solver (force_fallback.hpp)
     fallback_.Compute(in_, &out_.torque);
     out_.acceleration.segment<12>(6).setZero();  // the joint-velocity target stays at the measured one
-    ++counters_.fallback_cycles;
   }
   CarryOut(a, now_ns);
 }

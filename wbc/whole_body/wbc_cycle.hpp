@@ -94,7 +94,6 @@ struct WbcCycleCounters {
   uint64_t qp_solves = 0;
   uint64_t invalid_plans = 0;
   uint64_t qp_iterations_max = 0;
-  uint64_t fallback_cycles = 0;  // settling cycles commanded by the force fallback
 };
 
 class WbcCycle {
