@@ -9,6 +9,7 @@
 //   +-------------------------------+  control line
 //   | published (u64): count n of   |  n = 0: nothing written yet; message n lives in slot n % kSlots
 //   |   completed writes            |
+//   | published_at_ns (i64)         |  CLOCK_MONOTONIC of the last announcement (wake-up latency only)
 //   +-------------------------------+  wake line
 //   | wake_word (u32), waiters (u32)|  futex for WaitForUpdate()
 //   +-------------------------------+
@@ -18,18 +19,21 @@
 //   +-------------------------------+
 //
 // Writer, message n:  slot.seq = 2n-1 (relaxed); fence(release); payload words; slot.seq = 2n (release);
-//                     published = n (release); wake_word += 1; futex wake if waiters.
+//                     published_at_ns = now (relaxed); published = n (release); wake_word += 1; futex wake if
+//                     waiters.
 // Reader:             n = published (acquire); s1 = slot.seq (acquire); require s1 == 2n; copy words;
-//                     fence(acquire); s2 = slot.seq (relaxed); accept iff s2 == s1. Otherwise the writer lapped the
-//                     reader (it reused the slot kSlots messages later): retry with the new `published`.
+//                     fence(acquire); s2 = slot.seq (relaxed); accept iff s2 == s1. Otherwise the writer
+//                     lapped the reader (it reused the slot kSlots messages later): retry with the new
+//                     `published`.
 //
-// Overflow semantics: none — older values are overwritten by design; MsgHeader::seq tells a reader how many it
-// skipped. Freshness is the reader's business: Check() classifies fresh / stale / writer gone against a caller-
-// supplied time, so each consumer enforces its own timeout (the supervisor is the second layer). A stamp more
-// than the process's clock-skew bound ahead of the reader's time is not fresh either (kAhead): a clock step, or
-// a writer on another clock, must not make a message fresh for ever.
+// Overflow semantics: none — older values are overwritten by design; MsgHeader::seq tells a reader how many
+// it skipped. Freshness is the reader's business: Check() classifies fresh / stale / writer gone against a
+// caller- supplied time, so each consumer enforces its own timeout (the supervisor is the second layer). A
+// stamp more than the process's clock-skew bound ahead of the reader's time is not fresh either (kAhead): a
+// clock step, or a writer on another clock, must not make a message fresh for ever.
 #pragma once
 
+#include <time.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -89,6 +93,10 @@ class LatestChannelBase {
   SegmentHeader* header() const noexcept { return segment_.header(); }
   // Number of messages ever published on this channel. @concurrent.
   uint64_t published() const noexcept { return control()->published.load(std::memory_order_acquire); }
+  // CLOCK_MONOTONIC (ns) when the newest message was announced; 0 before the first. @concurrent.
+  int64_t published_at_ns() const noexcept {
+    return control()->published_at_ns.load(std::memory_order_relaxed);
+  }
   bool WriterAlive() const noexcept {
     return ProcessAlive(segment_.header()->writer_pid.load(std::memory_order_acquire));
   }
@@ -143,6 +151,10 @@ class LatestWriter : public LatestChannelBase<T> {
     detail::StoreWords(&s->payload, &msg, sizeof(T));
     s->seq.store(2 * n, std::memory_order_release);  // SYNC POINT: payload before the even mark
     detail::LatestControl* c = this->control();
+    timespec now{};
+    clock_gettime(CLOCK_MONOTONIC, &now);  // vDSO: no system call
+    c->published_at_ns.store(static_cast<int64_t>(now.tv_sec) * 1'000'000'000 + now.tv_nsec,
+                             std::memory_order_relaxed);
     c->published.store(n, std::memory_order_release);  // SYNC POINT: slot complete before it is announced
     c->wake_word.fetch_add(1, std::memory_order_release);
     if (c->waiters.load(std::memory_order_acquire) != 0) FutexWake(&c->wake_word, 1 << 30);

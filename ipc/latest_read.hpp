@@ -6,7 +6,8 @@
 // never from literals.
 //
 // Segment body (after the 128-byte SegmentHeader):
-//   LatestControl                      published (u64) on its own cache line, then the futex wake line
+//   LatestControl                      published (u64) and published_at_ns (i64) on their own cache line,
+//                                      then the futex wake line
 //   slot[k], k < kLatestSlots          { seq (u64), pad (u64), payload }, each padded to the slot's alignment
 #pragma once
 
@@ -23,7 +24,10 @@ namespace locomanip::ipc {
 namespace detail {
 struct alignas(kCacheLine) LatestControl {
   std::atomic<uint64_t> published;
-  char pad0[kCacheLine - sizeof(std::atomic<uint64_t>)];
+  // CLOCK_MONOTONIC when the newest message was announced, stored before `published`: for a consumer's
+  // wake-up latency after its input (daemon/runtime/arrival_loop.hpp); not a message time.
+  std::atomic<int64_t> published_at_ns;
+  char pad0[kCacheLine - sizeof(std::atomic<uint64_t>) - sizeof(std::atomic<int64_t>)];
   std::atomic<uint32_t> wake_word;
   std::atomic<uint32_t> waiters;
 };

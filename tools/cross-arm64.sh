@@ -150,7 +150,7 @@ unit_tests=(
   wbc_qp_dense_qp_test wbc_whole_body_test wbc_estimator_test
   ipc_channel_test drivers_supervisor_gate_test go2_wire_unit_test go2_no_alloc_test
   kinova_codec_test kinova_transport_test kinova_protocol_sim_test
-  daemon_unit_test daemon_clock_test record_unit_test alloc_guard_test
+  daemon_unit_test daemon_clock_test daemon_arrival_loop_test record_unit_test alloc_guard_test
 )
 
 export CCACHE_DIR="${CCACHE_DIR:-$HOME/.cache/locomanip-ccache-arm64}"

@@ -2,7 +2,8 @@
 # The whole test suite, repeated under CPU load (issue #20 point 5: "passes 20 of 20 repeats while stress-ng
 # --cpu 2 loads the machine"). Starts `stress-ng --cpu N` at normal priority for the whole run, then runs
 # `ctest -j J` R times in BUILD, and prints one line per repeat (passed, failed, the failed tests' names, wall
-# time) and a summary. Each repeat's ctest output is kept in OUT/repeat-K.log. Exit 0 when every repeat passed.
+# time) and a summary. Each repeat's ctest output (with the output of every failed test) is kept in
+# OUT/repeat-K.log. Exit 0 when every repeat passed.
 #
 #   tools/stress-repeats.sh [--repeats R (20)] [--cpus N (nproc)] [--jobs J (2)] [--build DIR (build)]
 #                           [--out DIR (out/stress-repeats)] [--until HH:MM]   # stop starting repeats after then
@@ -34,7 +35,7 @@ for ((k = 1; k <= repeats; ++k)); do
   fi
   start=$(date +%s)
   rc=0
-  ctest --test-dir "$build" -j "$jobs" > "$out/repeat-$k.log" 2>&1 || rc=$?
+  ctest --test-dir "$build" -j "$jobs" --output-on-failure > "$out/repeat-$k.log" 2>&1 || rc=$?
   ran=$k
   secs=$(( $(date +%s) - start ))
   summary=$(grep -E '^[0-9]+% tests passed' "$out/repeat-$k.log" || echo "no ctest summary")

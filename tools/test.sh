@@ -64,7 +64,8 @@ sanitize_stage() {
   # The shared-memory channels, the lockstep clock, the supervisor and the drivers: the lock-free and
   # multi-process code (tests/ipc, tests/daemon, tests/drivers).
   local targets=(ipc_channel_test ipc_stress_test
-                 daemon_unit_test daemon_clock_test daemon_supervisor_test daemon_black_box_test daemon_run_test
+                 daemon_unit_test daemon_clock_test daemon_arrival_loop_test daemon_supervisor_test
+                 daemon_black_box_test daemon_run_test
                  kinova_codec_test kinova_transport_test kinova_protocol_sim_test kinova_two_process_test
                  go2_wire_unit_test go2_wire_dds_test go2_two_process_test go2_no_alloc_test go2_driver_process_test
                  alloc_guard_test)

@@ -17,6 +17,12 @@
 // sample's wait in the driver's DDS reader until its cycle takes it (p50 0.84 ms against the simulator's 1
 // kHz): the driver's grid is not locked to the robot's publication phase.
 //
+// Follow-up (2026-12-25): the waits above are bounded after a grid time, and the grid is not the robot's.
+// With --follow-input (the default on the wall clock, daemon/runtime/chain_stage.hpp) each stage's cycle
+// instead starts when its input arrives (daemon/runtime/arrival_loop.hpp); WaitForArrival below is that
+// loop's wait for a shared-memory input, and only the driver still waits inside its cycle, for the command
+// that answers the state it published (bounded after the state's arrival).
+//
 // On the lockstep clock nothing waits: the clock already runs the stages of an instant in rank order, and
 // simulated time must not depend on wall-clock waits (the callers pass a zero bound there).
 //
@@ -25,6 +31,7 @@
 
 #include <cstdint>
 
+#include "daemon/runtime/arrival_loop.hpp"
 #include "daemon/runtime/clock.hpp"
 #include "ipc/latest_channel.hpp"
 
@@ -42,6 +49,23 @@ bool WaitForNewInput(const ipc::LatestReader<T>& reader, T* out, IsNew&& is_new,
     const int64_t left = deadline_ns - MonotonicNowNs();
     if (left <= 0) return false;
     reader.WaitForUpdate(seen, left);
+  }
+}
+
+// ArrivalLoop's wait for a shared-memory input: reads `reader` into *out until is_new(*out) holds at or
+// after `earliest_ns`, or the monotonic clock passes `deadline_ns` (or a stop is requested). An input that
+// is published before `earliest_ns` waits for it. The input's time is when its writer announced it
+// (LatestReader::published_at_ns, this host's monotonic clock, the wall clock's), so the loop's woke − due is
+// this stage's own wake-up latency.
+template <ipc::ShmMessage T, class IsNew>
+Arrival WaitForArrival(const ipc::LatestReader<T>& reader, T* out, IsNew&& is_new, int64_t earliest_ns,
+                       int64_t deadline_ns) noexcept {
+  for (;;) {
+    const uint64_t seen = reader.published();
+    const int64_t now = MonotonicNowNs();
+    if (now >= earliest_ns && reader.Read(out) && is_new(*out)) return {true, reader.published_at_ns()};
+    if (now >= deadline_ns || StopRequested().load()) return {false, now};
+    reader.WaitForUpdate(seen, (now < earliest_ns ? earliest_ns : deadline_ns) - now);
   }
 }
 

@@ -23,6 +23,7 @@ struct CycleInfo {
   int64_t due_ns;    // the grid time of this cycle
   int64_t now_ns;    // clock time at wake-up
   uint64_t index;    // cycles run so far (0-based)
+  bool input_arrived = true;  // ArrivalLoop: false when the cycle's input did not come by its deadline
 };
 
 class PeriodicLoop {

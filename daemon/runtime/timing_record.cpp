@@ -42,6 +42,7 @@ void WriteTimingReport(const TimingRecord& record, const std::string& process, d
                               {"cycles", record.cycles},
                               {"misses", record.misses},
                               {"skipped", record.skipped},
+                              {"timeouts", record.timeouts},
                               {"wake_late_us", HistogramJson(record.wake_late_us)},
                               {"cycle_us", HistogramJson(record.cycle_us)},
                               {"misses_per_second", std::move(misses)},

@@ -1,7 +1,9 @@
 // locomanip-go2-driver: the only writer of rt/lowcmd. Each 500 Hz cycle
-//   1. takes the newest rt/lowstate sample (wall clock: whatever has arrived; lockstep clock: waits,
-//      bounded, for the sample of this instant so the run is deterministic), checks it (CRC, finiteness; bad
-//      ones counted and dropped) and publishes it as go2.state;
+//   1. takes the newest rt/lowstate sample (wall clock: the cycle starts when it arrives, at most one per
+//      --min-spacing periods, or without one when it is --input-grace-us late,
+//      daemon/runtime/arrival_loop.hpp; lockstep clock: on the grid, waiting, bounded, for the sample of this
+//      instant so the run is deterministic), checks it (CRC, finiteness; bad ones counted and dropped) and
+//      publishes it as go2.state;
 //   2. reads go2.command and supervisor.status and decides what goes to the motors
 //      (drivers/common/output_gate.hpp): the controller's command, clamped to the motor limits, or its own
 //      damping (kp = 0, kd = damping_kd) when the stack is not armed, the supervisor is stale, or the command
@@ -19,6 +21,7 @@
 #include <string>
 #include <vector>
 
+#include "daemon/runtime/chain_stage.hpp"
 #include "daemon/runtime/chain_wait.hpp"
 #include "daemon/runtime/log.hpp"
 #include "daemon/runtime/periodic_loop.hpp"
@@ -73,6 +76,10 @@ struct DriverOptions {
   double foreign_poll_ms = 100;
   double chain_wait_us = 1000;
   go2::SettleConfig settle_config;
+  // Wall clock: cycles follow LowState arrival. At most one cycle per 0.75 period decimates a faster stream
+  // (the simulator's and unitree_mujoco's 1 kHz) to every other sample, and a 500 Hz robot's samples each
+  // start one; 1 ms of grace (half a period) lets a late sample still start its cycle.
+  runtime::ChainStageOptions stage{true, 1000, 0.75};
 };
 
 void AddDriverOptions(CLI::App& app, DriverOptions& o) {
@@ -109,6 +116,12 @@ void AddDriverOptions(CLI::App& app, DriverOptions& o) {
          "then write rt/lowcmd with the newest (daemon/runtime/chain_wait.hpp; 0: no wait; the lockstep "
          "clock never waits)")
       ->check(CLI::Range(0.0, 1e4));
+  runtime::AddChainStageOptions(app, o.stage, "an rt/lowstate sample");
+  app.add_option("--min-spacing", o.stage.min_spacing_periods,
+                 "with --follow-input: start cycles at least this many periods apart (decimates a LowState "
+                 "stream faster than --rate)")
+      ->check(CLI::Range(0.0, 1.0))
+      ->default_val(o.stage.min_spacing_periods);
   app.add_flag("--check-head", o.check_head,
                "also reject rt/lowstate with a wrong head/level_flag (our simulator)");
 }
@@ -180,6 +193,22 @@ class Go2Driver {
                          o_.lockstep_match_wait_s);
   }
 
+  // ArrivalLoop's wait (wall clock, --follow-input): takes every rt/lowstate sample as it arrives; the first
+  // at or after `earliest` starts the cycle. One that comes before `earliest` (a faster stream) is kept for
+  // the cycle, and a newer one replaces it. Its time is the sample's DDS source time when that is on this
+  // host's clock (the simulator) and plausible; otherwise the take's.
+  runtime::Arrival WaitForLowState(int64_t earliest, int64_t deadline) noexcept {
+    for (;;) {
+      const int64_t now = runtime::MonotonicNowNs();
+      if (state_in_.TakeLatest(&image_)) {
+        pending_ = true;
+        if (now >= earliest) return runtime::Arrival{true, now - SourceAgeOrZero()};
+      }
+      if (now >= deadline || runtime::StopRequested().load()) return runtime::Arrival{false, now};
+      state_in_.WaitForData(std::chrono::nanoseconds((now < earliest ? earliest : deadline) - now));
+    }
+  }
+
   runtime::CycleAction Cycle(const runtime::CycleInfo& c) {
     TakeState(c);
     // 2. Decide the output. The supervisor's status is checked on the wall clock (it runs on it).
@@ -215,7 +244,8 @@ class Go2Driver {
   // wait
   //    for the command that answers it.
   void TakeState(const runtime::CycleInfo& c) {
-    bool fresh = state_in_.TakeLatest(&image_);
+    bool fresh = state_in_.TakeLatest(&image_) || pending_;
+    pending_ = false;
     if (lockstep_) {
       // The simulator published the sample of this instant before advancing time: wait for it (bounded), so
       // every run sees exactly the same samples.
@@ -254,6 +284,15 @@ class Go2Driver {
     } else if (c.now_ns - last_state_ns_ > state_timeout_) {
       ++stale_state_;
     }
+  }
+
+  // How long ago the newest sample was written, by its DDS source time: only on this host's clock (within a
+  // period), else 0.
+  int64_t SourceAgeOrZero() const noexcept {
+    const int64_t stamp = state_in_.newest_source_stamp_ns();
+    if (stamp == 0) return 0;
+    const int64_t age = go2::RealtimeNowNs() - stamp;
+    return age >= 0 && age < static_cast<int64_t>(ctx_.exact_period_ns()) ? age : 0;
   }
 
   void ReportHealth(int64_t now_ns, ipc::Freshness cmd_fresh, ipc::Freshness sup_fresh, int64_t sup_age,
@@ -302,6 +341,7 @@ class Go2Driver {
   const bool lockstep_;
   const int64_t chain_wait_ns_;  // how long after the due time to wait for the answering command (0: lockstep)
   go2::LowStateImage image_{};
+  bool pending_ = false;  // image_ holds a sample WaitForLowState took that no cycle has published yet
   go2::LowCmdImage cmd_ = go2::CanonicalLowCmd();
   ipc::Go2State state_{};
   ipc::Go2Command command_{};
@@ -328,8 +368,10 @@ int main(int argc, char** argv) {
     Go2Driver driver(ctx, o);
     driver.WaitForLockstepPeers();
     ctx.Ready();
-    runtime::PeriodicLoop loop(ctx.clock(), ctx.exact_period_ns(), &ctx.health());
-    loop.Run([&](const runtime::CycleInfo& c) { return driver.Cycle(c); });
+    runtime::RunChainStage(
+        ctx, o.stage, &ctx.health(),
+        [&](int64_t earliest, int64_t deadline) { return driver.WaitForLowState(earliest, deadline); },
+        [&](const runtime::CycleInfo& c) { return driver.Cycle(c); });
     driver.SendFinalDamping();
   } catch (const std::exception& e) {
     std::fprintf(stderr, "locomanip-go2-driver: %s\n", e.what());

@@ -8,6 +8,8 @@ locomanip_add_gtest(daemon_unit_test SOURCES safety_state_machine_test.cpp deplo
 # The preflight checks against each misconfiguration (fake sysfs/procfs, forked children with lowered limits).
 locomanip_add_gtest(daemon_preflight_test SOURCES preflight_test.cpp LIBS locomanip_preflight locomanip_supervisor)
 locomanip_add_gtest(daemon_clock_test SOURCES clock_test.cpp LIBS locomanip_runtime)
+# The phase-locked loop of the 500 Hz chain and its wait on a shared-memory input.
+locomanip_add_gtest(daemon_arrival_loop_test SOURCES arrival_loop_test.cpp LIBS locomanip_runtime)
 # LOCOMANIP_DEMAND: a broken invariant aborts with its condition and message (a death test).
 locomanip_add_gtest(daemon_demand_test SOURCES demand_test.cpp LIBS locomanip_runtime)
 # The whole-run timing record of `locomanip bench rt` (histograms, misses, the JSON report, the loop feeding it).

@@ -80,6 +80,31 @@ TEST(LatestChannel, ReaderGetsNewestOfManyWrites) {
   EXPECT_TRUE(got.Consistent());
 }
 
+// The announcement time is this host's monotonic clock at the publish, whatever the message's own stamp
+// (here a simulated 5 ns): what a consumer measures its wake-up latency against.
+TEST(LatestChannel, PublishedAtIsTheMonotonicTimeOfTheNewestAnnouncement) {
+  TestStack stack;
+  LatestWriter<PatternMsg> writer(stack.name(), "state");
+  LatestReader<PatternMsg> reader(stack.name(), "state");
+  EXPECT_EQ(reader.published_at_ns(), 0);
+  const auto monotonic = [] {
+    timespec ts{};
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return static_cast<int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+  };
+  PatternMsg m{};
+  m.Fill(1);
+  const int64_t before = monotonic();
+  writer.Publish(m, 5);
+  const int64_t after = monotonic();
+  EXPECT_GE(reader.published_at_ns(), before);
+  EXPECT_LE(reader.published_at_ns(), after);
+  const int64_t first = reader.published_at_ns();
+  writer.Publish(m, 5);
+  EXPECT_GE(reader.published_at_ns(), first);
+  EXPECT_GE(reader.published_at_ns(), after);
+}
+
 TEST(LatestChannel, FreshnessFollowsTheCallersClock) {
   TestStack stack;
   LatestWriter<PatternMsg> writer(stack.name(), "state");

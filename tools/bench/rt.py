@@ -189,6 +189,7 @@ def summarise(args, out, timing, cyclic, run_summary, permitted, use_rt, stress_
         if r['cycles'] == 0:  # the simulator (the robot's stand-in) runs a loop of its own, not PeriodicLoop
             continue
         processes[name] = {'cycles': r['cycles'], 'misses': r['misses'], 'skipped': r['skipped'],
+                           'timeouts': r.get('timeouts', 0),
                            'period_us': r['period_us'],
                            'p50_wake_us': r['wake_late_us']['p50'], 'p99_wake_us': r['wake_late_us']['p99'],
                            'p999_wake_us': r['wake_late_us']['p999'], 'max_wake_us': r['wake_late_us']['max'],
@@ -250,11 +251,14 @@ def write_markdown(r, out):
              (r['rt_requested'], 'permitted' if r['rt_permitted']['sched_fifo'] else 'NOT permitted',
               'permitted' if r['rt_permitted']['mlockall'] else 'NOT permitted', r['fell'],
               r['distance_m'] or 0.0, r['final_mode']), '',
-             '| process | cycles | misses | wake p50 / p99 / p99.9 / max (µs) | cycle p50 / p99 / max (µs) |',
-             '|---|---|---|---|---|']
+             'Wake-up: after the due time on the grid; for the stages that follow their input (go2-driver, '
+             'estimator, controller: daemon/runtime/arrival_loop.hpp) after the input\'s arrival, and "no input" '
+             'counts their cycles that ran without it (it was later than the grace).', '',
+             '| process | cycles | misses | no input | wake p50 / p99 / p99.9 / max (µs) | cycle p50 / p99 / max (µs) |',
+             '|---|---|---|---|---|---|']
     for name, s in sorted(r['processes'].items()):
-        lines.append('| %s | %d | %d | %.0f / %.0f / %.0f / %.0f | %.0f / %.0f / %.0f |' % (
-            name, s['cycles'], s['misses'], s['p50_wake_us'], s['p99_wake_us'], s['p999_wake_us'], s['max_wake_us'],
+        lines.append('| %s | %d | %d | %d | %.0f / %.0f / %.0f / %.0f | %.0f / %.0f / %.0f |' % (
+            name, s['cycles'], s['misses'], s['timeouts'], s['p50_wake_us'], s['p99_wake_us'], s['p999_wake_us'], s['max_wake_us'],
             s['p50_cycle_us'], s['p99_cycle_us'], s['max_cycle_us']))
     fmt = lambda v: '–' if v is None else '%.0f' % v
     lines += ['', 'cyclictest (same CPUs, SCHED_FIFO %d): p99 %s µs, max %s µs.' % (

@@ -2,7 +2,8 @@
 // the Cheetah 3 linear KF (base_estimator.hpp) with the contact schedule and the foot force sensors — all
 // feet in stance (standing, default) or the NMPC's trot schedule (mpc/gait.hpp, timing from config/nmpc.yaml
 // so that both processes agree) with
-// `--gait trot` — and publishes ipc::BaseEstimate on "estimate" for every new Go2 sample.
+// `--gait trot` — and publishes ipc::BaseEstimate on "estimate" for every new Go2 sample. On the wall clock
+// each cycle starts when a new go2.state arrives (daemon/runtime/chain_stage.hpp).
 #include <CLI/CLI.hpp>
 
 #include <cmath>
@@ -11,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "daemon/runtime/chain_stage.hpp"
 #include "daemon/runtime/chain_wait.hpp"
 #include "daemon/runtime/periodic_loop.hpp"
 #include "daemon/runtime/process_context.hpp"
@@ -38,11 +40,13 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"stand", "trot"}));
   app.add_option("--state-timeout-ms", state_timeout_ms, "go2.state older than this is not used");
   double chain_wait_us = 500;
-  app.add_option("--chain-wait-us", chain_wait_us,
-                 "wall clock: wait until at most this long after the due time for this period's go2.state "
-                 "(daemon/runtime/"
-                 "chain_wait.hpp; 0: no wait; the lockstep clock never waits)")
+  app.add_option(
+         "--chain-wait-us", chain_wait_us,
+         "wall clock, --follow-input=false: wait until at most this long after the due time for this "
+         "period's go2.state (daemon/runtime/chain_wait.hpp; 0: no wait; the lockstep clock never waits)")
       ->check(CLI::Range(0.0, 1e4));
+  runtime::ChainStageOptions stage;
+  runtime::AddChainStageOptions(app, stage, "a new go2.state");
   double gait_start_s = std::numeric_limits<double>::quiet_NaN();
   app.add_option("--gait-start-s", gait_start_s,
                  "clock time (s) the trot starts at, all feet standing before (default: the config's gait.start_time)");
@@ -94,15 +98,17 @@ int main(int argc, char** argv) {
     uint64_t last_seq = 0;
     int64_t last_stamp = -1;
 
-    const int64_t chain_wait_ns = ctx.lockstep() ? 0 : static_cast<int64_t>(chain_wait_us * 1e3);
+    const bool follows = runtime::FollowsInput(ctx, stage);
+    const int64_t chain_wait_ns = ctx.lockstep() || follows ? 0 : static_cast<int64_t>(chain_wait_us * 1e3);
+    const auto is_new = [&](const ipc::Go2State& s) { return s.header.seq != last_seq; };
 
     ctx.Ready();
-    runtime::PeriodicLoop loop(ctx.clock(), ctx.exact_period_ns(), &health);
-    loop.Run([&](const runtime::CycleInfo& c) {
+    const auto wait = [&](int64_t earliest, int64_t deadline) {
+      return runtime::WaitForArrival(state_in, &state, is_new, earliest, deadline);
+    };
+    runtime::RunChainStage(ctx, stage, &health, wait, [&](const runtime::CycleInfo& c) {
       if (chain_wait_ns > 0)  // the sample the Go2 driver publishes in this period
-        runtime::WaitForNewInput(
-            state_in, &state, [&](const ipc::Go2State& s) { return s.header.seq != last_seq; },
-            c.due_ns + chain_wait_ns);
+        runtime::WaitForNewInput(state_in, &state, is_new, c.due_ns + chain_wait_ns);
       const ipc::Freshness fs = state_in.Check(c.now_ns, state_timeout, &state);
       health.SetInput(0, fs, fs == ipc::Freshness::kNoData ? -1 : c.now_ns - state.header.stamp_ns);
       if (fs != ipc::Freshness::kFresh) {

@@ -1,8 +1,11 @@
-// locomanip-stand: the stand-up / hold / lie-down controller process (500 Hz). Reads go2.state (and arm.state for
-// the arm's configuration in the static load), writes go2.command for the legs and arm.command = hold for the arm.
-// It begins standing up when the supervisor arms the stack, and waits (legs damped by the driver) otherwise.
+// locomanip-stand: the stand-up / hold / lie-down controller process (500 Hz). Reads go2.state (and arm.state
+// for the arm's configuration in the static load), writes go2.command for the legs and arm.command = hold for
+// the arm. It begins standing up when the supervisor arms the stack, and waits (legs damped by the driver)
+// otherwise. On the wall clock each cycle starts when a new go2.state arrives
+// (daemon/runtime/chain_stage.hpp).
 #include <CLI/CLI.hpp>
 
+#include "daemon/runtime/chain_stage.hpp"
 #include "daemon/runtime/chain_wait.hpp"
 #include "daemon/runtime/periodic_loop.hpp"
 #include "daemon/runtime/process_context.hpp"
@@ -29,11 +32,13 @@ int main(int argc, char** argv) {
   app.add_option("--lie-after", lie_after_s, "lie down this many seconds after standing up began (-1: never)");
   app.add_option("--state-timeout-ms", state_timeout_ms, "go2.state older than this: command damping");
   double chain_wait_us = 800;
-  app.add_option("--chain-wait-us", chain_wait_us,
-                 "wall clock: wait until at most this long after the due time for this period's go2.state "
-                 "(daemon/runtime/"
-                 "chain_wait.hpp; 0: no wait; the lockstep clock never waits)")
+  app.add_option(
+         "--chain-wait-us", chain_wait_us,
+         "wall clock, --follow-input=false: wait until at most this long after the due time for this "
+         "period's go2.state (daemon/runtime/chain_wait.hpp; 0: no wait; the lockstep clock never waits)")
       ->check(CLI::Range(0.0, 1e4));
+  runtime::ChainStageOptions stage;
+  runtime::AddChainStageOptions(app, stage, "a new go2.state");
   // Accepted and ignored, so that a deployment switches between this and locomanip-wbc with one variable
   // (config/sim.yaml passes the gait to whichever controller runs); the stand controller has no gait.
   std::string ignored_gait;
@@ -81,16 +86,18 @@ int main(int argc, char** argv) {
     for (auto& f : arm_cmd.finger_target) f = std::numeric_limits<float>::quiet_NaN();
     int64_t stand_started = -1;
 
-    const int64_t chain_wait_ns = ctx.lockstep() ? 0 : static_cast<int64_t>(chain_wait_us * 1e3);
+    const bool follows = runtime::FollowsInput(ctx, stage);
+    const int64_t chain_wait_ns = ctx.lockstep() || follows ? 0 : static_cast<int64_t>(chain_wait_us * 1e3);
     uint64_t last_state_seq = 0;
+    const auto is_new = [&](const ipc::Go2State& s) { return s.header.seq != last_state_seq; };
+    const auto wait = [&](int64_t earliest, int64_t deadline) {
+      return runtime::WaitForArrival(state_in, &state, is_new, earliest, deadline);
+    };
 
     ctx.Ready();
-    runtime::PeriodicLoop loop(ctx.clock(), ctx.exact_period_ns(), &health);
-    loop.Run([&](const runtime::CycleInfo& c) {
+    runtime::RunChainStage(ctx, stage, &health, wait, [&](const runtime::CycleInfo& c) {
       if (chain_wait_ns > 0)  // the sample the Go2 driver publishes in this period
-        runtime::WaitForNewInput(
-            state_in, &state, [&](const ipc::Go2State& s) { return s.header.seq != last_state_seq; },
-            c.due_ns + chain_wait_ns);
+        runtime::WaitForNewInput(state_in, &state, is_new, c.due_ns + chain_wait_ns);
       const ipc::Freshness fs = state_in.Check(c.now_ns, state_timeout, &state);
       last_state_seq = state.header.seq;
       const ipc::Freshness fa = arm_in.Check(c.now_ns, state_timeout, &arm);

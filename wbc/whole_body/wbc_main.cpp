@@ -4,6 +4,8 @@
 // reference (gripper) and supervisor.status; writes go2.command (leg torques of the eq. (12) QP) and
 // arm.command (the NMPC's arm torques, applied directly). A cycle is wbc::WbcCycle (wbc_cycle.hpp: the mode
 // machine's actions and each mode's commands); this file is the glue: options, channels, health and log.
+// On the wall clock each cycle starts when the estimate of a new go2.state arrives
+// (daemon/runtime/chain_stage.hpp).
 //
 // RT class: the loop is allocation-free, lock-free and exception-free; set-up throws with a clear message.
 #include <CLI/CLI.hpp>
@@ -15,6 +17,7 @@
 #include <string>
 
 #include "config/world/world_spec.hpp"
+#include "daemon/runtime/chain_stage.hpp"
 #include "daemon/runtime/chain_wait.hpp"
 #include "daemon/runtime/periodic_loop.hpp"
 #include "daemon/runtime/process_context.hpp"
@@ -49,6 +52,7 @@ struct WbcOptions {
   std::string inject_qp_failure = "none";
   int dump_capacity = 15000;
   wbc::WbcCycleConfig cfg;
+  runtime::ChainStageOptions stage;  // wall clock: each cycle starts on a new estimate
 };
 
 void AddWbcOptions(CLI::App& app, WbcOptions& o) {
@@ -62,11 +66,13 @@ void AddWbcOptions(CLI::App& app, WbcOptions& o) {
                  "clock time (s) the trot starts at (default: the config's)");
   app.add_option("--state-timeout-ms", o.state_timeout_ms, "go2.state / arm.state older than this: damping");
   app.add_option("--estimate-timeout-ms", o.estimate_timeout_ms, "estimate older than this: safe stance");
-  app.add_option("--chain-wait-us", o.chain_wait_us,
-                 "wall clock: wait until at most this long after the due time for the estimate of this "
-                 "period's go2.state "
-                 "(daemon/runtime/chain_wait.hpp; 0: no wait; the lockstep clock never waits)")
+  app.add_option(
+         "--chain-wait-us", o.chain_wait_us,
+         "wall clock, --follow-input=false: wait until at most this long after the due time for the "
+         "estimate of this period's go2.state (daemon/runtime/chain_wait.hpp; 0: no wait; the lockstep "
+         "clock never waits)")
       ->check(CLI::Range(0.0, 1e4));
+  runtime::AddChainStageOptions(app, o.stage, "the estimate of a new go2.state");
   app.add_option("--plan-timeout-ms", c.plan_timeout_ms, "newest valid plan older than this: plan-hold");
   app.add_option(
       "--plan-hold-ms", c.plan_hold_ms,
@@ -233,18 +239,19 @@ int main(int argc, char** argv) {
     runtime::LatencyHistogram* plan_age_at_use =
         ctx.timing() ? &ctx.timing()->DeclareExtra(0, "plan_age_at_use_us") : nullptr;
 
-    const int64_t chain_wait_ns = ctx.lockstep() ? 0 : static_cast<int64_t>(o.chain_wait_us * 1e3);
+    const bool follows = runtime::FollowsInput(ctx, o.stage);
+    const int64_t chain_wait_ns = ctx.lockstep() || follows ? 0 : static_cast<int64_t>(o.chain_wait_us * 1e3);
     int64_t last_estimate_sample = 0;
+    const auto is_new = [&](const ipc::BaseEstimate& e) { return e.sample_stamp_ns > last_estimate_sample; };
+    const auto wait = [&](int64_t earliest, int64_t deadline) {
+      return runtime::WaitForArrival(estimate_in, &in.estimate, is_new, earliest, deadline);
+    };
 
     ctx.Ready();
     cycle->Activate();
-    runtime::PeriodicLoop loop(ctx.clock(), ctx.exact_period_ns(), &health);
-    loop.Run([&](const runtime::CycleInfo& c) {
+    runtime::RunChainStage(ctx, o.stage, &health, wait, [&](const runtime::CycleInfo& c) {
       if (chain_wait_ns > 0)  // the estimate the estimator makes of this period's go2.state
-        runtime::WaitForNewInput(
-            estimate_in, &in.estimate,
-            [&](const ipc::BaseEstimate& e) { return e.sample_stamp_ns > last_estimate_sample; },
-            c.due_ns + chain_wait_ns);
+        runtime::WaitForNewInput(estimate_in, &in.estimate, is_new, c.due_ns + chain_wait_ns);
       in.state_freshness = state_in.Check(c.now_ns, Ns(o.state_timeout_ms), &in.state);
       in.arm_freshness = arm_in.Check(c.now_ns, Ns(o.state_timeout_ms), &in.arm);
       in.estimate_freshness = estimate_in.Check(c.now_ns, Ns(o.estimate_timeout_ms), &in.estimate);

@@ -46,6 +46,8 @@ using namespace std::chrono_literals;
 
 constexpr int64_t kCommandTimeoutNs = 20'000'000;  // --command-timeout-ms 20
 constexpr int64_t kDriverPeriodNs = 2'000'000;     // the driver's 500 Hz
+// On the wall clock the driver's cycles follow LowState arrival, at least 0.75 period apart (--min-spacing).
+constexpr int64_t kDriverMinSpacingNs = kDriverPeriodNs * 3 / 4;
 constexpr float kPhase3Q = 0.7f;                   // q of the commands published while not armed
 
 // One LowCmd the driver sent, as the robot received it.
@@ -316,8 +318,8 @@ TEST(Go2DriverProcess, PassesArmedFreshCommandsAndDampsOnStaleCommandsOrWhenNotA
   const std::vector<Sent>& sent = log.sent();
   const ArmedFreshDampings armed =
       JudgeArmedFreshDampings(sent, phase0_end, robot.published_ns(), last_fresh);
-  // Command stopped: the cycles that can pass the last command are the one that first read it and those due
-  // within the timeout after its publication (every later cycle is due after it was published), 20 / 2 + 1.
+  // Command stopped: the cycles that can pass the last command are the one that first read it and those that
+  // start within the timeout after its publication, at least the minimum spacing apart: 20 / 1.5 + 1.
   const auto last_passes = std::count_if(sent.begin(), sent.end(), [&](const Sent& e) {
     return e.kind == Sent::kActive && static_cast<int64_t>(e.seq) == last_fresh;
   });
@@ -336,7 +338,7 @@ TEST(Go2DriverProcess, PassesArmedFreshCommandsAndDampsOnStaleCommandsOrWhenNotA
       log.Count(Sent::kDamping, 3), log.max_tau());
   EXPECT_EQ(armed.unexplained, 0) << "the gate damped a fresh command while armed";
   EXPECT_TRUE(armed.actives_in_order) << "passed commands arrived out of order";
-  EXPECT_LE(last_passes, kCommandTimeoutNs / kDriverPeriodNs + 1)
+  EXPECT_LE(last_passes, kCommandTimeoutNs / kDriverMinSpacingNs + 1)
       << "a stale command must never reach the motors";
   EXPECT_EQ(passed_later, 0) << "nothing passes while the stack is not armed";
   EXPECT_EQ(others, 0) << "every LowCmd is the controller's command or the driver's damping";
