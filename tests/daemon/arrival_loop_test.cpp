@@ -16,20 +16,12 @@
 #include "daemon/runtime/chain_wait.hpp"
 #include "daemon/runtime/timing_record.hpp"
 #include "ipc/latest_channel.hpp"
+#include "manual_clock.hpp"
 
 namespace locomanip::runtime {
 namespace {
 
-class ManualClock final : public Clock {
- public:
-  int64_t Now() const noexcept override { return now; }
-  WaitStatus WaitUntil(int64_t t) noexcept override {
-    if (t > now) now = t;
-    return WaitStatus::kOk;
-  }
-  bool simulated() const noexcept override { return true; }
-  int64_t now = 0;
-};
+using test::ManualClock;
 
 constexpr int64_t kPeriod = 2000;
 

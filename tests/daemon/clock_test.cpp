@@ -9,25 +9,16 @@
 #include <thread>
 #include <vector>
 
+#include "../ipc/test_stack.hpp"
 #include "daemon/runtime/lockstep_clock.hpp"
 #include "daemon/runtime/periodic_loop.hpp"
 #include "ipc/ring_channel.hpp"
-#include "../ipc/test_stack.hpp"
+#include "manual_clock.hpp"
 
 namespace locomanip::runtime {
 namespace {
 
-// A clock whose time the test controls: WaitUntil jumps to the due time, a body can add "execution time".
-class ManualClock final : public Clock {
- public:
-  int64_t Now() const noexcept override { return now; }
-  WaitStatus WaitUntil(int64_t t) noexcept override {
-    if (t > now) now = t;
-    return WaitStatus::kOk;
-  }
-  bool simulated() const noexcept override { return true; }
-  int64_t now = 0;
-};
+using test::ManualClock;
 
 TEST(PeriodicLoop, OverrunSkipsWholeCyclesAndKeepsThePhase) {
   ManualClock clock;
