@@ -30,27 +30,13 @@
 #pragma once
 
 #include <cstdint>
+#include <utility>
 
 #include "daemon/runtime/arrival_loop.hpp"
 #include "daemon/runtime/clock.hpp"
 #include "ipc/latest_channel.hpp"
 
 namespace locomanip::runtime {
-
-// Reads `reader` into *out until is_new(*out) holds or the monotonic clock passes `deadline_ns`, sleeping on
-// the channel's futex in between. Returns whether a new message was read (*out holds the newest either way,
-// if any was ever written).
-template <ipc::ShmMessage T, class IsNew>
-bool WaitForNewInput(const ipc::LatestReader<T>& reader, T* out, IsNew&& is_new,
-                     int64_t deadline_ns) noexcept {
-  for (;;) {
-    const uint64_t seen = reader.published();
-    if (reader.Read(out) && is_new(*out)) return true;
-    const int64_t left = deadline_ns - MonotonicNowNs();
-    if (left <= 0) return false;
-    reader.WaitForUpdate(seen, left);
-  }
-}
 
 // ArrivalLoop's wait for a shared-memory input: reads `reader` into *out until is_new(*out) holds at or
 // after `earliest_ns`, or the monotonic clock passes `deadline_ns` (or a stop is requested). An input that
@@ -67,6 +53,16 @@ Arrival WaitForArrival(const ipc::LatestReader<T>& reader, T* out, IsNew&& is_ne
     if (now >= deadline_ns || StopRequested().load()) return {false, now};
     reader.WaitForUpdate(seen, (now < earliest_ns ? earliest_ns : deadline_ns) - now);
   }
+}
+
+// The grid's bounded in-cycle wait: reads `reader` into *out until is_new(*out) holds or the monotonic clock
+// passes `deadline_ns` (or a stop is requested), sleeping on the channel's futex in between. Returns whether
+// a new message was read (*out holds the newest either way, if any was ever written). WaitForArrival with no
+// earliest time.
+template <ipc::ShmMessage T, class IsNew>
+bool WaitForNewInput(const ipc::LatestReader<T>& reader, T* out, IsNew&& is_new,
+                     int64_t deadline_ns) noexcept {
+  return WaitForArrival(reader, out, std::forward<IsNew>(is_new), INT64_MIN, deadline_ns).arrived;
 }
 
 }  // namespace locomanip::runtime

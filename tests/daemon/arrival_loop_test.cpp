@@ -2,7 +2,8 @@
 // cycles start at their input's arrival, run without it at the deadline and keep the rhythm, never ask for
 // an input before the minimum spacing, count overruns as PeriodicLoop does, and feed the timing record. Then
 // its wait on a real shared-memory channel (WaitForArrival) across threads, asserting only what it
-// guarantees: a new input, never before `earliest`, never past the deadline without one.
+// guarantees: a new input, never before `earliest`, never past the deadline without one; and the grid's
+// in-cycle wait of a stage's input (ChainInput::WaitOnGrid, daemon/runtime/chain_stage.hpp).
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -13,6 +14,7 @@
 #include "../ipc/test_messages.hpp"
 #include "../ipc/test_stack.hpp"
 #include "daemon/runtime/arrival_loop.hpp"
+#include "daemon/runtime/chain_stage.hpp"
 #include "daemon/runtime/chain_wait.hpp"
 #include "daemon/runtime/timing_record.hpp"
 #include "ipc/latest_channel.hpp"
@@ -238,6 +240,58 @@ TEST(WaitForArrival, ReturnsAtTheDeadlineWithoutAnInput) {
       reader, &got, [](const test::PatternMsg&) { return true; }, 0, deadline);
   EXPECT_FALSE(a.arrived);
   EXPECT_GE(MonotonicNowNs(), deadline);
+}
+
+TEST(ChainInput, OnTheGridItWaitsForTheInputOfThisPeriod) {
+  test::TestStack stack;
+  ipc::LatestWriter<test::PatternMsg> writer(stack.name(), "in");
+  ipc::LatestReader<test::PatternMsg> reader(stack.name(), "in");
+  test::PatternMsg got{};
+  uint64_t last_used = 0;
+  ChainInput input(
+      reader, &got, [&](const test::PatternMsg& x) { return x.value != last_used; }, 10'000'000'000);
+  std::thread publisher([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    test::PatternMsg m{};
+    m.Fill(7);
+    writer.Publish(m, 7);
+  });
+  input.WaitOnGrid(MonotonicNowNs());
+  publisher.join();
+  EXPECT_EQ(got.value, 7u) << "the wait returned before the input of its period, 10 s before its bound";
+}
+
+TEST(ChainInput, WithoutAGridWaitTheCycleTakesWhatIsThere) {
+  // Following its input, or on the lockstep clock, a stage has no in-cycle wait: WaitOnGrid reads nothing.
+  test::TestStack stack;
+  ipc::LatestWriter<test::PatternMsg> writer(stack.name(), "in");
+  ipc::LatestReader<test::PatternMsg> reader(stack.name(), "in");
+  test::PatternMsg m{};
+  m.Fill(3);
+  writer.Publish(m, 3);
+  test::PatternMsg got{};
+  ChainInput input(
+      reader, &got, [](const test::PatternMsg&) { return true; }, 0);
+  input.WaitOnGrid(MonotonicNowNs());
+  EXPECT_EQ(got.value, 0u);
+  const Arrival a = input(0, MonotonicNowNs() + 1'000'000'000);  // ArrivalLoop's wait reads it
+  ASSERT_TRUE(a.arrived);
+  EXPECT_EQ(got.value, 3u);
+}
+
+TEST(WaitForNewInput, ReturnsFalseAtItsDeadlineWithTheNewestMessageRead) {
+  test::TestStack stack;
+  ipc::LatestWriter<test::PatternMsg> writer(stack.name(), "in");
+  ipc::LatestReader<test::PatternMsg> reader(stack.name(), "in");
+  test::PatternMsg m{};
+  m.Fill(5);
+  writer.Publish(m, 5);
+  test::PatternMsg got{};
+  const int64_t deadline = MonotonicNowNs() + 10'000'000;
+  EXPECT_FALSE(WaitForNewInput(
+      reader, &got, [](const test::PatternMsg& x) { return x.value != 5; }, deadline));
+  EXPECT_GE(MonotonicNowNs(), deadline);
+  EXPECT_EQ(got.value, 5u) << "the newest message is read even when it is not new";
 }
 
 }  // namespace

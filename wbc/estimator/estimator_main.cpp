@@ -13,7 +13,6 @@
 #include <vector>
 
 #include "daemon/runtime/chain_stage.hpp"
-#include "daemon/runtime/chain_wait.hpp"
 #include "daemon/runtime/periodic_loop.hpp"
 #include "daemon/runtime/process_context.hpp"
 #include "ipc/latest_channel.hpp"
@@ -98,17 +97,13 @@ int main(int argc, char** argv) {
     uint64_t last_seq = 0;
     int64_t last_stamp = -1;
 
-    const bool follows = runtime::FollowsInput(ctx, stage);
-    const int64_t chain_wait_ns = ctx.lockstep() || follows ? 0 : static_cast<int64_t>(chain_wait_us * 1e3);
-    const auto is_new = [&](const ipc::Go2State& s) { return s.header.seq != last_seq; };
+    runtime::ChainInput input(
+        state_in, &state, [&](const ipc::Go2State& s) { return s.header.seq != last_seq; },
+        runtime::GridWaitNs(ctx, stage, chain_wait_us));
 
     ctx.Ready();
-    const auto wait = [&](int64_t earliest, int64_t deadline) {
-      return runtime::WaitForArrival(state_in, &state, is_new, earliest, deadline);
-    };
-    runtime::RunChainStage(ctx, stage, &health, wait, [&](const runtime::CycleInfo& c) {
-      if (chain_wait_ns > 0)  // the sample the Go2 driver publishes in this period
-        runtime::WaitForNewInput(state_in, &state, is_new, c.due_ns + chain_wait_ns);
+    runtime::RunChainStage(ctx, stage, &health, input, [&](const runtime::CycleInfo& c) {
+      input.WaitOnGrid(c.due_ns);
       const ipc::Freshness fs = state_in.Check(c.now_ns, state_timeout, &state);
       health.SetInput(0, fs, fs == ipc::Freshness::kNoData ? -1 : c.now_ns - state.header.stamp_ns);
       if (fs != ipc::Freshness::kFresh) {

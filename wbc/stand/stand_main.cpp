@@ -6,7 +6,6 @@
 #include <CLI/CLI.hpp>
 
 #include "daemon/runtime/chain_stage.hpp"
-#include "daemon/runtime/chain_wait.hpp"
 #include "daemon/runtime/periodic_loop.hpp"
 #include "daemon/runtime/process_context.hpp"
 #include "drivers/common/output_gate.hpp"
@@ -86,18 +85,14 @@ int main(int argc, char** argv) {
     for (auto& f : arm_cmd.finger_target) f = std::numeric_limits<float>::quiet_NaN();
     int64_t stand_started = -1;
 
-    const bool follows = runtime::FollowsInput(ctx, stage);
-    const int64_t chain_wait_ns = ctx.lockstep() || follows ? 0 : static_cast<int64_t>(chain_wait_us * 1e3);
     uint64_t last_state_seq = 0;
-    const auto is_new = [&](const ipc::Go2State& s) { return s.header.seq != last_state_seq; };
-    const auto wait = [&](int64_t earliest, int64_t deadline) {
-      return runtime::WaitForArrival(state_in, &state, is_new, earliest, deadline);
-    };
+    runtime::ChainInput input(
+        state_in, &state, [&](const ipc::Go2State& s) { return s.header.seq != last_state_seq; },
+        runtime::GridWaitNs(ctx, stage, chain_wait_us));
 
     ctx.Ready();
-    runtime::RunChainStage(ctx, stage, &health, wait, [&](const runtime::CycleInfo& c) {
-      if (chain_wait_ns > 0)  // the sample the Go2 driver publishes in this period
-        runtime::WaitForNewInput(state_in, &state, is_new, c.due_ns + chain_wait_ns);
+    runtime::RunChainStage(ctx, stage, &health, input, [&](const runtime::CycleInfo& c) {
+      input.WaitOnGrid(c.due_ns);
       const ipc::Freshness fs = state_in.Check(c.now_ns, state_timeout, &state);
       last_state_seq = state.header.seq;
       const ipc::Freshness fa = arm_in.Check(c.now_ns, state_timeout, &arm);

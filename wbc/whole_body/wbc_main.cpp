@@ -18,7 +18,6 @@
 
 #include "config/world/world_spec.hpp"
 #include "daemon/runtime/chain_stage.hpp"
-#include "daemon/runtime/chain_wait.hpp"
 #include "daemon/runtime/periodic_loop.hpp"
 #include "daemon/runtime/process_context.hpp"
 #include "drivers/common/output_gate.hpp"
@@ -239,19 +238,16 @@ int main(int argc, char** argv) {
     runtime::LatencyHistogram* plan_age_at_use =
         ctx.timing() ? &ctx.timing()->DeclareExtra(0, "plan_age_at_use_us") : nullptr;
 
-    const bool follows = runtime::FollowsInput(ctx, o.stage);
-    const int64_t chain_wait_ns = ctx.lockstep() || follows ? 0 : static_cast<int64_t>(o.chain_wait_us * 1e3);
     int64_t last_estimate_sample = 0;
-    const auto is_new = [&](const ipc::BaseEstimate& e) { return e.sample_stamp_ns > last_estimate_sample; };
-    const auto wait = [&](int64_t earliest, int64_t deadline) {
-      return runtime::WaitForArrival(estimate_in, &in.estimate, is_new, earliest, deadline);
-    };
+    runtime::ChainInput input(
+        estimate_in, &in.estimate,
+        [&](const ipc::BaseEstimate& e) { return e.sample_stamp_ns > last_estimate_sample; },
+        runtime::GridWaitNs(ctx, o.stage, o.chain_wait_us));
 
     ctx.Ready();
     cycle->Activate();
-    runtime::RunChainStage(ctx, o.stage, &health, wait, [&](const runtime::CycleInfo& c) {
-      if (chain_wait_ns > 0)  // the estimate the estimator makes of this period's go2.state
-        runtime::WaitForNewInput(estimate_in, &in.estimate, is_new, c.due_ns + chain_wait_ns);
+    runtime::RunChainStage(ctx, o.stage, &health, input, [&](const runtime::CycleInfo& c) {
+      input.WaitOnGrid(c.due_ns);  // on the grid: the estimate of this period's go2.state
       in.state_freshness = state_in.Check(c.now_ns, Ns(o.state_timeout_ms), &in.state);
       in.arm_freshness = arm_in.Check(c.now_ns, Ns(o.state_timeout_ms), &in.arm);
       in.estimate_freshness = estimate_in.Check(c.now_ns, Ns(o.estimate_timeout_ms), &in.estimate);
