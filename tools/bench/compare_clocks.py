@@ -39,6 +39,15 @@ def outcome(e):
     return f"{e.get('failure') or 'short'}{where}"
 
 
+def speed(e):
+    """The wall episode's solve time and, where recorded, the host's speed as the solver met it."""
+    text = f"{e['nmpc_solve_ms_p50']:.2f} ms" if e.get("nmpc_solve_ms_p50") is not None else "n/a"
+    per_iteration = e.get("nmpc_ms_per_iteration_p50")
+    if per_iteration is not None:
+        text += f", {per_iteration:.2f} ms/iteration, iterations {e.get('nmpc_iteration_counts') or 'n/a'}"
+    return text
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("lockstep")
@@ -71,15 +80,18 @@ def main():
                      statistics.median(dv)))
         if a.markdown:
             print(f"\n{c}: disagreements")
-            print("| seed | lockstep | wall | valid plans lockstep / wall |\n|---|---|---|---|")
+            print("| seed | lockstep | wall | valid plans lockstep / wall | wall solve p50, ms per iteration, "
+                  "iterations |\n|---|---|---|---|---|")
         else:
             print(f"\n{c}: seeds that disagree")
         for s in seeds:
             if s in agree:
                 continue
             l, w = lock[(c, s)], wall[(c, s)]
-            cells = (s, outcome(l), outcome(w), f"{l['nmpc_valid_fraction']:.3f} / {w['nmpc_valid_fraction']:.3f}")
-            print(("| %s | %s | %s | %s |" if a.markdown else "  seed %s: lockstep %s, wall %s, valid %s") % cells)
+            cells = (s, outcome(l), outcome(w), f"{l['nmpc_valid_fraction']:.3f} / {w['nmpc_valid_fraction']:.3f}",
+                     speed(w))
+            print(("| %s | %s | %s | %s | %s |" if a.markdown else
+                   "  seed %s: lockstep %s, wall %s, valid %s; wall %s") % cells)
     head = ("controller", "seeds", "lockstep success", "wall success", "agree", "valid p50 lockstep",
             "valid p50 wall", "p50 of (wall - lockstep)")
     print()

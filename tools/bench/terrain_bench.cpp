@@ -318,6 +318,8 @@ std::optional<Episode> ClassifyEpisode(int64_t seed, const std::string& controll
   e.nmpc_valid_fraction = Number(sim, "nmpc_valid_fraction");
   e.nmpc_status_counts = Text(sim, "nmpc_status_counts");
   e.nmpc_deadline_hits = DeadlineHits(e.nmpc_status_counts);
+  e.nmpc_iteration_counts = Text(sim, "nmpc_iteration_counts");
+  e.nmpc_ms_per_iteration_p50 = Number(sim, "nmpc_ms_per_iteration_p50");
   e.final_state_hash = Text(sim, "final_state_hash");
   e.faulted = Bool(run, "faulted");
   e.fault_reason = Text(run, "fault_reason");
@@ -442,6 +444,8 @@ std::string EpisodeToJson(const Episode& e) {
   j.Field("nmpc_valid_fraction", e.nmpc_valid_fraction);
   j.Field("nmpc_deadline_hits", e.nmpc_deadline_hits);
   j.Field("nmpc_status_counts", e.nmpc_status_counts);
+  j.Field("nmpc_iteration_counts", e.nmpc_iteration_counts);
+  j.Field("nmpc_ms_per_iteration_p50", e.nmpc_ms_per_iteration_p50);
   j.Field("faulted", e.faulted);
   j.Field("fault_reason", e.fault_reason);
   j.Field("sim_time_s", e.sim_time_s);
@@ -508,6 +512,8 @@ std::optional<Episode> EpisodeFromJson(const std::string& line, std::string* err
   }
   e.nmpc_deadline_hits = static_cast<int64_t>(deadline_hits);
   e.nmpc_status_counts = Text(j, "nmpc_status_counts");
+  e.nmpc_iteration_counts = Text(j, "nmpc_iteration_counts");  // "" and NaN in lines written before them
+  e.nmpc_ms_per_iteration_p50 = Number(j, "nmpc_ms_per_iteration_p50");
   e.faulted = Bool(j, "faulted");
   e.fault_reason = Text(j, "fault_reason");
   e.sim_time_s = Number(j, "sim_time_s");

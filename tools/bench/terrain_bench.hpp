@@ -115,6 +115,10 @@ struct Episode {
   double nmpc_plans = NAN, nmpc_valid_fraction = NAN;
   int64_t nmpc_deadline_hits = 0;  // plans time-capped or late (statuses 3, 8): they depend on wall time
   std::string nmpc_status_counts;
+  // "iterations:plans,…" and the median solve time per iteration: on the wall clock the host's speed during
+  // the episode as the solver met it (a slower one leaves a time-capped solver fewer iterations).
+  std::string nmpc_iteration_counts;
+  double nmpc_ms_per_iteration_p50 = NAN;
   bool faulted = false;
   std::string fault_reason;
   double sim_time_s = NAN, wall_time_s = NAN;

@@ -69,6 +69,7 @@ RunEvaluation::RunEvaluation(const std::string& stack, const EvaluationConfig& c
   const double seconds = config_.expected_duration_s > 0 ? config_.expected_duration_s : config_.default_capacity_s;
   rows_.reserve(Capacity(seconds, 1e9 / static_cast<double>(config_.sample_period_ns)));
   solve_ms_.reserve(Capacity(seconds, config_.max_plan_rate_hz));
+  per_iteration_ms_.reserve(solve_ms_.capacity());
 }
 
 void RunEvaluation::Step(const ipc::SimTruth& truth, int64_t clock_now_ns) noexcept {
@@ -188,9 +189,14 @@ void RunEvaluation::Record(const ipc::SimTruth& truth, const Command& cmd, const
     last_solve_ms_ = ms;
     solve_sum_ms_ += ms;
     solve_max_ms_ = plans_ == 1 ? ms : std::max(solve_max_ms_, ms);
+    ++iteration_counts_[std::min<std::size_t>(plan->iterations, iteration_counts_.size() - 1)];
     if (solve_ms_.size() < solve_ms_.capacity()) {
       solve_ms_.push_back(plan->solve_ms);  // within the reserved capacity: no allocation
       sorted_ = false;
+      if (plan->iterations > 0) {  // same capacity as solve_ms_: no allocation either
+        per_iteration_ms_.push_back(plan->solve_ms / static_cast<float>(plan->iterations));
+        per_iteration_sorted_ = false;
+      }
     } else {
       ++samples_dropped_;
     }
@@ -228,16 +234,37 @@ std::array<double, 4> RunEvaluation::rms_error() const noexcept {
   return out;
 }
 
-double RunEvaluation::SolvePercentileMs(double q) {
-  if (solve_ms_.empty()) return kNaN;
-  if (!sorted_) {
-    std::sort(solve_ms_.begin(), solve_ms_.end());
-    sorted_ = true;
+namespace {
+
+// Nearest rank: the smallest value with at least q·n values at or below it; NaN when empty. Sorts once.
+double NearestRank(std::vector<float>& values, bool& sorted, double q) {
+  if (values.empty()) return kNaN;
+  if (!sorted) {
+    std::sort(values.begin(), values.end());
+    sorted = true;
   }
-  // Nearest rank: the smallest value with at least q·n values at or below it.
-  const double n = static_cast<double>(solve_ms_.size());
+  const double n = static_cast<double>(values.size());
   const auto rank = static_cast<std::size_t>(std::max(1.0, std::ceil(std::clamp(q, 0.0, 1.0) * n - 1e-9)));
-  return solve_ms_[std::min(rank, solve_ms_.size()) - 1];
+  return values[std::min(rank, values.size()) - 1];
+}
+
+// "key:count,…" of the nonzero entries.
+template <std::size_t N>
+std::string Counts(const std::array<uint64_t, N>& counts) {
+  std::string out;
+  for (std::size_t k = 0; k < N; ++k)
+    if (counts[k] != 0) out += (out.empty() ? "" : ",") + std::to_string(k) + ":" + std::to_string(counts[k]);
+  return out;
+}
+
+}  // namespace
+
+double RunEvaluation::SolvePercentileMs(double q) {
+  return NearestRank(solve_ms_, sorted_, q);
+}
+
+double RunEvaluation::PerIterationPercentileMs(double q) {
+  return NearestRank(per_iteration_ms_, per_iteration_sorted_, q);
 }
 
 bool RunEvaluation::WriteSeriesCsv(const std::string& path, std::string* error) const {
@@ -271,11 +298,7 @@ bool RunEvaluation::WriteSeriesCsv(const std::string& path, std::string* error) 
 std::vector<SummaryField> RunEvaluation::SummaryFields() {
   const record::Json null = nullptr;
   const std::array<double, 4> mean = mean_abs_error(), rms = rms_error();
-  std::string status;
-  for (std::size_t s = 0; s < status_counts_.size(); ++s) {
-    if (status_counts_[s] == 0) continue;
-    status += (status.empty() ? "" : ",") + std::to_string(s) + ":" + std::to_string(status_counts_[s]);
-  }
+  const std::string status = Counts(status_counts_);
   const char* reference = reference_messages_ == 0 ? "absent" : fresh_s_ > 0 ? "received" : "stale";
   return {
       {"reference", reference},
@@ -301,6 +324,8 @@ std::vector<SummaryField> RunEvaluation::SummaryFields() {
       {"nmpc_solve_ms_max", plans_ ? Num(solve_max_ms_) : null},
       {"nmpc_solve_ms_mean", plans_ ? Num(solve_sum_ms_ / static_cast<double>(plans_)) : null},
       {"nmpc_solve_samples_dropped", record::Json(samples_dropped_)},
+      {"nmpc_iteration_counts", Counts(iteration_counts_)},
+      {"nmpc_ms_per_iteration_p50", Num(PerIterationPercentileMs(0.50))},
       {"estimator_samples", record::Json(estimates_matched_)},
       {"estimator_samples_unmatched", record::Json(estimates_unmatched_)},
       {"estimator_path_m", Num(path_m_)},

@@ -1,24 +1,32 @@
 // Run evaluation: what the stack was asked to do against what the robot really did. The simulator is the only
 // process that sees ground truth, so it is the evaluation authority; this records, during the run,
-//   - the command: channel "reference" (ipc::Reference: velocity in the heading frame, yaw rate), polled every
-//     physics step; never written, or older than `reference_timeout_ns` = a ZERO command (stand in place, as the
-//     NMPC does; the same 500 ms default), counted as such;
-//   - the achieved motion: trunk velocity from SimTruth rotated into the heading frame (yaw of the trunk), yaw rate
+//   - the command: channel "reference" (ipc::Reference: velocity in the heading frame, yaw rate), polled
+//   every
+//     physics step; never written, or older than `reference_timeout_ns` = a ZERO command (stand in place, as
+//     the NMPC does; the same 500 ms default), counted as such;
+//   - the achieved motion: trunk velocity from SimTruth rotated into the heading frame (yaw of the trunk),
+//   yaw rate
 //     = the world-z component of the trunk's angular velocity;
-//   - the planner: channel "nmpc.plan" (ipc::NmpcPlan), every new header.seq → solve_ms, valid, status (a seq jump
-//     of more than one counts the plans missed between two polls);
-//   - the arm: the reference's arm joint targets (arm_q of a fresh reference) against the simulator's arm joints, in
+//   - the planner: channel "nmpc.plan" (ipc::NmpcPlan), every new header.seq → solve_ms, valid, status,
+//   iterations
+//     (a seq jump of more than one counts the plans missed between two polls). The solve time per iteration
+//     is the machine's speed as the solver met it: on the wall clock a slower host shows there first, and a
+//     time-capped solver then stops after fewer iterations (the iteration counts);
+//   - the arm: the reference's arm joint targets (arm_q of a fresh reference) against the simulator's arm
+//   joints, in
 //     the series (the paper's Fig. 5: arm joint tracking);
-//   - an unmodelled cart, when the scene has one (WatchCart): its world position in the series and its displacement
+//   - an unmodelled cart, when the scene has one (WatchCart): its world position in the series and its
+//   displacement
 //     in the summary, so a pushing / pulling trial can be judged by where the cart went;
-//   - a time series at `sample_period_ns` (50 Hz) of simulated time, written to CSV at exit (SeriesColumns()).
-// Tracking error per physics step while the (fresh) command is nonzero: e = cmd − achieved per component, mean |e|
-// and RMS e for vx, vy, yaw rate, and |e| of the planar velocity vector.
+//   - a time series at `sample_period_ns` (50 Hz) of simulated time, written to CSV at exit
+//   (SeriesColumns()).
+// Tracking error per physics step while the (fresh) command is nonzero: e = cmd − achieved per component,
+// mean |e| and RMS e for vx, vy, yaw rate, and |e| of the planar velocity vector.
 //
-// RT class: construction and the exit-time functions (WriteSeriesCsv, SummaryFields) are setup; Step / Record are
-// noexcept, allocation-free and never wait (the channel reads are lock-free seqlock copies): storage for the series
-// and the solve times is reserved at construction for the expected run length, rows beyond it are dropped and
-// counted, the statistics stay exact.
+// RT class: construction and the exit-time functions (WriteSeriesCsv, SummaryFields) are setup; Step / Record
+// are noexcept, allocation-free and never wait (the channel reads are lock-free seqlock copies): storage for
+// the series and the solve times is reserved at construction for the expected run length, rows beyond it are
+// dropped and counted, the statistics stay exact.
 #pragma once
 
 #include <array>
@@ -121,6 +129,8 @@ class RunEvaluation {
   std::array<double, 4> rms_error() const noexcept;
   // Nearest-rank percentile of the solve times seen (q in [0, 1]); NaN without plans. Sorts them (exit time).
   double SolvePercentileMs(double q);
+  // The same of solve_ms / iterations over the plans that took at least one iteration.
+  double PerIterationPercentileMs(double q);
 
  private:
   EvaluationConfig config_;
@@ -153,8 +163,9 @@ class RunEvaluation {
   uint64_t plans_ = 0, valid_ = 0, missed_ = 0, samples_dropped_ = 0;
   double solve_sum_ms_ = 0, solve_max_ms_ = 0, last_solve_ms_ = 0;
   std::array<uint64_t, 16> status_counts_{};  // mpc::SolveStatus codes; 15 = any code ≥ 15
-  std::vector<float> solve_ms_;
-  bool sorted_ = false;
+  std::array<uint64_t, 33> iteration_counts_{};  // plans by iterations taken; 32 = any count ≥ 32
+  std::vector<float> solve_ms_, per_iteration_ms_;
+  bool sorted_ = false, per_iteration_sorted_ = false;
   // Series.
   std::vector<SeriesRow> rows_;
   uint64_t rows_dropped_ = 0;

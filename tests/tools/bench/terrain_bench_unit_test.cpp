@@ -220,9 +220,12 @@ TEST(TerrainBenchEpisode, LineRoundTripKeepsTheSimulatorsDigits) {
   std::string error;
   const Series path = Path();
   auto e = ClassifyEpisode(11, "decomposition", kSpec,
-                           Sim(R"(3.123456789, "fell": true, "fall_time_s": 12.3, "fell_tilt": true})"), {}, &path,
-                           &error);
+                           Sim(R"(3.123456789, "fell": true, "fall_time_s": 12.3, "fell_tilt": true,
+                                  "nmpc_iteration_counts": "2:57,3:971", "nmpc_ms_per_iteration_p50": 4.25})"),
+                           {}, &path, &error);
   ASSERT_TRUE(e) << error;
+  EXPECT_EQ(e->nmpc_iteration_counts, "2:57,3:971");
+  EXPECT_EQ(e->nmpc_ms_per_iteration_p50, 4.25);
   e->run_dir = "runs/decomposition/seed_000011";
   const std::string line = EpisodeToJson(*e);
   EXPECT_NE(line.find("\"distance_m\":3.123456789,"), std::string::npos) << line;
@@ -234,6 +237,8 @@ TEST(TerrainBenchEpisode, LineRoundTripKeepsTheSimulatorsDigits) {
   EXPECT_EQ(back->failure, "tilt");
   EXPECT_EQ(back->failure_reason, e->failure_reason);
   EXPECT_EQ(back->run_dir, e->run_dir);
+  EXPECT_EQ(back->nmpc_iteration_counts, "2:57,3:971");
+  EXPECT_EQ(back->nmpc_ms_per_iteration_p50, 4.25);
   EXPECT_EQ(EpisodeToJson(*back), line);
   EXPECT_FALSE(EpisodeFromJson(line.substr(0, line.size() / 2), &error));  // a line cut by a crash
 }

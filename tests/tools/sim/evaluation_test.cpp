@@ -144,6 +144,29 @@ TEST(SimEvaluation, SolveTimePercentilesValidFractionAndStatusCounts) {
   // The series carries the running valid fraction: after the first plan (invalid) it is 0.
   EXPECT_EQ(e.series().front().nmpc_valid_fraction, 0.0);
   EXPECT_EQ(e.series().front().nmpc_solve_ms, 1.0);
+  // No plan says how many iterations it took: the iteration counts say so, and there is no per-iteration
+  // time.
+  EXPECT_EQ(f.at("nmpc_iteration_counts"), "\"0:60\"");
+  EXPECT_EQ(f.at("nmpc_ms_per_iteration_p50"), "null");
+}
+
+TEST(SimEvaluation, IterationCountsAndTheSolveTimePerIteration) {
+  // A time-capped solver on a host that slows down: 3 iterations at 4 ms each, then 2 at 5 ms (and one plan
+  // beyond the counts' last bucket). The per-iteration time shows the slower host, the counts the lost
+  // iteration.
+  RunEvaluation e("", {});
+  ipc::NmpcPlan plan{};
+  for (int i = 0; i < 41; ++i) {
+    plan.header.seq = static_cast<uint64_t>(i + 1);
+    plan.iterations = i < 20 ? 3 : i < 40 ? 2 : 40;
+    plan.solve_ms = i < 20 ? 12.0f : i < 40 ? 10.0f : 200.0f;
+    e.Record(Truth(i * 0.01), Command{}, &plan, 0);
+  }
+  const auto f = Fields(e);
+  EXPECT_EQ(f.at("nmpc_iteration_counts"), "\"2:20,3:20,32:1\"");
+  EXPECT_EQ(e.PerIterationPercentileMs(0.0), 4.0);
+  EXPECT_EQ(e.PerIterationPercentileMs(1.0), 5.0);
+  EXPECT_EQ(f.at("nmpc_ms_per_iteration_p50"), "5");  // nearest rank 21 of 41: the first of the 5 ms ones
 }
 
 TEST(SimEvaluation, RecordIsAllocationFreeAndDropsRowsBeyondTheReservedCapacity) {
