@@ -188,110 +188,96 @@ TEST(ArrivalLoop, FeedsTheTimingRecordWithItsTimeouts) {
   EXPECT_EQ(record->wake_late_us.count(), 3u);
 }
 
-TEST(WaitForArrival, ReturnsANewInputNeverBeforeEarliest) {
-  test::TestStack stack;
-  ipc::LatestWriter<test::PatternMsg> writer(stack.name(), "in");
-  ipc::LatestReader<test::PatternMsg> reader(stack.name(), "in");
-  test::PatternMsg m{};
-  m.Fill(1);
-  writer.Publish(m, 1);  // published before `earliest`: it must wait for it
+// A shared-memory input channel of a test stack, and the message the waits read it into.
+class InputChannel : public ::testing::Test {
+ protected:
+  void Publish(uint64_t value) {
+    test::PatternMsg m{};
+    m.Fill(value);
+    writer_.Publish(m, value);
+  }
+  // Publishes `value` from another thread after 20 ms, storing the moment (monotonic ns) in *at if given.
+  std::thread PublishLater(uint64_t value, std::atomic<int64_t>* at = nullptr) {
+    return std::thread([this, value, at] {
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      if (at) *at = MonotonicNowNs();
+      Publish(value);
+    });
+  }
+
+  test::TestStack stack_;
+  ipc::LatestWriter<test::PatternMsg> writer_{stack_.name(), "in"};
+  ipc::LatestReader<test::PatternMsg> reader_{stack_.name(), "in"};
+  test::PatternMsg got_{};
+};
+
+using WaitForArrivalTest = InputChannel;
+using ChainInputTest = InputChannel;
+using WaitForNewInputTest = InputChannel;
+
+TEST_F(WaitForArrivalTest, ReturnsANewInputNeverBeforeEarliest) {
+  Publish(1);  // published before `earliest`: it must wait for it
   const int64_t earliest = MonotonicNowNs() + 20'000'000;
-  test::PatternMsg got{};
   const Arrival a = WaitForArrival(
-      reader, &got, [](const test::PatternMsg& x) { return x.value == 1; }, earliest,
+      reader_, &got_, [](const test::PatternMsg& x) { return x.value == 1; }, earliest,
       earliest + 1'000'000'000);
   EXPECT_GE(MonotonicNowNs(), earliest);
   ASSERT_TRUE(a.arrived);
-  EXPECT_EQ(got.value, 1u);
-  EXPECT_EQ(a.input_ns, reader.published_at_ns());
+  EXPECT_EQ(got_.value, 1u);
+  EXPECT_EQ(a.input_ns, reader_.published_at_ns());
 }
 
-TEST(WaitForArrival, WakesForAnInputFromAnotherThread) {
-  test::TestStack stack;
-  ipc::LatestWriter<test::PatternMsg> writer(stack.name(), "in");
-  ipc::LatestReader<test::PatternMsg> reader(stack.name(), "in");
+TEST_F(WaitForArrivalTest, WakesForAnInputFromAnotherThread) {
   std::atomic<int64_t> published_at{0};
-  std::thread publisher([&] {
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    test::PatternMsg m{};
-    m.Fill(7);
-    published_at = MonotonicNowNs();
-    writer.Publish(m, 7);
-  });
-  test::PatternMsg got{};
+  std::thread publisher = PublishLater(7, &published_at);
   const int64_t start = MonotonicNowNs();
   const Arrival a = WaitForArrival(
-      reader, &got, [](const test::PatternMsg& x) { return x.value == 7; }, start, start + 10'000'000'000);
+      reader_, &got_, [](const test::PatternMsg& x) { return x.value == 7; }, start, start + 10'000'000'000);
   const int64_t woke = MonotonicNowNs();
   publisher.join();
   ASSERT_TRUE(a.arrived) << "the wait ended at its deadline without the input";
-  EXPECT_EQ(got.value, 7u);
+  EXPECT_EQ(got_.value, 7u);
   EXPECT_GE(a.input_ns, published_at.load());
   EXPECT_LE(a.input_ns, woke);
 }
 
-TEST(WaitForArrival, ReturnsAtTheDeadlineWithoutAnInput) {
-  test::TestStack stack;
-  ipc::LatestWriter<test::PatternMsg> writer(stack.name(), "in");
-  ipc::LatestReader<test::PatternMsg> reader(stack.name(), "in");
-  test::PatternMsg got{};
+TEST_F(WaitForArrivalTest, ReturnsAtTheDeadlineWithoutAnInput) {
   const int64_t deadline = MonotonicNowNs() + 10'000'000;
   const Arrival a = WaitForArrival(
-      reader, &got, [](const test::PatternMsg&) { return true; }, 0, deadline);
+      reader_, &got_, [](const test::PatternMsg&) { return true; }, 0, deadline);
   EXPECT_FALSE(a.arrived);
   EXPECT_GE(MonotonicNowNs(), deadline);
 }
 
-TEST(ChainInput, OnTheGridItWaitsForTheInputOfThisPeriod) {
-  test::TestStack stack;
-  ipc::LatestWriter<test::PatternMsg> writer(stack.name(), "in");
-  ipc::LatestReader<test::PatternMsg> reader(stack.name(), "in");
-  test::PatternMsg got{};
+TEST_F(ChainInputTest, OnTheGridItWaitsForTheInputOfThisPeriod) {
   uint64_t last_used = 0;
   ChainInput input(
-      reader, &got, [&](const test::PatternMsg& x) { return x.value != last_used; }, 10'000'000'000);
-  std::thread publisher([&] {
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    test::PatternMsg m{};
-    m.Fill(7);
-    writer.Publish(m, 7);
-  });
+      reader_, &got_, [&](const test::PatternMsg& x) { return x.value != last_used; }, 10'000'000'000);
+  std::thread publisher = PublishLater(7);
   input.WaitOnGrid(MonotonicNowNs());
   publisher.join();
-  EXPECT_EQ(got.value, 7u) << "the wait returned before the input of its period, 10 s before its bound";
+  EXPECT_EQ(got_.value, 7u) << "the wait returned before the input of its period, 10 s before its bound";
 }
 
-TEST(ChainInput, WithoutAGridWaitTheCycleTakesWhatIsThere) {
+TEST_F(ChainInputTest, WithoutAGridWaitTheCycleTakesWhatIsThere) {
   // Following its input, or on the lockstep clock, a stage has no in-cycle wait: WaitOnGrid reads nothing.
-  test::TestStack stack;
-  ipc::LatestWriter<test::PatternMsg> writer(stack.name(), "in");
-  ipc::LatestReader<test::PatternMsg> reader(stack.name(), "in");
-  test::PatternMsg m{};
-  m.Fill(3);
-  writer.Publish(m, 3);
-  test::PatternMsg got{};
+  Publish(3);
   ChainInput input(
-      reader, &got, [](const test::PatternMsg&) { return true; }, 0);
+      reader_, &got_, [](const test::PatternMsg&) { return true; }, 0);
   input.WaitOnGrid(MonotonicNowNs());
-  EXPECT_EQ(got.value, 0u);
+  EXPECT_EQ(got_.value, 0u);
   const Arrival a = input(0, MonotonicNowNs() + 1'000'000'000);  // ArrivalLoop's wait reads it
   ASSERT_TRUE(a.arrived);
-  EXPECT_EQ(got.value, 3u);
+  EXPECT_EQ(got_.value, 3u);
 }
 
-TEST(WaitForNewInput, ReturnsFalseAtItsDeadlineWithTheNewestMessageRead) {
-  test::TestStack stack;
-  ipc::LatestWriter<test::PatternMsg> writer(stack.name(), "in");
-  ipc::LatestReader<test::PatternMsg> reader(stack.name(), "in");
-  test::PatternMsg m{};
-  m.Fill(5);
-  writer.Publish(m, 5);
-  test::PatternMsg got{};
+TEST_F(WaitForNewInputTest, ReturnsFalseAtItsDeadlineWithTheNewestMessageRead) {
+  Publish(5);
   const int64_t deadline = MonotonicNowNs() + 10'000'000;
   EXPECT_FALSE(WaitForNewInput(
-      reader, &got, [](const test::PatternMsg& x) { return x.value != 5; }, deadline));
+      reader_, &got_, [](const test::PatternMsg& x) { return x.value != 5; }, deadline));
   EXPECT_GE(MonotonicNowNs(), deadline);
-  EXPECT_EQ(got.value, 5u) << "the newest message is read even when it is not new";
+  EXPECT_EQ(got_.value, 5u) << "the newest message is read even when it is not new";
 }
 
 }  // namespace
