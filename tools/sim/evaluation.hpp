@@ -1,25 +1,20 @@
 // Run evaluation: what the stack was asked to do against what the robot really did. The simulator is the only
 // process that sees ground truth, so it is the evaluation authority; this records, during the run,
 //   - the command: channel "reference" (ipc::Reference: velocity in the heading frame, yaw rate), polled
-//   every
-//     physics step; never written, or older than `reference_timeout_ns` = a ZERO command (stand in place, as
-//     the NMPC does; the same 500 ms default), counted as such;
+//     every physics step; never written, or older than `reference_timeout_ns` = a ZERO command (stand in
+//     place, as the NMPC does; the same 500 ms default), counted as such;
 //   - the achieved motion: trunk velocity from SimTruth rotated into the heading frame (yaw of the trunk),
-//   yaw rate
-//     = the world-z component of the trunk's angular velocity;
+//     yaw rate = the world-z component of the trunk's angular velocity;
 //   - the planner: channel "nmpc.plan" (ipc::NmpcPlan), every new header.seq → solve_ms, valid, status,
-//   iterations
-//     (a seq jump of more than one counts the plans missed between two polls). The solve time per iteration
-//     is the machine's speed as the solver met it: on the wall clock a slower host shows there first, and a
-//     time-capped solver then stops after fewer iterations (the iteration counts);
+//     iterations (a seq jump of more than one counts the plans missed between two polls). The solve time per
+//     iteration is the machine's speed as the solver met it: on the wall clock a slower host shows there
+//     first, and a time-capped solver then stops after fewer iterations (the iteration counts);
 //   - the arm: the reference's arm joint targets (arm_q of a fresh reference) against the simulator's arm
-//   joints, in
-//     the series (the paper's Fig. 5: arm joint tracking);
+//     joints, in the series (the paper's Fig. 5: arm joint tracking);
 //   - an unmodelled cart, when the scene has one (WatchCart): its world position in the series and its
-//   displacement
-//     in the summary, so a pushing / pulling trial can be judged by where the cart went;
+//     displacement in the summary, so a pushing / pulling trial can be judged by where the cart went;
 //   - a time series at `sample_period_ns` (50 Hz) of simulated time, written to CSV at exit
-//   (SeriesColumns()).
+//     (SeriesColumns()).
 // Tracking error per physics step while the (fresh) command is nonzero: e = cmd − achieved per component,
 // mean |e| and RMS e for vx, vy, yaw rate, and |e| of the planar velocity vector.
 //
