@@ -3,7 +3,9 @@
 # --cpu 2 loads the machine"). Starts `stress-ng --cpu N` at normal priority for the whole run, then runs
 # `ctest -j J` R times in BUILD, and prints one line per repeat (passed, failed, the failed tests' names, wall
 # time) and a summary. Each repeat's ctest output (with the output of every failed test) is kept in
-# OUT/repeat-K.log. Exit 0 when every repeat passed.
+# OUT/repeat-K.log, and for a failed repeat ctest's full record (every test's command line and output,
+# Testing/Temporary/LastTest.log) in OUT/repeat-K.LastTest.log: a failure seen once in twenty is worth every
+# line it left. Exit 0 when every repeat passed.
 #
 #   tools/stress-repeats.sh [--repeats R (20)] [--cpus N (nproc)] [--jobs J (2)] [--build DIR (build)]
 #                           [--out DIR (out/stress-repeats)] [--until HH:MM]   # stop starting repeats after then
@@ -41,7 +43,11 @@ for ((k = 1; k <= repeats; ++k)); do
   summary=$(grep -E '^[0-9]+% tests passed' "$out/repeat-$k.log" || echo "no ctest summary")
   failed=$(sed -n '/The following tests FAILED:/,$p' "$out/repeat-$k.log" | grep -E '^\s+[0-9]+ - ' | \
            sed -E 's/^\s+[0-9]+ - //' | tr '\n' ';' || true)
-  ((rc == 0)) && passed_repeats=$((passed_repeats + 1))
+  if ((rc == 0)); then
+    passed_repeats=$((passed_repeats + 1))
+  else
+    cp "$build/Testing/Temporary/LastTest.log" "$out/repeat-$k.LastTest.log" 2>/dev/null || true
+  fi
   echo "repeat $k/$repeats: $summary (${secs} s)${failed:+ failed: $failed}"
 done
 echo "stress-repeats: $passed_repeats of $ran repeats passed under stress-ng --cpu $cpus (ctest -j $jobs, $build)"

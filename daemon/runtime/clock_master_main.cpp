@@ -40,6 +40,7 @@ int main(int argc, char** argv) {
     if (options.lockstep_start_when_armed && !runtime::WaitForStackArmed(ctx.stack(), 3600'000'000'000LL, idle)) {
       return runtime::StopRequested().load() ? 0 : 1;
     }
+    runtime::WaitForParkedParticipants(master);
     // From here on the health record is stamped in simulated time. Ready() stamped it on the wall clock, and when
     // the stack was armed before this point no idle() call replaced that stamp: MaybePublish would then have
     // waited for simulated time to catch up with the wall clock (hours) and the record showed rate 0.

@@ -196,6 +196,23 @@ bool LockstepMaster::WaitForParticipants(int count, int64_t timeout_ns) const {
   }
 }
 
+bool LockstepMaster::WaitForParked(int64_t timeout_ns, std::string* not_parked) const {
+  const int64_t deadline = MonotonicNowNs() + timeout_ns;
+  for (;;) {
+    std::string missing;
+    for (const auto& p : control()->participants)
+      if (p.state.load(std::memory_order_acquire) == detail::kActive &&
+          p.next_due_ns.load(std::memory_order_acquire) == INT64_MAX)
+        missing += (missing.empty() ? "" : ", ") + std::string(p.name, strnlen(p.name, sizeof(p.name)));
+    if (missing.empty()) return true;
+    if (MonotonicNowNs() > deadline || StopRequested().load()) {
+      if (not_parked) *not_parked = missing;
+      return false;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+}
+
 namespace {
 std::vector<ParticipantInfo> Collect(const LockstepControl* c) {
   std::vector<ParticipantInfo> out;

@@ -100,6 +100,12 @@ class LockstepMaster {
   int64_t Now() const noexcept;
   // Waits (wall time) until `count` participants are registered, or timeout. For start-up ordering.
   bool WaitForParticipants(int count, int64_t timeout_ns) const;
+  // Waits (wall time) until every registered participant is parked in a WaitUntil, or timeout; on timeout the
+  // names of those that are not go to *not_parked. A participant is not due until its first WaitUntil
+  // (AdvanceTo does not wait for it), so one that has declared itself ready but not yet reached its loop when
+  // time starts would begin on a later grid instant: how far later would depend on the machine's load. Call
+  // this before the first AdvanceTo of a run that must be reproducible.
+  bool WaitForParked(int64_t timeout_ns, std::string* not_parked = nullptr) const;
   std::vector<ParticipantInfo> Participants() const;
   uint64_t evictions() const noexcept;
   // Cycles started by the participant named `name` (-1 slot lookup each call: setup/diagnostics only).

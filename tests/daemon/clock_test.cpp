@@ -221,6 +221,72 @@ TEST(LockstepClock, ParticipantStartedBeforeTheMasterWaitsForItsFirstAdvance) {
   EXPECT_EQ(times, (std::vector<int64_t>{0, 1'000'000, 2'000'000, 3'000'000, 4'000'000, 5'000'000}));
 }
 
+// A participant that has registered (as every process does when its context is built, before it declares
+// itself ready) but whose loop has not reached its first WaitUntil: it enters the loop only when `go` is set,
+// and keeps the clock times of its first three cycles.
+class LateParticipant {
+ public:
+  explicit LateParticipant(const std::string& stack) {
+    thread_ = std::thread([this, stack] {
+      LockstepClock clock(stack, "late", 1'000'000, 0);
+      registered = true;
+      while (!go) usleep(1000);
+      PeriodicLoop loop(clock, 1'000'000);
+      loop.Run([&](const CycleInfo& c) {
+        times.push_back(c.now_ns);
+        return times.size() == 3 ? CycleAction::kStop : CycleAction::kContinue;
+      });
+      done = true;
+    });
+    while (!registered) usleep(1000);
+  }
+  // Advances the master 1 ms at a time from `from` until the participant's three cycles are done.
+  void RunOut(LockstepMaster& master, int64_t from) {
+    for (int64_t t = from; !done && t < 60'000'000'000LL; t += 1'000'000) ASSERT_TRUE(master.AdvanceTo(t));
+    thread_.join();
+  }
+  ~LateParticipant() {
+    if (thread_.joinable()) thread_.join();
+  }
+  std::atomic<bool> registered{false}, go{false}, done{false};
+  std::vector<int64_t> times;  // read after RunOut
+
+ private:
+  std::thread thread_;
+};
+
+// The race this guards against (seen: a replay under load whose controller began 2.4 s of simulated time
+// late): AdvanceTo does not wait for a registered participant that is not yet in its first WaitUntil, so
+// time runs on without it and its first cycle comes at a later instant, however much later the machine's
+// load makes it. WaitForParked closes it: it names the participant that is not waiting yet, returns once it
+// is, and the first cycle then runs at the first instant.
+TEST(LockstepClock, WaitForParkedHoldsTheStartUntilAReadyParticipantReachesItsLoop) {
+  {
+    SCOPED_TRACE("without WaitForParked: the participant misses the first instants");
+    test::TestStack stack;
+    LockstepMaster master(stack.name(), 0, 60'000'000'000LL);
+    LateParticipant late(stack.name());
+    for (int64_t t = 0; t <= 3'000'000; t += 1'000'000) ASSERT_TRUE(master.AdvanceTo(t));  // does not wait
+    late.go = true;
+    late.RunOut(master, 4'000'000);
+    ASSERT_EQ(late.times.size(), 3u);
+    EXPECT_GE(late.times.front(), 4'000'000);
+  }
+  {
+    SCOPED_TRACE("with WaitForParked: the first cycle runs at the first instant");
+    test::TestStack stack;
+    LockstepMaster master(stack.name(), 0, 60'000'000'000LL);
+    LateParticipant late(stack.name());
+    std::string not_parked;
+    EXPECT_FALSE(master.WaitForParked(20'000'000, &not_parked));
+    EXPECT_EQ(not_parked, "late");
+    late.go = true;
+    ASSERT_TRUE(master.WaitForParked(60'000'000'000LL));
+    late.RunOut(master, 0);
+    EXPECT_EQ(late.times, (std::vector<int64_t>{0, 1'000'000, 2'000'000}));
+  }
+}
+
 // A participant that stops (SIGSTOP) in a cycle is evicted after the 200 ms bound and time goes on without
 // it. The bound is wall time, so on a loaded machine a participant that is merely slow may be evicted too (it
 // then re-joins at the next instant, PeriodicLoop counts it): the count asserted is the one that follows from

@@ -522,6 +522,11 @@ ReplayResult Replay(const ReplayOptions& o) {
   } cleanup{pm, master, stack};
   StartAll(pm, o.log_path);
   WaitUntilReady(pm, run, stack, o);
+  // Ready comes just before a process's loop; time must not start until every loop waits for its first
+  // cycle, or a process descheduled in between (a loaded machine) would begin late and miss cycles.
+  if (std::string late; !master.WaitForParked(static_cast<int64_t>(o.startup_timeout_s * 1e9), &late))
+    throw ReplayError("ready, but not waiting for their first cycle within " +
+                      std::to_string(o.startup_timeout_s) + " s: " + late);
   log("all " + std::to_string(run.size()) + " processes ready; replaying " +
       std::to_string(static_cast<double>(tl.end - tl.begin) / 1e9) +
       " s from t = " + std::to_string(static_cast<double>(tl.begin - tl.origin) / 1e9) + " s");

@@ -226,6 +226,7 @@ class Simulation {
       };
       if (!runtime::WaitForStackArmed(opt_.process.stack, 3600'000'000'000LL, idle)) return false;
     }
+    if (lockstep_) runtime::WaitForParkedParticipants(*master_);
     if (!opt_.quiet)
       runtime::Log(ipc::LogLevel::kInfo,
                    "scenario %s (terrain %s, seed %" PRIu64
