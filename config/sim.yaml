@@ -17,6 +17,8 @@ variables:
   dds_domain: "1"          # DDS domain of the simulated robot (parallel runs need one each)
   nmpc_iterations: "20"    # solver iterations per NMPC cycle (Riccati IPM: ~0.8 ms each; Ipopt: ~14 ms)
   nmpc_solver: ""          # ipopt | riccati (the baseline: ipopt only); "" = the NMPC config's `solver`
+  nmpc_warm_start: valid   # what seeds the next solve: valid (the newest valid solution) | iterate (the newest
+                           # iterate, valid or not: real-time iterations; mpc/process/nmpc_process_io.hpp)
   wbc_dump: ""             # file for the WBC's QP inputs (locomanip bench wbc records a trot with it); "" = off
   controller: wbc          # the leg controller process locomanip-<controller>: wbc (NMPC + WBC) | stand
   nmpc: nmpc               # the NMPC process locomanip-<nmpc>: nmpc (decomposition) | nmpc-kinocentroidal (baseline)
@@ -134,7 +136,8 @@ processes:
     rank: 2
     critical: false
     args: ["--gait", "${gait}", "--gait-start-s", "${gait_start}", "--max-iterations", "${nmpc_iterations}",
-           "--world", "${world}", "--solver", "${nmpc_solver}"]
+           "--world", "${world}", "--solver", "${nmpc_solver}",
+           "--warm-start-from", "${nmpc_warm_start}"]
   # The leg (and arm) controller: locomanip-wbc (eq. (12) QP tracking nmpc.plan; the stand controller until a
   # valid plan arrives) or locomanip-stand.
   - name: controller

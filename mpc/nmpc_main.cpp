@@ -91,7 +91,7 @@ int main(int argc, char** argv) {
     mpc::NmpcFrontEnd front_end(robot, config);
     const mpc::Dims d = problem.dims();
     mpc::Solution current(d);
-    mpc::WarmStartChain warm_start(d, config.sampling_time);
+    mpc::WarmStartChain warm_start(d, config.sampling_time, common.warm_start_from);
 
     mpc::NmpcReference default_reference;
     default_reference.height = robot.nominal_com_height;

@@ -79,7 +79,7 @@ int main(int argc, char** argv) {
     kc::KinoFrontEnd front_end(model, config, robot.nominal_foot_C);
     const mpc::Dims d = problem.dims();
     mpc::Solution current(d);
-    mpc::WarmStartChain warm_start(d, config.sampling_time);  // as locomanip-nmpc
+    mpc::WarmStartChain warm_start(d, config.sampling_time, common.warm_start_from);  // as locomanip-nmpc
 
     mpc::NmpcReference default_reference;
     default_reference.height = robot.nominal_com_height;

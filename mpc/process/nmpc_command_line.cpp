@@ -1,6 +1,7 @@
 #include "mpc/process/nmpc_command_line.hpp"
 
 #include <cmath>
+#include <map>
 
 namespace locomanip::mpc {
 
@@ -32,6 +33,13 @@ void AddNmpcCommandLine(CLI::App& app, NmpcCommandLine& options) {
          "--solver", options.solver,
          "NMPC solver: ipopt | riccati (the kino-centroidal baseline: ipopt only); \"\" = the config's")
       ->check(CLI::IsMember({"", "ipopt", "riccati"}));
+  const std::map<std::string, WarmStartSource> sources{{"valid", WarmStartSource::kNewestValid},
+                                                       {"iterate", WarmStartSource::kNewestIterate}};
+  app.add_option(
+         "--warm-start-from", options.warm_start_from,
+         "what seeds the next solve: valid (the newest valid solution, shifted) | iterate (the newest "
+         "finite iterate, valid or not: real-time iterations; mpc/process/nmpc_process_io.hpp)")
+      ->transform(CLI::CheckedTransformer(sources, CLI::ignore_case));
   app.add_option("--world", options.world_path,
                  "world file (config/worlds/*.yaml): its compute-latency model applies on the lockstep clock");
 }

@@ -20,6 +20,7 @@ struct NmpcCommandLine {
   NmpcInputs::Timeouts timeouts;
   std::string world_path;  // --world: the world file whose `compute:` model applies on the lockstep clock ("" = none)
   std::string solver;  // --solver: ipopt | riccati; "" = the configuration's (each executable checks its own)
+  WarmStartSource warm_start_from = WarmStartSource::kNewestValid;  // --warm-start-from: valid | iterate
 
   // The gait options applied to a configuration's gait section.
   void ApplyGait(GaitParameters& gait_config) const;
@@ -30,8 +31,7 @@ struct NmpcCommandLine {
 };
 
 // --gait, --gait-start-s, --deadline-ms, --estimate-timeout-ms, --arm-timeout-ms, --reference-timeout-ms,
-// --world,
-// --solver.
+// --world, --solver, --warm-start-from.
 void AddNmpcCommandLine(CLI::App& app, NmpcCommandLine& options);
 
 // The world of --world (the ideal world when none was given). Throws config::ConfigError.

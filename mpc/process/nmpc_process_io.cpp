@@ -128,8 +128,12 @@ const Solution* WarmStartChain::WarmFor(double time) noexcept {
 }
 
 void WarmStartChain::Advance(const Solution& solved, bool valid, double time) noexcept {
-  if (!valid) return;  // the newest valid solution stays; WarmFor shifts it by the time that has passed
-  newest_ = solved;
+  const bool continued = !valid && source_ == WarmStartSource::kNewestIterate && solved.has_duals &&
+                         solved.z.allFinite() && solved.lambda.allFinite() && solved.z_L.allFinite() &&
+                         solved.z_U.allFinite();
+  if (!valid && !continued) return;  // the newest seed stays; WarmFor shifts it by the time that has passed
+  newest_ = solved;                  // same dims: no allocation
+  newest_.continued_iterate = continued;
   newest_time_ = time;
   have_newest_ = true;
 }

@@ -92,17 +92,30 @@ class NmpcSolveRecord {
   runtime::CycleStats solve_stats_;
 };
 
+// What seeds the next solve. kNewestValid: the newest valid solution only; after an invalid solve (a
+// time-capped iterate that still violates the constraints) the next one starts from that older solution
+// again, shifted. kNewestIterate: the newest finite iterate, valid or not, so that the iterations of
+// successive cycles add up towards a feasible plan (a real-time-iteration scheme: Diehl et al., "Real-time
+// optimization for large scale nonlinear processes", 2002). Plans are published as valid only on their own
+// solve's merits either way.
+enum class WarmStartSource : uint8_t { kNewestValid, kNewestIterate };
+
 class WarmStartChain {
  public:
-  WarmStartChain(const Dims& dims, double sampling_time)
-      : newest_(dims), shifted_{Solution(dims), Solution(dims)}, horizon_(dims.N), sampling_time_(sampling_time) {}
-  // The warm start of a solve from the measurement at `time` (s): the newest valid solution shifted by the
-  // whole sampling intervals since its own measurement, so its stages stay aligned with time however many
-  // cycles were late, skipped or invalid in between; null (cold start) when there is none or it is older than
-  // a horizon.
+  WarmStartChain(const Dims& dims, double sampling_time,
+                 WarmStartSource source = WarmStartSource::kNewestValid)
+      : newest_(dims),
+        shifted_{Solution(dims), Solution(dims)},
+        horizon_(dims.N),
+        sampling_time_(sampling_time),
+        source_(source) {}
+  // The warm start of a solve from the measurement at `time` (s): the newest seed (see WarmStartSource)
+  // shifted by the whole sampling intervals since its own measurement, so its stages stay aligned with time
+  // however many cycles were late, skipped or invalid in between; null (cold start) when there is none or it
+  // is older than a horizon.
   const Solution* WarmFor(double time) noexcept;
-  // After a solve from the measurement at `time` whose result is `solved` (only a valid one seeds later
-  // solves).
+  // After a solve from the measurement at `time` whose result is `solved`: a valid one always seeds later
+  // solves; under kNewestIterate an invalid one with a finite iterate and duals does too.
   void Advance(const Solution& solved, bool valid, double time) noexcept;
   // Sampling intervals the last WarmFor shifted by (0: cold).
   int last_shift() const noexcept { return last_shift_; }
@@ -115,6 +128,7 @@ class WarmStartChain {
   bool have_newest_ = false;
   double newest_time_ = 0.0;
   int last_shift_ = 0;
+  WarmStartSource source_;
 };
 
 // Resets `plan` and fills what does not depend on the formulation: stamps, sizes, status, solve figures.

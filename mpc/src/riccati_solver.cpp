@@ -477,7 +477,7 @@ struct RiccatiNmpcSolver::Impl {
 
   // ---- initial point ----
   void Initialize(const Solution* warm) noexcept {
-    const bool use_warm = set.warm_start && warm != nullptr && warm->has_duals && warm->info.valid;
+    const bool use_warm = set.warm_start && UsableWarmStart(warm);
     const double push = use_warm ? set.warm_start_bound_push : 1e-2;
     const double mpush = use_warm ? set.warm_start_mult_bound_push : 0.0;
     const double mu0 = use_warm ? set.mu_init : set.cold_mu_init;

@@ -38,6 +38,7 @@ void ShiftSolution(const Solution& in, Solution& out) noexcept {
   out.lambda.head((d.N - 1) * rows) = in.lambda.segment(rows, (d.N - 1) * rows);
   out.lambda.tail(rows) = in.lambda.tail(rows);
   out.has_duals = in.has_duals;
+  out.continued_iterate = in.continued_iterate;
   out.info = in.info;
 }
 

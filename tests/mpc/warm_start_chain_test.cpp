@@ -3,6 +3,8 @@
 // solves, two after a cycle an overrun skipped, none past a horizon.
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include "mpc/process/nmpc_process_io.hpp"
 
 namespace locomanip::mpc {
@@ -77,6 +79,44 @@ TEST(WarmStartChain, OlderThanAHorizonOrFromTheSameInstantIsACold) {
   EXPECT_EQ(chain.last_shift(), 0);
   EXPECT_EQ(chain.WarmFor(5.0), nullptr);        // no interval has passed: nothing to shift by
   EXPECT_EQ(chain.WarmFor(5.0 - kTs), nullptr);  // a measurement older than the solution
+}
+
+// Real-time iterations: an invalid iterate seeds the next solve, marked as a continued iterate (which the
+// solvers accept as a warm start although it is not valid); a non-finite one never does; a valid one clears
+// the mark.
+TEST(WarmStartChain, UnderNewestIterateAnInvalidFiniteIterateSeedsTheNextSolve) {
+  const Dims d = SmallDims();
+  WarmStartChain chain(d, kTs, WarmStartSource::kNewestIterate);
+  chain.Advance(Stamped(d, 10.0), true, 1.0);
+  Solution invalid = Stamped(d, 50.0);
+  invalid.info.valid = false;
+  chain.Advance(invalid, /*valid=*/false, 1.0 + kTs);
+  const Solution* w = chain.WarmFor(1.0 + 2 * kTs);
+  ASSERT_NE(w, nullptr);
+  EXPECT_DOUBLE_EQ(FirstState(d, *w), 51.0);
+  EXPECT_TRUE(w->continued_iterate);
+  EXPECT_FALSE(w->info.valid);
+  EXPECT_TRUE(UsableWarmStart(w));
+
+  Solution broken = Stamped(d, 70.0);
+  broken.z(0) = std::numeric_limits<double>::quiet_NaN();
+  chain.Advance(broken, false, 1.0 + 2 * kTs);  // not finite: the previous seed stays
+  w = chain.WarmFor(1.0 + 3 * kTs);
+  ASSERT_NE(w, nullptr);
+  EXPECT_DOUBLE_EQ(FirstState(d, *w), 52.0);
+
+  chain.Advance(Stamped(d, 90.0), true, 1.0 + 3 * kTs);
+  w = chain.WarmFor(1.0 + 4 * kTs);
+  ASSERT_NE(w, nullptr);
+  EXPECT_FALSE(w->continued_iterate);
+  EXPECT_TRUE(UsableWarmStart(w));
+
+  // Under the default source the same invalid iterate is not a seed, and an invalid solution that is no
+  // continued iterate is no usable warm start.
+  WarmStartChain valid_only(d, kTs);
+  valid_only.Advance(invalid, false, 1.0);
+  EXPECT_EQ(valid_only.WarmFor(1.0 + kTs), nullptr);
+  EXPECT_FALSE(UsableWarmStart(&invalid));
 }
 
 }  // namespace

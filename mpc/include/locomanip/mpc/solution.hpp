@@ -60,6 +60,10 @@ struct Solution {
   Eigen::VectorXd z_L;     // lower-bound multipliers
   Eigen::VectorXd z_U;     // upper-bound multipliers
   bool has_duals = false;
+  // An iterate that seeds the next solve although it is not valid: WarmStartChain sets it on the unconverged
+  // iterates it hands on under WarmStartSource::kNewestIterate (real-time iterations). Never set on a
+  // solver's own output, so no plan is published on its strength.
+  bool continued_iterate = false;
   SolveInfo info;
 
   Eigen::Map<const StateVector> x(int k) const noexcept { return Eigen::Map<const StateVector>(z.data() + dims.x_offset(k)); }
@@ -73,6 +77,12 @@ struct Solution {
 void RecordViolation(double constraint_violation, double holonomic_drift, double max_violation,
                      SolveInfo& info) noexcept;
 void FinishSolveInfo(double deadline_ms, SolveInfo& info) noexcept;
+
+// Whether a solver may start from `warm` (the solvers' warm_start setting aside): it has duals and is valid,
+// or is an iterate WarmStartChain continues.
+inline bool UsableWarmStart(const Solution* warm) noexcept {
+  return warm != nullptr && warm->has_duals && (warm->info.valid || warm->continued_iterate);
+}
 
 // out = in shifted by one stage (x_k ← x_{k+1}, u_k ← u_{k+1}, the last input and state repeated), primal and dual:
 // the warm start of the next cycle. `out` must have the same dims; `in` and `out` must differ.

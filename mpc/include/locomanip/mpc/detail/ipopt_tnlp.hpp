@@ -195,9 +195,9 @@ class IpoptDriver {
   bool mode_set_ = false, last_mode_warm_ = false;
 };
 
-// One solve of either formulation: the warm start when it is usable (settings.warm_start, a valid shifted
-// previous solution with duals), else the problem's cold-start guess with zero multipliers in `cold`; then
-// the driver.
+// One solve of either formulation: the warm start when it is usable (settings.warm_start and UsableWarmStart:
+// a shifted previous solution with duals, valid or a continued iterate), else the problem's cold-start guess
+// with zero multipliers in `cold`; then the driver.
 template <class Problem>
 const SolveInfo& SolveFromWarmOrCold(IpoptDriver& driver, const Ipopt::SmartPtr<ProblemTnlp<Problem>>& tnlp,
                                      Problem& problem, const IpoptSettings& settings, Solution& cold,
@@ -206,7 +206,7 @@ const SolveInfo& SolveFromWarmOrCold(IpoptDriver& driver, const Ipopt::SmartPtr<
                                      Solution& out) {
   IpoptSolveState& st = tnlp->state;
   st.t_start = IpoptClock::now();
-  const bool use_warm = settings.warm_start && warm != nullptr && warm->has_duals && warm->info.valid;
+  const bool use_warm = settings.warm_start && UsableWarmStart(warm);
   if (use_warm) {
     st.start = warm;
   } else {
