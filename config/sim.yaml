@@ -29,6 +29,8 @@ variables:
   # the no-arm-wrench ablation). arm_wrench is not used by the full model.
   wbc_model: full
   arm_wrench: plan
+  wbc_late_lift_off_force: "0"   # contact feedback (wbc/whole_body/late_lift_off.hpp): a swing onset waits while
+                                 # the foot carries more than this (LowState foot force; the simulator's are N); 0: off
   wbc_inject_qp_failure: none   # fault injection: settling = every settling QP counts as failed (force fallback)
   gait: trot               # contact schedule of estimator, NMPC and WBC: trot | stand
   gait_start: "3.0"        # s of clock time: all feet stand before (stand-up takes 2 s after arming)
@@ -148,7 +150,7 @@ processes:
     args: ["--gait", "${gait}", "--gait-start-s", "${gait_start}", "--supervisor-timeout-ms", "3000",
            "--dump-inputs", "${wbc_dump}", "--arm-pd-config", "${arm_pd_config}", "--world", "${world}",
            "--wbc-model", "${wbc_model}", "--arm-wrench", "${arm_wrench}",
-           "--inject-qp-failure", "${wbc_inject_qp_failure}"]
+           "--inject-qp-failure", "${wbc_inject_qp_failure}", "--late-lift-off-force", "${wbc_late_lift_off_force}"]
     fault_response: settle
     channels:
       - {name: go2.command, max_age_ms: "${key_channel_ms}"}

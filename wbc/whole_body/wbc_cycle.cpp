@@ -76,6 +76,7 @@ WbcCycle::WbcCycle(const model::RobotDescription& description, const mpc::GaitSc
       qp_(description, p_TC_T, config.qp, config.model, config.arm_wrench),
       stand_(robot_, config.stand),
       swing_(schedule_, config.swing_height),
+      late_lift_off_(config.late_lift_off),
       settle_(schedule_, robot_.TotalMass(), std::abs(robot_.gravity_W.z()), config.settle),
       fallback_(robot_, config.fallback),
       com_data_(robot_) {
@@ -141,7 +142,10 @@ void WbcCycle::MeasureForSettle() noexcept {
 void WbcCycle::CarryOut(const WbcModeActions& a, int64_t now_ns) noexcept {
   if (a.reset_stand) stand_.Reset();
   if (a.start_stand_up) stand_.StartStandUp(now_ns, inputs_.state);
-  if (a.reset_swing) swing_.Reset();
+  if (a.reset_swing) {
+    swing_.Reset();
+    late_lift_off_.Reset();
+  }
   if (a.start_settle) {
     FillMeasuredState(inputs_.estimate, inputs_.state, inputs_.arm, &in_);
     MeasureForSettle();
@@ -164,6 +168,8 @@ void WbcCycle::ComputeQp(int64_t now_ns) noexcept {
   } else {
     SamplePlan(*plan_, now_ns, &target_);
     stance_mask = schedule_.ContactAt(t);
+    late_lift_off_.Apply(t, schedule_, inputs_.state.foot_force, &stance_mask);
+    counters_.late_lift_offs = late_lift_off_.holds();
   }
   feet_ = FeetFromEstimate(inputs_.estimate);
   for (int l = 0; l < 4; ++l)

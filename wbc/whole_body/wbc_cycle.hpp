@@ -29,6 +29,7 @@
 #include "wbc/stand/stand_controller.hpp"
 #include "wbc/whole_body/force_fallback.hpp"
 #include "wbc/whole_body/input_log.hpp"
+#include "wbc/whole_body/late_lift_off.hpp"
 #include "wbc/whole_body/plan_sampler.hpp"
 #include "wbc/whole_body/settle_target.hpp"
 #include "wbc/whole_body/swing_planner.hpp"
@@ -45,6 +46,7 @@ struct WbcCycleConfig {
   int resume_after_plans = 6;   // valid plans in a row before the QP takes over again
   int max_qp_failures = 5;
   double swing_height = 0.08;
+  LateLiftOffConfig late_lift_off;  // contact feedback on swing onsets (late_lift_off.hpp); off by default
   double joint_kd = 0;  // joint damping the driver adds around the QP's joint velocities
   Eigen::Vector4d arm_kp =
       Eigen::Vector4d::Zero();  // arm joint PD around the plan's arm state (the baseline)
@@ -94,6 +96,7 @@ struct WbcCycleCounters {
   uint64_t qp_solves = 0;
   uint64_t invalid_plans = 0;
   uint64_t qp_iterations_max = 0;
+  uint64_t late_lift_offs = 0;  // swing onsets held back by LateLiftOff
 };
 
 class WbcCycle {
@@ -137,6 +140,7 @@ class WbcCycle {
   WbcModelQp qp_;
   StandController stand_;
   SwingPlanner swing_;
+  LateLiftOff late_lift_off_;
   SettleTarget settle_;
   ForceFallback fallback_;
   WbcModeMachine machine_;

@@ -103,6 +103,15 @@ void AddWbcOptions(CLI::App& app, WbcOptions& o) {
       ->capture_default_str();
   app.add_option("--swing-height", c.swing_height, "swing apex above the higher end point (m)")
       ->check(CLI::Range(0.0, 0.2));
+  app.add_option("--late-lift-off-force", c.late_lift_off.force_threshold,
+                 "contact feedback: a foot whose swing begins while its LowState foot force exceeds this "
+                 "stays a stance foot until it unloads (wbc/whole_body/late_lift_off.hpp; 0: off)")
+      ->check(CLI::Range(0.0, 1e4))
+      ->capture_default_str();
+  app.add_option("--late-lift-off-max-fraction", c.late_lift_off.max_swing_fraction,
+                 "longest hold, as a fraction of the swing time")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
   app.add_option("--kp", c.qp.com.kp, "K_P of every output (paper: 400)")->check(CLI::Range(0.0, 1e4));
   app.add_option("--kd", c.qp.com.kd, "K_D of every output (paper: 40)")->check(CLI::Range(0.0, 1e3));
   app.add_option("--gamma-force", c.qp.gamma_force, "γ2, GRF tracking weight (paper: 1e7)");
@@ -293,10 +302,11 @@ int main(int argc, char** argv) {
     std::fprintf(
         stderr,
         "locomanip-wbc: %llu QP failures, %llu settle entries, %llu force-fallback cycles, %llu safe-stance "
-        "entries\n",
+        "entries, %llu late lift-offs\n",
         static_cast<unsigned long long>(k.qp_failures), static_cast<unsigned long long>(k.settle_entries),
         static_cast<unsigned long long>(k.fallback_cycles),
-        static_cast<unsigned long long>(k.safe_stance_entries));
+        static_cast<unsigned long long>(k.safe_stance_entries),
+        static_cast<unsigned long long>(cycle->counters().late_lift_offs));
     if (!o.dump_path.empty()) {
       wbc::WriteInputLog(o.dump_path, cycle->dump());
       std::fprintf(stderr, "locomanip-wbc: wrote %zu cycles of QP inputs to %s\n", cycle->dump().size(),
