@@ -3,17 +3,14 @@
 // delayed.
 #include <gtest/gtest.h>
 
+#include "trot_schedule.hpp"
 #include "wbc/whole_body/late_lift_off.hpp"
 
 namespace locomanip::wbc {
 namespace {
 
 mpc::GaitSchedule Trot() {
-  mpc::GaitParameters p;
-  p.type = mpc::GaitType::kTrot;
-  p.step_time = 0.2;
-  p.start_time = 0.0;
-  return mpc::GaitSchedule(p);
+  return test::Trot(0.0);
 }
 
 // Feet 0 and 3 stand in [0, 0.2) and swing in [0.2, 0.4); feet 1 and 2 the other way round.

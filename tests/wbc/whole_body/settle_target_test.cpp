@@ -9,17 +9,14 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "trot_schedule.hpp"
 #include "wbc/whole_body/settle_target.hpp"
 
 namespace locomanip::wbc {
 namespace {
 
 mpc::GaitSchedule Trot() {
-  mpc::GaitParameters p;
-  p.type = mpc::GaitType::kTrot;
-  p.step_time = 0.2;
-  p.start_time = 3.0;
-  return mpc::GaitSchedule(p);
+  return test::Trot(3.0);
 }
 
 constexpr double kMass = 19.4, kG = 9.81;
