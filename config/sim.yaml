@@ -57,6 +57,9 @@ variables:
   # (config/robot.yaml; `locomanip bench faults --robot-bounds` runs with those).
   key_channel_ms: "100"
   link_lost_ms: "100"
+  # The Kinova driver's cycles this long after the 2 ms grid (wall clock; `locomanip bench rt --var ...` tries it):
+  # the one 500 Hz stage still on the grid wakes at the instants the simulator's steps start.
+  kinova_grid_offset_us: "0"
 supervisor:
   rate_hz: 100
   rt: {fifo_priority: "${rt_fifo_supervisor}", lock_memory: "${rt_lock_memory}"}
@@ -97,7 +100,8 @@ processes:
     rate_hz: 500
     rank: 0
     # --link-lost-ms: as generous as the channels here (this VM has ms-long hiccups); the robot's 50.
-    args: ["--transport", "datagram", "--supervisor-timeout-ms", "3000", "--link-lost-ms", "${link_lost_ms}"]
+    args: ["--transport", "datagram", "--supervisor-timeout-ms", "3000", "--link-lost-ms", "${link_lost_ms}",
+           "--grid-offset-us", "${kinova_grid_offset_us}"]
     fault_response: settle   # the legs still work without the arm driver (the arm's own brakes hold it)
     channels:
       - {name: arm.state, max_age_ms: "${key_channel_ms}"}

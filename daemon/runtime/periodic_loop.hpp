@@ -2,10 +2,11 @@
 // TIMER_ABSTIME; lockstep: its turn), run the body, account for overruns without losing phase, and feed the
 // health record (heartbeat from inside the cycle, timing statistics).
 //
-// Phase: cycle k is due at round(k · period) on the clock, a grid anchored at time 0, so processes of the same
-// rate tick together and a 60 Hz loop does not drift by the rounding of 16.666… ms. When a body overruns past the
-// next due time, the loop skips whole periods (counted in skipped_cycles, and the cycle in overruns) and resumes on
-// the original grid.
+// Phase: cycle k is due at round(k · period) + offset on the clock, a grid anchored at time 0 (offset 0
+// unless a process asks for one), so processes of the same rate tick together and a 60 Hz loop does not drift
+// by the rounding of 16.666… ms. An offset moves a wall-clock process off the instants everything else wakes
+// at. When a body overruns past the next due time, the loop skips whole periods (counted in skipped_cycles,
+// and the cycle in overruns) and resumes on the original grid.
 #pragma once
 
 #include <cmath>
@@ -29,8 +30,9 @@ struct CycleInfo {
 class PeriodicLoop {
  public:
   // period_ns may be fractional (1e9 / 60 for 60 Hz).
-  PeriodicLoop(Clock& clock, double period_ns, HealthPublisher* health = nullptr)
-      : clock_(clock), period_ns_(period_ns), health_(health) {}
+  // offset_ns: in [0, period_ns).
+  PeriodicLoop(Clock& clock, double period_ns, HealthPublisher* health = nullptr, int64_t offset_ns = 0)
+      : clock_(clock), period_ns_(period_ns), health_(health), offset_ns_(offset_ns) {}
 
   // Runs body(const CycleInfo&) -> CycleAction until it returns kStop, a stop is requested, or the lockstep master
   // stops the clock. Returns the reason the loop ended. @realtime (given a real-time body).
@@ -79,10 +81,12 @@ class PeriodicLoop {
   CycleStats& exec_stats() noexcept { return exec_; }
 
  private:
-  int64_t Due(uint64_t k) const noexcept { return std::llround(static_cast<double>(k) * period_ns_); }
+  int64_t Due(uint64_t k) const noexcept {
+    return std::llround(static_cast<double>(k) * period_ns_) + offset_ns_;
+  }
   uint64_t FirstGridIndexAtOrAfter(int64_t t) const noexcept {
-    if (t <= 0) return 0;
-    uint64_t k = static_cast<uint64_t>(std::ceil(static_cast<double>(t) / period_ns_));
+    if (t <= offset_ns_) return 0;
+    uint64_t k = static_cast<uint64_t>(std::ceil(static_cast<double>(t - offset_ns_) / period_ns_));
     while (k > 0 && Due(k - 1) >= t) --k;  // guard the rounding at the boundary
     while (Due(k) < t) ++k;
     return k;
@@ -91,6 +95,7 @@ class PeriodicLoop {
   Clock& clock_;
   double period_ns_;
   HealthPublisher* health_;
+  int64_t offset_ns_;
   CycleStats exec_, late_;
   uint64_t cycles_ = 0, skipped_ = 0, overruns_ = 0, evictions_ = 0;
 };

@@ -44,6 +44,13 @@ int main(int argc, char** argv) {
          "no frame from the arm for this long once it answered: the link is lost (a fault; arm.state is "
          "no longer published, so every reader sees it stale)")
       ->check(CLI::Range(5.0, 10000.0));
+  double grid_offset_us = 0;
+  app.add_option(
+         "--grid-offset-us", grid_offset_us,
+         "wall clock: run the cycles this long after the 2 ms grid's instants, which the simulator's "
+         "1 kHz steps and the Go2 chain also start at (issue #22's wake-up test); ignored on the lockstep "
+         "clock")
+      ->check(CLI::Range(0.0, 1999.0));
   CLI11_PARSE(app, argc, argv);
 
   try {
@@ -91,7 +98,8 @@ int main(int argc, char** argv) {
     char link_lost_text[96];
 
     ctx.Ready();
-    runtime::PeriodicLoop loop(ctx.clock(), ctx.exact_period_ns(), &health);
+    const int64_t grid_offset_ns = ctx.lockstep() ? 0 : static_cast<int64_t>(grid_offset_us * 1e3);
+    runtime::PeriodicLoop loop(ctx.clock(), ctx.exact_period_ns(), &health, grid_offset_ns);
     loop.Run([&](const runtime::CycleInfo& c) {
       if (!started) {
         master.Start(c.now_ns);

@@ -48,6 +48,28 @@ TEST(PeriodicLoop, StartsOnTheRateGridSoSameRateProcessesTickTogether) {
   EXPECT_EQ(first, 2000);
 }
 
+TEST(PeriodicLoop, AnOffsetShiftsTheWholeGridAndKeepsItsPeriod) {
+  ManualClock clock;
+  PeriodicLoop loop(clock, 1000, nullptr, 300);
+  std::vector<int64_t> dues;
+  loop.Run([&](const CycleInfo& c) {
+    dues.push_back(c.due_ns);
+    if (c.index == 1) clock.now += 2500;  // an overrun: whole periods skipped, the offset kept
+    return dues.size() == 4 ? CycleAction::kStop : CycleAction::kContinue;
+  });
+  EXPECT_EQ(dues, (std::vector<int64_t>{300, 1300, 4300, 5300}));
+
+  ManualClock later;
+  later.now = 1234;
+  PeriodicLoop from_later(later, 1000, nullptr, 300);
+  int64_t first = -1;
+  from_later.Run([&](const CycleInfo& c) {
+    first = c.due_ns;
+    return CycleAction::kStop;
+  });
+  EXPECT_EQ(first, 1300);
+}
+
 struct OrderEvent {
   static constexpr char kTypeName[] = "test.OrderEvent";
   static constexpr uint32_t kVersion = 1;

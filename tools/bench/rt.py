@@ -121,6 +121,8 @@ def run_stack(args, out, timing_dir, use_rt):
            '--var', 'teleop=' + args.teleop, '--var', 'dds_domain=%d' % args.dds_domain]
     if use_rt:
         cmd += ['--preset', RT_PRESET]
+    for var in args.var:
+        cmd += ['--var', var]
     env = dict(os.environ, LOCOMANIP_TIMING_DIR=timing_dir)
     log = open(os.path.join(out, 'run.log'), 'w')
     started = time.monotonic()
@@ -204,6 +206,7 @@ def summarise(args, out, timing, cyclic, run_summary, permitted, use_rt, stress_
     fell = bool(run_summary.get('fell')) if run_summary else None
     result = {
         'duration_s': args.duration, 'stress': stress_cmd, 'rt_requested': use_rt, 'rt_permitted': permitted,
+        'variables': args.var,
         'run_exit_code': run_rc, 'fell': fell,
         'distance_m': run_summary.get('distance_m') if run_summary else None,
         'final_mode': run_summary.get('final_mode') if run_summary else None,
@@ -349,6 +352,9 @@ def main():
                     help='stress-ng classes, a subset of cpu,vm,hdd (default all): which load causes which misses')
     ap.add_argument('--scenario', default=None, help='scenario YAML (default config/scenarios/flat.yaml)')
     ap.add_argument('--teleop', default=None, help='teleop script (default config/teleop/trot_circle.yaml)')
+    ap.add_argument('--var', action='append', default=[], metavar='NAME=VALUE',
+                    help='a deployment variable of the run (config/sim.yaml), e.g. kinova_grid_offset_us=500; '
+                         'repeatable')
     args = ap.parse_args()
     args.stressors = parse_stressors(args.stressors)
     if args.quick:
