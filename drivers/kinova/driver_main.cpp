@@ -25,52 +25,67 @@
 #include "ipc/latest_channel.hpp"
 #include "ipc/messages/robot.hpp"
 
-int main(int argc, char** argv) {
-  using namespace locomanip;
-  CLI::App app{"locomanip Kinova driver: CAN ↔ arm.state / arm.command (500 Hz)"};
-  runtime::ProcessOptions options;
-  runtime::AddProcessOptions(app, options, "kinova-driver", 500);
+namespace {
+
+using namespace locomanip;
+
+struct DriverOptions {
   std::string transport = "datagram", can_interface = "can0", can_link;
-  double command_timeout_ms = 20, supervisor_timeout_ms = 200;
-  app.add_option("--transport", transport, "socketcan (robot) | datagram (stand-in link to the simulator)")
+  double command_timeout_ms = 20, supervisor_timeout_ms = 200, link_lost_ms = 50, grid_offset_us = 0;
+};
+
+void AddDriverOptions(CLI::App& app, DriverOptions& o) {
+  app.add_option("--transport", o.transport, "socketcan (robot) | datagram (stand-in link to the simulator)")
       ->check(CLI::IsMember({"socketcan", "datagram"}));
-  app.add_option("--can-interface", can_interface, "SocketCAN interface");
-  app.add_option("--can-link", can_link, "stand-in link name (default arm-<stack>)");
-  app.add_option("--command-timeout-ms", command_timeout_ms, "arm.command older than this → hold");
-  app.add_option("--supervisor-timeout-ms", supervisor_timeout_ms, "supervisor.status older than this → hold");
-  double link_lost_ms = 50;
+  app.add_option("--can-interface", o.can_interface, "SocketCAN interface");
+  app.add_option("--can-link", o.can_link, "stand-in link name (default arm-<stack>)");
+  app.add_option("--command-timeout-ms", o.command_timeout_ms, "arm.command older than this → hold");
+  app.add_option("--supervisor-timeout-ms", o.supervisor_timeout_ms,
+                 "supervisor.status older than this → hold");
   app.add_option(
-         "--link-lost-ms", link_lost_ms,
+         "--link-lost-ms", o.link_lost_ms,
          "no frame from the arm for this long once it answered: the link is lost (a fault; arm.state is "
          "no longer published, so every reader sees it stale)")
       ->check(CLI::Range(5.0, 10000.0));
-  double grid_offset_us = 0;
   app.add_option(
-         "--grid-offset-us", grid_offset_us,
+         "--grid-offset-us", o.grid_offset_us,
          "wall clock: run the cycles this long after the 2 ms grid's instants, which the simulator's "
          "1 kHz steps and the Go2 chain also start at (issue #22's wake-up test); ignored on the lockstep "
          "clock")
       ->check(CLI::Range(0.0, 1999.0));
+}
+
+// The arm's CAN bus: SocketCAN, or the stand-in datagram link to the simulator (default name arm-<stack>).
+std::unique_ptr<kinova::CanTransport> OpenBus(const DriverOptions& o, const std::string& stack) {
+  if (o.transport == "socketcan") {
+    kinova::SocketCanConfig cfg;
+    cfg.interface = o.can_interface;
+    cfg.filters = kinova::MasterReceiveFilters();
+    return std::make_unique<kinova::SocketCanTransport>(kinova::SocketCanTransport::Open(cfg));
+  }
+  const std::string link = o.can_link.empty() ? "arm-" + stack : o.can_link;
+  return std::make_unique<kinova::DatagramCanTransport>(
+      kinova::DatagramCanTransport::Open(kinova::DatagramCanConfig::ForLink(link, kinova::LinkEnd::kMaster)));
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"locomanip Kinova driver: CAN ↔ arm.state / arm.command (500 Hz)"};
+  runtime::ProcessOptions options;
+  runtime::AddProcessOptions(app, options, "kinova-driver", 500);
+  DriverOptions o;
+  AddDriverOptions(app, o);
   CLI11_PARSE(app, argc, argv);
 
   try {
     runtime::ProcessContext ctx(options);
-    std::unique_ptr<kinova::CanTransport> bus;
-    if (transport == "socketcan") {
-      kinova::SocketCanConfig cfg;
-      cfg.interface = can_interface;
-      cfg.filters = kinova::MasterReceiveFilters();
-      bus = std::make_unique<kinova::SocketCanTransport>(kinova::SocketCanTransport::Open(cfg));
-    } else {
-      if (can_link.empty()) can_link = "arm-" + ctx.stack();
-      bus = std::make_unique<kinova::DatagramCanTransport>(
-          kinova::DatagramCanTransport::Open(kinova::DatagramCanConfig::ForLink(can_link, kinova::LinkEnd::kMaster)));
-    }
+    std::unique_ptr<kinova::CanTransport> bus = OpenBus(o, ctx.stack());
     kinova::ArmCanMaster master;
     ipc::LatestWriter<ipc::ArmState> state_out(ctx.stack(), "arm.state");
     ipc::LatestReader<ipc::ArmCommand> command_in(ctx.stack(), "arm.command");
-    drivers::SupervisorGate gate(ctx.stack(), static_cast<int64_t>(supervisor_timeout_ms * 1e6));
-    const int64_t command_timeout = static_cast<int64_t>(command_timeout_ms * 1e6);
+    drivers::SupervisorGate gate(ctx.stack(), static_cast<int64_t>(o.supervisor_timeout_ms * 1e6));
+    const int64_t command_timeout = static_cast<int64_t>(o.command_timeout_ms * 1e6);
 
     auto& health = ctx.health();
     health.DeclareInput(0, "arm.command");
@@ -92,13 +107,13 @@ int main(int argc, char** argv) {
     // The arm's link: the time of the newest frame from the arm (-1: none yet). Found by the fault bench
     // (`bench faults` cut-can): with the link cut the driver kept publishing arm.state, freshly stamped but
     // frozen, so neither the supervisor nor the controllers saw the arm was gone.
-    const int64_t link_lost_ns = static_cast<int64_t>(link_lost_ms * 1e6);
+    const int64_t link_lost_ns = static_cast<int64_t>(o.link_lost_ms * 1e6);
     int64_t last_frame_ns = -1;
     bool link_lost = false;
     char link_lost_text[96];
 
     ctx.Ready();
-    const int64_t grid_offset_ns = ctx.lockstep() ? 0 : static_cast<int64_t>(grid_offset_us * 1e3);
+    const int64_t grid_offset_ns = ctx.lockstep() ? 0 : static_cast<int64_t>(o.grid_offset_us * 1e3);
     runtime::PeriodicLoop loop(ctx.clock(), ctx.exact_period_ns(), &health, grid_offset_ns);
     loop.Run([&](const runtime::CycleInfo& c) {
       if (!started) {
