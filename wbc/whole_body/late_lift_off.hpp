@@ -22,8 +22,8 @@
 namespace locomanip::wbc {
 
 struct LateLiftOffConfig {
-  double force_threshold =
-      0.0;  // foot force (LowState units; the simulator's are N) that holds a foot; 0: off
+  // Foot force (LowState units; the simulator's are N) above which a foot is held; 0: off.
+  double force_threshold = 0.0;
   double max_swing_fraction = 0.5;  // a foot is held for at most this fraction of its swing time
 };
 
@@ -61,9 +61,9 @@ class LateLiftOff {
     }
   }
 
-  // Swing onsets delayed so far (a counter for the health record).
+  // Swing onsets delayed so far (locomanip-wbc prints it at exit; the health record's eight counters are
+  // full).
   uint64_t holds() const noexcept { return holds_; }
-  bool holding(int leg) const noexcept { return holding_[static_cast<std::size_t>(leg)]; }
   void Reset() noexcept { holding_ = released_ = {false, false, false, false}; }
 
  private:
