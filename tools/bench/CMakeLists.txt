@@ -46,11 +46,12 @@ add_library(locomanip_bench_campaign STATIC campaign_process.cpp campaign_jobs.c
 target_include_directories(locomanip_bench_campaign PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(locomanip_bench_campaign PUBLIC locomanip_tools_common locomanip_runtime locomanip_ipc)
 locomanip_target_defaults(locomanip_bench_campaign)
-add_library(locomanip_bench_terrain STATIC terrain_bench.cpp episode_statistics.cpp terrain_campaign.cpp)
+add_library(locomanip_bench_terrain STATIC terrain_bench.cpp episode_statistics.cpp campaign_comparison.cpp
+            terrain_campaign.cpp)
 target_include_directories(locomanip_bench_terrain PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(locomanip_bench_terrain PUBLIC locomanip_bench_campaign)
 locomanip_target_defaults(locomanip_bench_terrain)
-add_executable(locomanip-bench-terrain terrain_bench_main.cpp)
+add_executable(locomanip-bench-terrain terrain_bench_main.cpp terrain_compare_command.cpp)
 target_link_libraries(locomanip-bench-terrain PRIVATE locomanip_bench_terrain locomanip_bench_campaign locomanip_tools_common
                       locomanip_supervisor locomanip_ipc locomanip_version CLI11::CLI11)
 locomanip_target_defaults(locomanip-bench-terrain)

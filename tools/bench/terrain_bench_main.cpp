@@ -5,8 +5,9 @@
 // line per episode to OUT/episodes.jsonl, so an interrupted campaign resumes where it stopped;
 // OUT/summary.json has the success rate per controller, and the sibling locomanip-plot-terrain draws the Fig.
 // 6 curve and the solve-time histogram. `merge DIR...` combines the folders of shards (--shard I/N) run
-// anywhere. README.md has the method. This file is the glue: options → a TerrainCampaign
-// (terrain_campaign.hpp) → the shared job loop (campaign_jobs.hpp) → the summary.
+// anywhere; `compare A B` pairs the same episodes of two campaigns (terrain_compare_command.hpp). README.md
+// has the method. This file is the glue: options → a TerrainCampaign (terrain_campaign.hpp) → the shared job
+// loop (campaign_jobs.hpp) → the summary.
 #include <unistd.h>
 #include <CLI/CLI.hpp>
 
@@ -29,6 +30,7 @@
 #include "tools/bench/episode_statistics.hpp"
 #include "tools/bench/terrain_bench.hpp"
 #include "tools/bench/terrain_campaign.hpp"
+#include "tools/bench/terrain_compare_command.hpp"
 #include "tools/common/json_writer.hpp"
 #include "tools/common/run_condition.hpp"
 #include "tools/common/scheduled_kill.hpp"
@@ -417,7 +419,9 @@ int RunCampaign(const TerrainOptions& o, const std::vector<int64_t>& all_seeds, 
 int RunMain(int argc, char** argv) {
   CLI::App app{
       "locomanip bench terrain: success rate on N seeded random block terrains (the paper's Fig. 6).\n"
-      "  locomanip bench terrain merge DIR... [--out DIR] [--json]: combine result folders"};
+      "  locomanip bench terrain merge DIR... [--out DIR] [--json]: combine result folders\n"
+      "  locomanip bench terrain compare A B [--json] [--out FILE]: the same episodes in two campaigns, "
+      "paired"};
   TerrainOptions o;
   AddRunOptions(app, o);
   try {
@@ -550,5 +554,6 @@ int MergeMain(int argc, char** argv) {
 
 int main(int argc, char** argv) {
   if (argc >= 2 && std::strcmp(argv[1], "merge") == 0) return MergeMain(argc - 1, argv + 1);
+  if (argc >= 2 && std::strcmp(argv[1], "compare") == 0) return CompareCommand(argc - 1, argv + 1);
   return RunMain(argc, argv);
 }

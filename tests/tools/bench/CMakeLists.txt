@@ -12,6 +12,9 @@ if(NOT TARGET locomanip_bench_terrain)
 endif()
 locomanip_add_gtest(terrain_bench_unit_test SOURCES terrain_bench_unit_test.cpp LIBS locomanip_bench_terrain locomanip_tools_common)
 locomanip_add_gtest(episode_statistics_test SOURCES episode_statistics_test.cpp LIBS locomanip_bench_terrain locomanip_tools_common)
+# Two campaigns of the same episodes, paired (campaign_comparison.hpp), and `locomanip-bench-terrain compare`.
+locomanip_add_gtest(campaign_comparison_test SOURCES campaign_comparison_test.cpp LIBS locomanip_bench_terrain)
+add_dependencies(campaign_comparison_test locomanip-bench-terrain)
 # The run side (terrain_campaign.hpp): resume, names, the run command, the job source on a stand-in locomanip.
 locomanip_add_gtest(terrain_campaign_test SOURCES terrain_campaign_test.cpp LIBS locomanip_bench_terrain)
 
