@@ -8,7 +8,8 @@
 //   - once it has left, `clear` and `arm` are accepted and the stack runs;
 //   - a second writer appearing while RUNNING takes the stack to FAULT → DAMPING with the same reason (the
 //     time from starting it to DAMPING is printed and recorded);
-//   - the simulator's summary counts the writers it heard (the driver and both commanders) and their samples.
+//   - the simulator's summary counts the writers it heard as distinct (the driver and the commanders, at
+//     least the first) and their samples.
 // Only causal claims; the time is reported, not asserted (tests/README.md). Domain 225: no other test uses
 // it.
 #include <gtest/gtest.h>
@@ -177,10 +178,16 @@ TEST(Go2ForeignCommanderStack, ArmingIsRefusedAndARunningStackDampsWhileASecondL
   commander.Stop();
   EXPECT_EQ(h.Stop(), 0);
 
-  // 4. The simulator heard them all: the driver first, then both commanders.
+  // 4. The simulator told the writers apart (the driver, then the commanders), never counting more than there
+  // were. Only the first commander is certain to be among them: it lives through four CLI calls after the
+  // driver saw it. The second lives only as long as the driver takes to see it (about 130 ms), and a
+  // simulator descheduled through that window discovers it after it has gone (2 writers counted in 1 of 20
+  // repeats of the suite under stress-ng --cpu 2, docs/results/s22-stress-repeats): nothing guarantees that
+  // it hears it.
   std::ifstream in("/tmp/locomanip_test_" + h.stack() + "/sim_summary.json");
   const std::string summary((std::istreambuf_iterator<char>(in)), {});
-  EXPECT_GE(JsonNumber(summary, "lowcmd_writers_seen"), 3) << summary;
+  EXPECT_GE(JsonNumber(summary, "lowcmd_writers_seen"), 2) << summary;
+  EXPECT_LE(JsonNumber(summary, "lowcmd_writers_seen"), 3) << summary;
   EXPECT_GE(JsonNumber(summary, "lowcmd_samples_from_other_writers"), 1) << summary;
 }
 
