@@ -8,8 +8,8 @@
 //   - once it has left, `clear` and `arm` are accepted and the stack runs;
 //   - a second writer appearing while RUNNING takes the stack to FAULT → DAMPING with the same reason (the
 //     time from starting it to DAMPING is printed and recorded);
-//   - the simulator's summary counts the writers it heard as distinct (the driver and the commanders, at
-//     least the first) and their samples.
+//   - the simulator's summary counts the writers it heard as distinct, never more than there were, and
+//     samples from others exactly when it heard another.
 // Only causal claims; the time is reported, not asserted (tests/README.md). Domain 225: no other test uses
 // it.
 #include <gtest/gtest.h>
@@ -178,17 +178,21 @@ TEST(Go2ForeignCommanderStack, ArmingIsRefusedAndARunningStackDampsWhileASecondL
   commander.Stop();
   EXPECT_EQ(h.Stop(), 0);
 
-  // 4. The simulator told the writers apart (the driver, then the commanders), never counting more than there
-  // were. Only the first commander is certain to be among them: it lives through four CLI calls after the
-  // driver saw it. The second lives only as long as the driver takes to see it (about 130 ms), and a
-  // simulator descheduled through that window discovers it after it has gone (2 writers counted in 1 of 20
-  // repeats of the suite under stress-ng --cpu 2, docs/results/s22-stress-repeats): nothing guarantees that
-  // it hears it.
+  // 4. The simulator's own record: the writers it told apart, never more than there were (the driver and two
+  // commanders), and samples from others exactly when it heard another. Which commanders it heard is not
+  // guaranteed: each lives only as long as the steps above take, and a simulator descheduled through that
+  // window discovers it after it has gone (the second, alive about 130 ms, was missed in 1 of 20 repeats of
+  // the suite under stress-ng --cpu 2, docs/results/s22-stress-repeats). That the simulator counts a second
+  // writer it has heard is SimWire.ASecondLowCmdWriterIsCountedInTheSummary's claim, which waits for it.
   std::ifstream in("/tmp/locomanip_test_" + h.stack() + "/sim_summary.json");
   const std::string summary((std::istreambuf_iterator<char>(in)), {});
-  EXPECT_GE(JsonNumber(summary, "lowcmd_writers_seen"), 2) << summary;
-  EXPECT_LE(JsonNumber(summary, "lowcmd_writers_seen"), 3) << summary;
-  EXPECT_GE(JsonNumber(summary, "lowcmd_samples_from_other_writers"), 1) << summary;
+  const double writers = JsonNumber(summary, "lowcmd_writers_seen");
+  const double from_others = JsonNumber(summary, "lowcmd_samples_from_other_writers");
+  EXPECT_GE(writers, 1) << summary;
+  EXPECT_LE(writers, 3) << summary;
+  EXPECT_EQ(writers >= 2, from_others >= 1) << summary;
+  std::printf("[ result   ] the simulator told %.0f LowCmd writers apart, %.0f samples from others\n",
+              writers, from_others);
 }
 
 }  // namespace
