@@ -31,7 +31,10 @@ bool ReadSide(const std::string& arg, std::vector<Episode>* episodes, CampaignSi
   std::vector<std::string> warnings;
   *episodes = ReadEpisodes(path, &warnings);
   for (const auto& w : warnings) std::fprintf(stderr, "%s: warning: %s\n", kProg, w.c_str());
-  side->folder = is_dir ? arg : fs::path(arg).parent_path().string();
+  // A bare "episodes.jsonl" is in the current folder: its summary.json is "./summary.json", not
+  // "/summary.json".
+  const std::string parent = fs::path(arg).parent_path().string();
+  side->folder = is_dir ? arg : (parent.empty() ? "." : parent);
   side->variables = nullptr;
   std::string error;
   const std::string summary = ReadFile(side->folder + "/summary.json");
